@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.22)
+project(sppnet VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# The Eigen twins are the CPU's real ceiling in benchmarks: -O3 and the native instruction set.
+# Turn SPPNET_NATIVE off to build a binary that runs on another x86-64 machine (scripts/device-bench.sh).
+option(SPPNET_NATIVE "compile with -march=native" ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(SPPNET_NATIVE)
+  add_compile_options(-march=native)
+else()
+  add_compile_options(-march=x86-64-v2)
+endif()
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-maybe-uninitialized)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Vulkan REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+# OpenCV and Embree are found here so a missing package fails at configure time; only synth/ links them.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
+find_package(embree 3 REQUIRED)
+
+include_directories(${CMAKE_SOURCE_DIR})
+
+add_subdirectory(shaders)
+add_subdirectory(runtime)
+add_subdirectory(net)
+add_subdirectory(apps)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,11 @@
+find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks' reference
+
+add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp selfcheck.cpp)
+target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+
+add_executable(sppnet main.cpp)
+target_link_libraries(sppnet PRIVATE sppnet_cli)
+
+# The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
+add_executable(sppnet-bench bench_main.cpp)
+target_link_libraries(sppnet-bench PRIVATE sppnet_cli -static-libstdc++ -static-libgcc)

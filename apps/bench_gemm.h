@@ -1,0 +1,21 @@
+#pragma once
+// `sppnet bench gemm`: every GEMM of an SPP-Net training step, Vulkan kernel vs its Eigen twin in the same run.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace sppnet::apps {
+
+struct BenchGemmOptions {
+  bool json = false;
+  int grid = 16;
+  int batch = 300;
+  int reps = 5;                     // timed runs per side (median reported), after one warm-up
+  std::optional<uint32_t> device;
+  std::string tile;                 // "LXxLY/TMxTN" to override the device's default tile
+  std::string only;                 // run only layers whose name contains this
+};
+
+int bench_gemm(const BenchGemmOptions& options);
+
+}  // namespace sppnet::apps

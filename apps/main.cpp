@@ -1,0 +1,15 @@
+// sppnet: camera localization by absolute pose regression from sparse features (SPP-Net), trained on Vulkan.
+#include <CLI/CLI.hpp>
+
+#include "apps/cli_common.h"
+#include "apps/selfcheck.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"sppnet — SPP-Net pose regression on Vulkan (see README.md)"};
+  app.require_subcommand(1);
+  sppnet::apps::add_global_options(app);
+  sppnet::apps::add_devices_command(app);
+  sppnet::apps::add_selfcheck_command(app);
+  sppnet::apps::add_bench_commands(app);
+  return sppnet::apps::run_cli(app, argc, argv);
+}

@@ -1,0 +1,80 @@
+#include "net/gemm.h"
+
+#include <stdexcept>
+
+namespace sppnet::net {
+namespace {
+
+struct GemmPush {
+  uint32_t m, n, k, lda, ldb, ldc, a_off, b_off, c_off, bias_off;
+};
+
+void require_multiple_of_4(uint32_t v, const char* what) {
+  if (v % 4) throw std::invalid_argument(std::string("gemm: ") + what + " = " + std::to_string(v) + " is not a multiple of 4");
+}
+
+void require_fits(uint64_t elems, const rt::Buffer& buf, const char* operand) {
+  if (elems * sizeof(float) > buf.bytes())
+    throw std::invalid_argument(std::string("gemm: operand ") + operand + " needs " + std::to_string(elems) +
+                                " floats but buffer '" + buf.name() + "' holds " + std::to_string(buf.bytes() / 4));
+}
+
+}  // namespace
+
+std::string GemmTile::str() const {
+  return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4);
+}
+
+GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp, const GemmDims&) {
+  if (device.is_cpu()) return {8, 1, 4, 2};
+  return {16, 16, 4, 1};
+}
+
+const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
+  std::string key = std::string(gemm_op_name(op)) + (e.bias ? "b" : "") + (e.accumulate ? "a" : "") +
+                    (e.relu ? "r" : "") + t.str();
+  auto& slot = kernels_[key];
+  if (!slot) {
+    rt::KernelDesc desc;
+    desc.shader = op == GemmOp::NN ? "gemm_nn" : op == GemmOp::NT ? "gemm_nt" : "gemm_tn";
+    desc.buffers = 4;
+    desc.push_bytes = sizeof(GemmPush);
+    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}};
+    slot = std::make_unique<rt::Kernel>(ctx_, desc);
+  }
+  return *slot;
+}
+
+void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
+                  const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, std::string label) {
+  GemmDims d = dims.resolved(op, 4);
+  record(rec, op, d, a, b, c, bias, epilogue, default_gemm_tile(ctx_.info(), op, d), std::move(label));
+}
+
+void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
+                  const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, const GemmTile& tile,
+                  std::string label) {
+  GemmDims d = dims.resolved(op, 4);
+  if (d.m == 0 || d.n == 0 || d.k == 0) throw std::invalid_argument("gemm: empty product");
+  require_multiple_of_4(d.lda, "lda");
+  require_multiple_of_4(d.ldb, "ldb");
+  require_multiple_of_4(d.a_off, "a offset");
+  require_multiple_of_4(d.b_off, "b offset");
+  if (d.lda < (op == GemmOp::TN ? d.m : d.k) || d.ldb < (op == GemmOp::NT ? d.k : d.n) || d.ldc < d.n)
+    throw std::invalid_argument("gemm: a leading dimension is smaller than its row");
+  if (op == GemmOp::TN && tile.tm % 4) throw std::invalid_argument("gemm: TN needs a row tile that is a multiple of 4");
+  require_fits(d.a_extent(op), a, "A");
+  require_fits(d.b_extent(op), b, "B");
+  require_fits(d.c_extent(), c, "C");
+  if (epilogue.bias != (bias != nullptr)) throw std::invalid_argument("gemm: bias buffer given iff epilogue.bias");
+  if (bias) require_fits(uint64_t(d.bias_off) + d.n, *bias, "bias");
+
+  GemmPush push{d.m, d.n, d.k, d.lda, d.ldb, d.ldc, d.a_off, d.b_off, d.c_off, d.bias_off};
+  uint32_t cols = tile.lx * 4 * tile.tn4, rows = tile.ly * tile.tm;
+  std::array<uint32_t, 3> groups{(d.n + cols - 1) / cols, (d.m + rows - 1) / rows, 1};
+  const rt::Buffer& bias_or_dummy = bias ? *bias : a;  // the binding must exist even when unused
+  rec.dispatch(kernel(op, epilogue, tile), {&a, &b, &c, &bias_or_dummy}, push, groups,
+               label.empty() ? std::string("gemm_") + gemm_op_name(op) : std::move(label));
+}
+
+}  // namespace sppnet::net

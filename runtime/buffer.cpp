@@ -1,0 +1,156 @@
+#include "runtime/buffer.h"
+
+#include <cstring>
+#include <stdexcept>
+#include <utility>
+
+#include "runtime/context.h"
+#include "runtime/error.h"
+
+namespace sppnet::rt {
+namespace {
+
+constexpr VkBufferUsageFlags kUsage =
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+struct RawBuffer {
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VkDeviceMemory memory = VK_NULL_HANDLE;
+  VkMemoryPropertyFlags flags = 0;
+};
+
+RawBuffer make_buffer(const Context& ctx, size_t bytes, VkBufferUsageFlags usage, VkMemoryPropertyFlags required,
+                      VkMemoryPropertyFlags preferred) {
+  RawBuffer raw;
+  VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bci.size = bytes;
+  bci.usage = usage;
+  bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  check(vkCreateBuffer(ctx.device(), &bci, nullptr, &raw.buffer), "vkCreateBuffer");
+  VkMemoryRequirements req{};
+  vkGetBufferMemoryRequirements(ctx.device(), raw.buffer, &req);
+  VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+  mai.allocationSize = req.size;
+  try {
+    mai.memoryTypeIndex = ctx.memory_type(req.memoryTypeBits, required, preferred);
+    check(vkAllocateMemory(ctx.device(), &mai, nullptr, &raw.memory), "vkAllocateMemory");
+  } catch (...) {
+    vkDestroyBuffer(ctx.device(), raw.buffer, nullptr);
+    throw;
+  }
+  check(vkBindBufferMemory(ctx.device(), raw.buffer, raw.memory, 0), "vkBindBufferMemory");
+  raw.flags = ctx.memory_properties().memoryTypes[mai.memoryTypeIndex].propertyFlags;
+  return raw;
+}
+
+void destroy(const Context& ctx, RawBuffer& raw) {
+  if (raw.buffer) vkDestroyBuffer(ctx.device(), raw.buffer, nullptr);
+  if (raw.memory) vkFreeMemory(ctx.device(), raw.memory, nullptr);
+  raw = {};
+}
+
+}  // namespace
+
+Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_(std::move(name)), bytes_(bytes) {
+  if (bytes == 0) throw std::invalid_argument("buffer '" + name_ + "': size 0");
+  if (bytes > ctx.info().max_storage_buffer_range)
+    throw std::length_error("buffer '" + name_ + "' needs " + std::to_string(bytes) + " bytes, over the " +
+                            std::to_string(ctx.info().max_storage_buffer_range) +
+                            "-byte maxStorageBufferRange of '" + ctx.info().name + "': use a smaller batch");
+  const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  // Device-local is required; host-visible too only where a device-local type offers it.
+  RawBuffer raw = make_buffer(ctx, bytes, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host);
+  buffer_ = raw.buffer;
+  memory_ = raw.memory;
+  if ((raw.flags & host) == host) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+}
+
+Buffer::~Buffer() { release(); }
+
+void Buffer::release() {
+  if (!ctx_) return;
+  if (mapped_) vkUnmapMemory(ctx_->device(), memory_);
+  RawBuffer raw{buffer_, memory_, 0};
+  destroy(*ctx_, raw);
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+  mapped_ = nullptr;
+}
+
+Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+  if (this != &o) {
+    release();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    name_ = std::move(o.name_);
+    bytes_ = std::exchange(o.bytes_, 0);
+    buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+    mapped_ = std::exchange(o.mapped_, nullptr);
+  }
+  return *this;
+}
+
+void Buffer::check_range(size_t bytes, size_t offset, const char* what) const {
+  if (offset > bytes_ || bytes > bytes_ - offset)
+    throw std::out_of_range(std::string(what) + " of " + std::to_string(bytes) + " bytes at offset " +
+                            std::to_string(offset) + " runs past the end of buffer '" + name_ + "' (" +
+                            std::to_string(bytes_) + " bytes)");
+}
+
+void Buffer::upload(const void* data, size_t bytes, size_t offset) {
+  check_range(bytes, offset, "upload");
+  if (bytes == 0) return;
+  if (mapped_)
+    std::memcpy(static_cast<char*>(mapped_) + offset, data, bytes);
+  else
+    copy_via_staging(data, nullptr, bytes, offset);
+}
+
+void Buffer::download(void* data, size_t bytes, size_t offset) const {
+  check_range(bytes, offset, "download");
+  if (bytes == 0) return;
+  if (mapped_)
+    std::memcpy(data, static_cast<const char*>(mapped_) + offset, bytes);
+  else
+    copy_via_staging(nullptr, data, bytes, offset);
+}
+
+// One of src (upload) or dst (download) is set; the copy runs on the queue and is waited for.
+void Buffer::copy_via_staging(const void* src, void* dst, size_t bytes, size_t offset) const {
+  const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  RawBuffer staging = make_buffer(*ctx_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                  host, VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  try {
+    void* p = nullptr;
+    check(vkMapMemory(ctx_->device(), staging.memory, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory(staging)");
+    if (src) std::memcpy(p, src, bytes);
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = ctx_->command_pool();
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    check(vkAllocateCommandBuffers(ctx_->device(), &ai, &cmd), "vkAllocateCommandBuffers");
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    check(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
+    VkBufferCopy region{src ? 0 : offset, src ? offset : 0, bytes};
+    if (src)
+      vkCmdCopyBuffer(cmd, staging.buffer, buffer_, 1, &region);
+    else
+      vkCmdCopyBuffer(cmd, buffer_, staging.buffer, 1, &region);
+    check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
+    ctx_->submit_and_wait(cmd);
+    if (dst) std::memcpy(dst, p, bytes);
+    vkUnmapMemory(ctx_->device(), staging.memory);
+  } catch (...) {
+    if (cmd) vkFreeCommandBuffers(ctx_->device(), ctx_->command_pool(), 1, &cmd);
+    destroy(*ctx_, staging);
+    throw;
+  }
+  vkFreeCommandBuffers(ctx_->device(), ctx_->command_pool(), 1, &cmd);
+  destroy(*ctx_, staging);
+}
+
+}  // namespace sppnet::rt

@@ -1,0 +1,56 @@
+#pragma once
+// A storage buffer. Where the device has memory that is both device-local and host-visible (lavapipe, unified
+// memory, resizable BAR) it is mapped once and read and written directly; elsewhere it lives in device-local memory
+// and uploads/downloads go through a temporary staging buffer.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "runtime/vulkan_api.h"
+
+namespace sppnet::rt {
+
+class Context;
+
+class Buffer {
+ public:
+  // `name` appears in errors (e.g. a size over maxStorageBufferRange).
+  Buffer(Context& ctx, size_t bytes, std::string name = "buffer");
+  ~Buffer();
+  Buffer(Buffer&& other) noexcept;
+  Buffer& operator=(Buffer&& other) noexcept;
+  Buffer(const Buffer&) = delete;
+  Buffer& operator=(const Buffer&) = delete;
+
+  size_t bytes() const { return bytes_; }
+  const std::string& name() const { return name_; }
+  VkBuffer handle() const { return buffer_; }
+  bool host_mapped() const { return mapped_ != nullptr; }
+
+  void upload(const void* data, size_t bytes, size_t offset = 0);
+  void download(void* data, size_t bytes, size_t offset = 0) const;
+
+  template <class T>
+  void upload(std::span<const T> values, size_t offset_elems = 0) {
+    upload(values.data(), values.size_bytes(), offset_elems * sizeof(T));
+  }
+  template <class T>
+  void download(std::span<T> values, size_t offset_elems = 0) const {
+    download(values.data(), values.size_bytes(), offset_elems * sizeof(T));
+  }
+
+ private:
+  void check_range(size_t bytes, size_t offset, const char* what) const;
+  void copy_via_staging(const void* src, void* dst, size_t bytes, size_t offset) const;
+  void release();
+
+  Context* ctx_ = nullptr;
+  std::string name_;
+  size_t bytes_ = 0;
+  VkBuffer buffer_ = VK_NULL_HANDLE;
+  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  void* mapped_ = nullptr;
+};
+
+}  // namespace sppnet::rt

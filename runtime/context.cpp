@@ -1,0 +1,308 @@
+#include "runtime/context.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "runtime/error.h"
+
+namespace sppnet::rt {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+const char* install_advice() {
+  return "install a Vulkan driver: `apt-get install mesa-vulkan-drivers` gives the CPU driver (lavapipe)";
+}
+
+bool env_flag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+bool has_layer(const char* name) {
+  uint32_t n = 0;
+  check(vkEnumerateInstanceLayerProperties(&n, nullptr), "vkEnumerateInstanceLayerProperties");
+  std::vector<VkLayerProperties> layers(n);
+  check(vkEnumerateInstanceLayerProperties(&n, layers.data()), "vkEnumerateInstanceLayerProperties");
+  return std::any_of(layers.begin(), layers.end(), [&](const auto& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+bool has_instance_extension(const char* name) {
+  uint32_t n = 0;
+  check(vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr), "vkEnumerateInstanceExtensionProperties");
+  std::vector<VkExtensionProperties> ext(n);
+  check(vkEnumerateInstanceExtensionProperties(nullptr, &n, ext.data()), "vkEnumerateInstanceExtensionProperties");
+  return std::any_of(ext.begin(), ext.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+VkInstance create_instance(bool validation, bool debug_utils) {
+  load_vulkan_loader();
+  uint32_t api = VK_API_VERSION_1_0;
+  if (vkEnumerateInstanceVersion) vkEnumerateInstanceVersion(&api);
+  if (api < VK_API_VERSION_1_1)
+    throw VulkanUnavailable("the Vulkan loader supports only Vulkan 1.0; sppnet needs 1.1 — update libvulkan1");
+
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "sppnet";
+  app.apiVersion = VK_API_VERSION_1_2;
+  std::vector<const char*> layers, extensions;
+  if (validation) layers.push_back(kValidationLayer);
+  if (debug_utils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+
+  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ci.pApplicationInfo = &app;
+  ci.enabledLayerCount = uint32_t(layers.size());
+  ci.ppEnabledLayerNames = layers.data();
+  ci.enabledExtensionCount = uint32_t(extensions.size());
+  ci.ppEnabledExtensionNames = extensions.data();
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER) throw VulkanUnavailable(std::string("no Vulkan driver found: ") + install_advice());
+  check(r, "vkCreateInstance");
+  load_instance_functions(instance);
+  return instance;
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  uint32_t n = 0;
+  check(vkEnumeratePhysicalDevices(instance, &n, nullptr), "vkEnumeratePhysicalDevices");
+  std::vector<VkPhysicalDevice> devices(n);
+  check(vkEnumeratePhysicalDevices(instance, &n, devices.data()), "vkEnumeratePhysicalDevices");
+  return devices;
+}
+
+const char* type_name(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+std::string version_string(uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+         std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceProperties base{};
+  vkGetPhysicalDeviceProperties(pd, &base);
+  subgroup.pNext = base.apiVersion >= VK_API_VERSION_1_2 ? &driver : nullptr;
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props.pNext = &subgroup;
+  vkGetPhysicalDeviceProperties2(pd, &props);
+  const VkPhysicalDeviceLimits& lim = props.properties.limits;
+
+  DeviceInfo info;
+  info.index = index;
+  info.name = props.properties.deviceName;
+  info.type = type_name(props.properties.deviceType);
+  info.api_version = version_string(props.properties.apiVersion);
+  info.driver = subgroup.pNext ? std::string(driver.driverName) + " " + driver.driverInfo
+                               : "driver version " + std::to_string(props.properties.driverVersion);
+  info.subgroup_size = subgroup.subgroupSize;
+  info.max_storage_buffer_range = lim.maxStorageBufferRange;
+  info.max_shared_memory = lim.maxComputeSharedMemorySize;
+  info.max_push_constants = lim.maxPushConstantsSize;
+  info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;
+  info.max_workgroup_count_x = lim.maxComputeWorkGroupCount[0];
+  info.timestamp_period_ns = lim.timestampPeriod;
+  info.timestamps = lim.timestampComputeAndGraphics;
+
+  VkPhysicalDeviceMemoryProperties mem{};
+  vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+  for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
+    if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) info.device_local_bytes += mem.memoryHeaps[h].size;
+  return info;
+}
+
+// Default choice: a discrete GPU, else an integrated one, else anything else (lavapipe is a CPU device).
+uint32_t default_device(const std::vector<DeviceInfo>& infos) {
+  for (const char* t : {"discrete GPU", "integrated GPU", "virtual GPU"})
+    for (const DeviceInfo& d : infos)
+      if (d.type == t) return d.index;
+  return 0;
+}
+
+uint32_t requested_device(const ContextOptions& options, const std::vector<DeviceInfo>& infos) {
+  std::optional<uint32_t> want = options.device;
+  if (!want) {
+    if (const char* env = std::getenv("SPPNET_DEVICE"); env && *env) {
+      char* end = nullptr;
+      unsigned long v = std::strtoul(env, &end, 10);
+      if (*end != '\0') throw std::invalid_argument(std::string("SPPNET_DEVICE='") + env + "' is not a device index");
+      want = uint32_t(v);
+    }
+  }
+  if (!want) return default_device(infos);
+  if (*want >= infos.size())
+    throw std::invalid_argument("device " + std::to_string(*want) + " does not exist: " +
+                                std::to_string(infos.size()) + " Vulkan device(s) found (see `sppnet devices`)");
+  return *want;
+}
+
+}  // namespace
+
+std::vector<DeviceInfo> Context::list_devices() {
+  VkInstance instance = create_instance(false, false);
+  std::vector<DeviceInfo> infos;
+  try {
+    auto devices = physical_devices(instance);
+    for (uint32_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], i));
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return infos;
+}
+
+Context::Context(const ContextOptions& options)
+    : validation_(options.validation || env_flag("SPPNET_VALIDATION")),
+      profile_(options.profile || env_flag("SPPNET_PROFILE")) {
+  load_vulkan_loader();
+  if (validation_ && !has_layer(kValidationLayer))
+    throw VulkanUnavailable(
+        "the Vulkan validation layer was requested but is not installed: `apt-get install vulkan-validationlayers`");
+  bool debug_utils = validation_ && has_instance_extension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  instance_ = create_instance(validation_, debug_utils);
+  try {
+    if (debug_utils) {
+      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+          vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+      VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+      mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+      mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                        VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+      mci.pfnUserCallback = &Context::on_debug_message;
+      mci.pUserData = this;
+      check(create(instance_, &mci, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
+    }
+
+    auto devices = physical_devices(instance_);
+    if (devices.empty()) throw VulkanUnavailable(std::string("no Vulkan device found: ") + install_advice());
+    std::vector<DeviceInfo> infos;
+    for (uint32_t i = 0; i < devices.size(); ++i) infos.push_back(describe(devices[i], i));
+    uint32_t chosen = requested_device(options, infos);
+    physical_ = devices[chosen];
+    info_ = infos[chosen];
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+
+    uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> families(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, families.data());
+    // Prefer a compute-only family (async compute on GPUs), else any family with compute.
+    std::optional<uint32_t> family;
+    for (uint32_t i = 0; i < nq && !family; ++i)
+      if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT))
+        family = i;
+    for (uint32_t i = 0; i < nq && !family; ++i)
+      if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) family = i;
+    if (!family) throw VulkanUnavailable("device '" + info_.name + "' has no compute queue");
+    queue_family_ = *family;
+    if (families[queue_family_].timestampValidBits == 0) info_.timestamps = false;
+
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    qci.queueFamilyIndex = queue_family_;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+    VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    check(vkCreateDevice(physical_, &dci, nullptr, &device_), "vkCreateDevice");
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pci.queueFamilyIndex = queue_family_;
+    check(vkCreateCommandPool(device_, &pci, nullptr, &command_pool_), "vkCreateCommandPool");
+    VkPipelineCacheCreateInfo cci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+    check(vkCreatePipelineCache(device_, &cci, nullptr, &pipeline_cache_), "vkCreatePipelineCache");
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    check(vkCreateFence(device_, &fci, nullptr, &fence_), "vkCreateFence");
+  } catch (...) {
+    release();
+    throw;
+  }
+  if (profile_ && !info_.timestamps) profile_ = false;
+}
+
+Context::~Context() {
+  // Outside the test suite (which checks after every test) a validation message must not pass unseen.
+  for (const std::string& m : messages_) std::fprintf(stderr, "validation: %s\n", m.c_str());
+  release();
+}
+
+void Context::release() {
+  if (device_) {
+    vkDeviceWaitIdle(device_);
+    if (fence_) vkDestroyFence(device_, fence_, nullptr);
+    if (pipeline_cache_) vkDestroyPipelineCache(device_, pipeline_cache_, nullptr);
+    if (command_pool_) vkDestroyCommandPool(device_, command_pool_, nullptr);
+    vkDestroyDevice(device_, nullptr);
+    device_ = VK_NULL_HANDLE;
+  }
+  if (messenger_) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    destroy(instance_, messenger_, nullptr);
+    messenger_ = VK_NULL_HANDLE;
+  }
+  if (instance_) {
+    vkDestroyInstance(instance_, nullptr);
+    instance_ = VK_NULL_HANDLE;
+  }
+}
+
+uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
+                              VkMemoryPropertyFlags preferred) const {
+  std::optional<uint32_t> fallback;
+  for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    if (!(type_bits & (1u << i))) continue;
+    VkMemoryPropertyFlags f = memory_.memoryTypes[i].propertyFlags;
+    if ((f & required) != required) continue;
+    if ((f & preferred) == preferred) return i;
+    if (!fallback) fallback = i;
+  }
+  if (!fallback) throw VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY, "finding a memory type on '" + info_.name + "'");
+  return *fallback;
+}
+
+void Context::submit_and_wait(VkCommandBuffer cmd) const {
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd;
+  check(vkResetFences(device_, 1, &fence_), "vkResetFences");
+  check(vkQueueSubmit(queue_, 1, &si, fence_), "vkQueueSubmit");
+  check(vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL Context::on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT,
+                                                          VkDebugUtilsMessageTypeFlagsEXT,
+                                                          const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                          void* user) {
+  auto* self = static_cast<Context*>(user);
+  std::lock_guard<std::mutex> lock(self->messages_mutex_);
+  self->messages_.emplace_back(data && data->pMessage ? data->pMessage : "(empty validation message)");
+  return VK_FALSE;
+}
+
+std::vector<std::string> Context::validation_messages() const {
+  std::lock_guard<std::mutex> lock(messages_mutex_);
+  return messages_;
+}
+
+void Context::clear_validation_messages() {
+  std::lock_guard<std::mutex> lock(messages_mutex_);
+  messages_.clear();
+}
+
+}  // namespace sppnet::rt

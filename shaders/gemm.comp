@@ -1,0 +1,111 @@
+#version 450
+// C = op(A)·op(B) [+ bias] [+ C] [ReLU], float32, row-major, one source for three layouts:
+//   OP_NN  A: M×K, B: K×N     (forward of x·W with W stored K×N; backward-data with W stored N×K)
+//   OP_NT  A: M×K, B: N×K     (forward of a layer whose weight is stored out×in)
+//   OP_TN  A: K×M, B: K×N     (backward-weights: reduction over the M cells of a batch)
+// Every invocation owns a TM × (4·TN4) register tile of C. All loads are vec4 along each matrix's contiguous
+// dimension, so leading dimensions and offsets must be multiples of 4 floats (the caller pads; padding may hold
+// anything: it never reaches a stored result). K need not be a multiple of 4: the tail k's are masked to zero.
+//
+// Why this shape on lavapipe: llvmpipe turns every SSBO load into a loop over the 8 SIMD lanes, so the cost is per
+// load instruction, nearly regardless of width; vec4 loads and a register tile that reuses each loaded value
+// TM or 4·TN4 times are what keep the FMA units busy. On GPUs the same source runs with larger workgroups.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;
+layout(constant_id = 2) const uint TM = 4;       // rows of C per invocation (multiple of 4 for OP_TN)
+layout(constant_id = 3) const uint TN4 = 2;      // vec4 column groups of C per invocation
+layout(constant_id = 4) const bool BIAS = false;        // C += bias[n]
+layout(constant_id = 5) const bool ACCUMULATE = false;  // C += previous C (β = 1)
+layout(constant_id = 6) const bool RELU = false;        // C = max(C, 0) after bias/accumulate
+layout(constant_id = 7) const uint FIXED_K = 0;         // >0: K known at pipeline creation (loop fully unrolled)
+
+layout(std430, binding = 0) readonly buffer BufA { vec4 a4[]; };
+layout(std430, binding = 1) readonly buffer BufB { vec4 b4[]; };
+layout(std430, binding = 2) buffer BufC { float c[]; };
+layout(std430, binding = 3) readonly buffer BufBias { float bias[]; };
+
+layout(push_constant) uniform Push {
+  uint m, n, k;              // C is m×n, reduction length k
+  uint lda, ldb, ldc;        // leading dimensions in floats (multiples of 4)
+  uint a_off, b_off, c_off;  // offsets in floats (multiples of 4)
+  uint bias_off;
+} p;
+
+const uint TNC = 4 * TN4;
+
+void main() {
+  const uint K = FIXED_K > 0 ? FIXED_K : p.k;
+  const uint row0 = (gl_WorkGroupID.y * gl_WorkGroupSize.y + gl_LocalInvocationID.y) * TM;
+  const uint col0 = (gl_WorkGroupID.x * gl_WorkGroupSize.x + gl_LocalInvocationID.x) * TNC;
+  if (row0 >= p.m || col0 >= p.n) return;
+
+  float acc[TM][TNC];
+  [[unroll]] for (uint i = 0; i < TM; ++i)
+    [[unroll]] for (uint j = 0; j < TNC; ++j) acc[i][j] = 0.0;
+
+  // Rows and columns past the end are clamped for loading (their results are never stored).
+  uint rows[TM];
+  [[unroll]] for (uint i = 0; i < TM; ++i) rows[i] = min(row0 + i, p.m - 1);
+
+  for (uint k0 = 0; k0 < K; k0 += 4) {
+    float a[TM][4];
+    vec4 b[4][TN4];
+#if defined(OP_NN) || defined(OP_NT)
+    [[unroll]] for (uint i = 0; i < TM; ++i) {
+      vec4 v = a4[(p.a_off + rows[i] * p.lda + k0) / 4];
+      a[i][0] = v.x; a[i][1] = v.y; a[i][2] = v.z; a[i][3] = v.w;
+    }
+#else  // OP_TN: A is K×M, contiguous along m
+    [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
+      uint kr = min(k0 + kk, K - 1);
+      [[unroll]] for (uint i = 0; i < TM; i += 4) {
+        vec4 v = a4[(p.a_off + kr * p.lda + min(row0 + i, p.lda - 4)) / 4];
+        a[i][kk] = v.x; a[i + 1][kk] = v.y; a[i + 2][kk] = v.z; a[i + 3][kk] = v.w;
+      }
+    }
+#endif
+#if defined(OP_NN) || defined(OP_TN)
+    [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
+      uint kr = min(k0 + kk, K - 1);
+      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4[(p.b_off + kr * p.ldb + min(col0 + 4 * j, p.ldb - 4)) / 4];
+    }
+#else  // OP_NT: B is N×K, contiguous along k
+    [[unroll]] for (uint j = 0; j < TN4; ++j) {
+      vec4 col[4];
+      [[unroll]] for (uint jj = 0; jj < 4; ++jj) col[jj] = b4[(p.b_off + min(col0 + 4 * j + jj, p.n - 1) * p.ldb + k0) / 4];
+      b[0][j] = vec4(col[0].x, col[1].x, col[2].x, col[3].x);
+      b[1][j] = vec4(col[0].y, col[1].y, col[2].y, col[3].y);
+      b[2][j] = vec4(col[0].z, col[1].z, col[2].z, col[3].z);
+      b[3][j] = vec4(col[0].w, col[1].w, col[2].w, col[3].w);
+    }
+#endif
+    // The tail of K: k's past the end contribute zero.
+    if (k0 + 4 > K) {
+      [[unroll]] for (uint kk = 0; kk < 4; ++kk)
+        if (k0 + kk >= K) [[unroll]] for (uint i = 0; i < TM; ++i) a[i][kk] = 0.0;
+    }
+    [[unroll]] for (uint kk = 0; kk < 4; ++kk)
+      [[unroll]] for (uint i = 0; i < TM; ++i)
+        [[unroll]] for (uint j = 0; j < TN4; ++j) {
+          vec4 r = fma(vec4(a[i][kk]), b[kk][j], vec4(acc[i][4 * j], acc[i][4 * j + 1], acc[i][4 * j + 2], acc[i][4 * j + 3]));
+          acc[i][4 * j] = r.x; acc[i][4 * j + 1] = r.y; acc[i][4 * j + 2] = r.z; acc[i][4 * j + 3] = r.w;
+        }
+  }
+
+  [[unroll]] for (uint i = 0; i < TM; ++i) {
+    uint row = row0 + i;
+    if (row >= p.m) break;
+    [[unroll]] for (uint j = 0; j < TNC; ++j) {
+      uint col = col0 + j;
+      if (col >= p.n) break;
+      uint at = p.c_off + row * p.ldc + col;
+      float v = acc[i][j];
+      if (BIAS) v += bias[p.bias_off + col];
+      if (ACCUMULATE) v += c[at];
+      if (RELU) v = max(v, 0.0);
+      c[at] = v;
+    }
+  }
+}

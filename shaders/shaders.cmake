@@ -1,0 +1,5 @@
+# Every shader variant: sppnet_shader(<name> <source> [DEFINE ...]).
+sppnet_shader(gemm_nn gemm.comp OP_NN)
+sppnet_shader(gemm_nt gemm.comp OP_NT)
+sppnet_shader(gemm_tn gemm.comp OP_TN)
+sppnet_shader(selftest_add selftest_add.comp)

@@ -1,0 +1,5 @@
+include(GoogleTest)
+add_subdirectory(support)
+add_subdirectory(runtime)
+add_subdirectory(net)
+add_subdirectory(cli)

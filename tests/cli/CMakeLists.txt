@@ -1,0 +1,11 @@
+# End-to-end: the command line as a user runs it.
+add_test(NAME cli_devices COMMAND sppnet devices)
+add_test(NAME cli_selfcheck COMMAND sppnet selfcheck)
+add_test(NAME cli_bench_gemm_json COMMAND sppnet bench gemm --json --batch 2 --reps 1 --only conv0/1)
+set_tests_properties(cli_bench_gemm_json PROPERTIES PASS_REGULAR_EXPRESSION "\"weighted_ratio\"")
+add_test(NAME cli_bad_flag COMMAND sppnet bench gemm --grid 17)
+set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_bad_device COMMAND sppnet --device 99 selfcheck)
+set_tests_properties(cli_bad_device PROPERTIES PASS_REGULAR_EXPRESSION "error: device 99 does not exist")
+set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
+  FAIL_REGULAR_EXPRESSION "validation:")

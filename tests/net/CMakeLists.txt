@@ -1,0 +1,1 @@
+sppnet_gtest(test_gemm test_gemm.cpp LIBS sppnet_net)

@@ -1,0 +1,2 @@
+sppnet_gtest(test_runtime test_runtime.cpp)
+sppnet_gtest(test_no_loader test_no_loader.cpp)
