@@ -44,12 +44,11 @@ std::vector<float> random_floats(size_t n, uint32_t seed) {
 net::GemmTile parse_tile(const std::string& s) {
   net::GemmTile t;
   unsigned tn = 0;
-  char shared = 0;
-  int got = std::sscanf(s.c_str(), "%ux%u/%ux%u%c", &t.lx, &t.ly, &t.tm, &tn, &shared);
-  if (got < 4 || tn % 4 || !tn || !t.tm || (got == 5 && shared != 's'))
-    throw std::invalid_argument("--tile '" + s + "': expected LXxLY/TMxTN[s] with TN a multiple of 4 (s: shared A loads), e.g. 8x1/8x8s");
+  char extra = 0;
+  if (std::sscanf(s.c_str(), "%ux%u/%ux%u%c", &t.lx, &t.ly, &t.tm, &tn, &extra) != 4 || tn % 4 || !tn || !t.tm ||
+      !t.lx || !t.ly)
+    throw std::invalid_argument("--tile '" + s + "': expected LXxLY/TMxTN with TN a multiple of 4, e.g. 16x1/16x16");
   t.tn4 = tn / 4;
-  t.share_a = shared == 's';
   return t;
 }
 

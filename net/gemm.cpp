@@ -1,5 +1,6 @@
 #include "net/gemm.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace sppnet::net {
@@ -22,21 +23,20 @@ void require_fits(uint64_t elems, const rt::Buffer& buf, const char* operand) {
 }  // namespace
 
 std::string GemmTile::str() const {
-  return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4) +
-         (share_a ? "s" : "");
+  return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4);
 }
 
 GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp, const GemmDims& d) {
-  if (!device.is_cpu() || device.subgroup_size != 8) return {16, 16, 4, 1};
-  // lavapipe: one 8-lane subgroup per workgroup with shared A loads, and the largest register tile that the
-  // product fills (BENCHMARKS.md: loads, not FMAs, bound llvmpipe, so reuse per loaded value is what counts).
+  if (!device.is_cpu()) return {16, 16, 4, 1};
+  // lavapipe: 16 invocations (two 8-lane subgroups) of 16×16 register tiles won the sweep in BENCHMARKS.md; larger
+  // tiles gain little and cost seconds of LLVM compile time per pipeline. Narrow products get narrower tiles.
   auto groups = [&](const GemmTile& t) {
-    uint64_t gx = (d.n + 8 * 4 * t.tn4 - 1) / (8 * 4 * t.tn4), gy = (d.m + t.tm - 1) / t.tm;
-    return gx * gy;
+    uint64_t cols = uint64_t(t.lx) * 4 * t.tn4;
+    return ((d.n + cols - 1) / cols) * ((d.m + t.tm - 1) / t.tm);
   };
-  GemmTile t{8, 1, 32, std::min<uint32_t>(8, (d.n + 31) / 32), true};
-  // Enough workgroups to keep every core busy: shrink rows first, then columns.
-  while (groups(t) < 8 && t.tm > 8) t.tm /= 2;
+  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, 4)};
+  // Enough workgroups to keep every core busy: fewer rows first, then fewer columns per invocation.
+  while (groups(t) < 8 && t.tm > 4) t.tm /= 2;
   while (groups(t) < 8 && t.tn4 > 1) t.tn4 /= 2;
   return t;
 }
@@ -49,9 +49,9 @@ const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
     rt::KernelDesc desc;
     desc.shader = op == GemmOp::NN ? "gemm_nn" : op == GemmOp::NT ? "gemm_nt" : "gemm_tn";
     desc.buffers = 4;
+    desc.texel_bindings = 0b0011;  // A, B
     desc.push_bytes = sizeof(GemmPush);
-    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu},
-                 {8, t.share_a}};
+    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}};
     slot = std::make_unique<rt::Kernel>(ctx_, desc);
   }
   return *slot;
@@ -75,8 +75,6 @@ void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt:
   if (d.lda < (op == GemmOp::TN ? d.m : d.k) || d.ldb < (op == GemmOp::NT ? d.k : d.n) || d.ldc < d.n)
     throw std::invalid_argument("gemm: a leading dimension is smaller than its row");
   if (op == GemmOp::TN && tile.tm % 4) throw std::invalid_argument("gemm: TN needs a row tile that is a multiple of 4");
-  if (tile.share_a && (tile.ly != 1 || tile.lx != 8 || ctx_.info().subgroup_size != 8 || tile.tm % 8))
-    throw std::invalid_argument("gemm: shared A loads need an 8-lane subgroup, tile 8x1 and rows a multiple of 8");
   require_fits(d.a_extent(op), a, "A");
   require_fits(d.b_extent(op), b, "B");
   require_fits(d.c_extent(), c, "C");

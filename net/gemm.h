@@ -16,7 +16,6 @@ namespace sppnet::net {
 struct GemmTile {
   uint32_t lx = 8, ly = 1;  // workgroup size
   uint32_t tm = 4, tn4 = 2; // register tile per invocation: tm rows × 4·tn4 columns
-  bool share_a = false;     // subgroup-shared loads of A (one 8-lane subgroup per workgroup, tm % 8 == 0)
   std::string str() const;
 };
 

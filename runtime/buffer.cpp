@@ -10,8 +10,9 @@
 namespace sppnet::rt {
 namespace {
 
-constexpr VkBufferUsageFlags kUsage =
-    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+constexpr VkBufferUsageFlags kUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+                                      VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+constexpr size_t kTexel = 16;  // one RGBA32F texel: buffers are allocated in whole texels
 
 struct RawBuffer {
   VkBuffer buffer = VK_NULL_HANDLE;
@@ -59,7 +60,7 @@ Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_
                             "-byte maxStorageBufferRange of '" + ctx.info().name + "': use a smaller batch");
   const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
   // Device-local is required; host-visible too only where a device-local type offers it.
-  RawBuffer raw = make_buffer(ctx, bytes, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host);
+  RawBuffer raw = make_buffer(ctx, (bytes + kTexel - 1) / kTexel * kTexel, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host);
   buffer_ = raw.buffer;
   memory_ = raw.memory;
   if ((raw.flags & host) == host) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
@@ -67,8 +68,27 @@ Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_
 
 Buffer::~Buffer() { release(); }
 
+VkBufferView Buffer::vec4_view() const {
+  if (!view_) {
+    uint64_t texels = (bytes_ + kTexel - 1) / kTexel;
+    if (texels > ctx_->info().max_texel_buffer_elements)
+      throw std::length_error("buffer '" + name_ + "' holds " + std::to_string(texels) + " texels, over the " +
+                              std::to_string(ctx_->info().max_texel_buffer_elements) +
+                              " maxTexelBufferElements of '" + ctx_->info().name + "'");
+    VkBufferViewCreateInfo vci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    vci.buffer = buffer_;
+    vci.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    vci.offset = 0;
+    vci.range = texels * kTexel;
+    check(vkCreateBufferView(ctx_->device(), &vci, nullptr, &view_), "vkCreateBufferView");
+  }
+  return view_;
+}
+
 void Buffer::release() {
   if (!ctx_) return;
+  if (view_) vkDestroyBufferView(ctx_->device(), view_, nullptr);
+  view_ = VK_NULL_HANDLE;
   if (mapped_) vkUnmapMemory(ctx_->device(), memory_);
   RawBuffer raw{buffer_, memory_, 0};
   destroy(*ctx_, raw);
@@ -88,6 +108,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
     memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
     mapped_ = std::exchange(o.mapped_, nullptr);
+    view_ = std::exchange(o.view_, VK_NULL_HANDLE);
   }
   return *this;
 }

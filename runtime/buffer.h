@@ -27,6 +27,9 @@ class Buffer {
   const std::string& name() const { return name_; }
   VkBuffer handle() const { return buffer_; }
   bool host_mapped() const { return mapped_ != nullptr; }
+  // The whole buffer as a uniform texel buffer of vec4 (RGBA32F), made on first use. llvmpipe fetches texels with
+  // plain vector gathers, far cheaper than its per-lane loop for storage-buffer loads (BENCHMARKS.md).
+  VkBufferView vec4_view() const;
 
   void upload(const void* data, size_t bytes, size_t offset = 0);
   void download(void* data, size_t bytes, size_t offset = 0) const;
@@ -51,6 +54,7 @@ class Buffer {
   VkBuffer buffer_ = VK_NULL_HANDLE;
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
   void* mapped_ = nullptr;
+  mutable VkBufferView view_ = VK_NULL_HANDLE;
 };
 
 }  // namespace sppnet::rt

@@ -108,6 +108,7 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
                                : "driver version " + std::to_string(props.properties.driverVersion);
   info.subgroup_size = subgroup.subgroupSize;
   info.max_storage_buffer_range = lim.maxStorageBufferRange;
+  info.max_texel_buffer_elements = lim.maxTexelBufferElements;
   info.max_shared_memory = lim.maxComputeSharedMemorySize;
   info.max_push_constants = lim.maxPushConstantsSize;
   info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;

@@ -21,6 +21,7 @@ struct DeviceInfo {
   uint64_t device_local_bytes = 0;
   uint32_t subgroup_size = 0;
   uint64_t max_storage_buffer_range = 0;
+  uint64_t max_texel_buffer_elements = 0;
   uint32_t max_shared_memory = 0;
   uint32_t max_push_constants = 0;
   uint32_t max_workgroup_invocations = 0;

@@ -25,7 +25,8 @@ Kernel::Kernel(Context& ctx, const KernelDesc& desc) : ctx_(&ctx), desc_(desc) {
   try {
     std::vector<VkDescriptorSetLayoutBinding> bindings(desc.buffers);
     for (uint32_t i = 0; i < desc.buffers; ++i)
-      bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+      bindings[i] = {i, texel_binding(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                     VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo dli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dli.bindingCount = desc.buffers;
     dli.pBindings = bindings.data();

@@ -20,7 +20,8 @@ uint32_t spec_float(float v);
 
 struct KernelDesc {
   std::string shader;               // name in shaders/shaders.cmake
-  uint32_t buffers = 0;             // storage buffers, bindings 0..buffers-1
+  uint32_t buffers = 0;             // buffers, bindings 0..buffers-1: storage buffers unless in texel_bindings
+  uint32_t texel_bindings = 0;      // bit i set: binding i is a uniform texel buffer of vec4 (samplerBuffer)
   uint32_t push_bytes = 0;          // size of the push-constant block
   std::vector<SpecConstant> spec;   // specialization constants
 };
@@ -34,6 +35,7 @@ class Kernel {
 
   const std::string& name() const { return desc_.shader; }
   uint32_t buffer_count() const { return desc_.buffers; }
+  bool texel_binding(uint32_t i) const { return desc_.texel_bindings >> i & 1u; }
   uint32_t push_bytes() const { return desc_.push_bytes; }
   VkPipeline pipeline() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }

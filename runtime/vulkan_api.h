@@ -31,6 +31,8 @@
   X(vkAllocateMemory)                           \
   X(vkFreeMemory)                               \
   X(vkBindBufferMemory)                         \
+  X(vkCreateBufferView)                         \
+  X(vkDestroyBufferView)                        \
   X(vkMapMemory)                                \
   X(vkUnmapMemory)                              \
   X(vkCreateShaderModule)                       \

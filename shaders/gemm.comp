@@ -7,12 +7,12 @@
 // dimension, so leading dimensions and offsets must be multiples of 4 floats (the caller pads; padding may hold
 // anything: it never reaches a stored result). K need not be a multiple of 4: the tail k's are masked to zero.
 //
-// Why this shape on lavapipe: llvmpipe turns every SSBO load into a loop over the 8 SIMD lanes, so the cost is per
-// load instruction, nearly regardless of width; vec4 loads and a register tile that reuses each loaded value
-// TM or 4·TN4 times are what keep the FMA units busy. On GPUs the same source runs with larger workgroups.
+// Why this shape on lavapipe (BENCHMARKS.md): llvmpipe turns every storage-buffer load into a branchy loop over the
+// 8 SIMD lanes but a texel fetch into a plain gather, so A and B are texel buffers; a register tile reuses each
+// loaded value TM or 4·TN4 times, and k innermost keeps spilled accumulators' traffic low. GPUs run the same source
+// with their own tile.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
-#extension GL_KHR_shader_subgroup_ballot : enable
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const uint TM = 4;       // rows of C per invocation (multiple of 4 for OP_TN)
@@ -21,13 +21,13 @@ layout(constant_id = 4) const bool BIAS = false;        // C += bias[n]
 layout(constant_id = 5) const bool ACCUMULATE = false;  // C += previous C (β = 1)
 layout(constant_id = 6) const bool RELU = false;        // C = max(C, 0) after bias/accumulate
 layout(constant_id = 7) const uint FIXED_K = 0;         // >0: K known at pipeline creation (loop fully unrolled)
-// SHARE_A: the workgroup is one subgroup of LX lanes (LY = 1) that all need the same TM rows of A. Instead of every
-// lane loading the same values, lane l loads a distinct eighth of the A fragment and subgroupBroadcast hands each
-// value to all lanes. Needs TM % 8 == 0 and a subgroup of exactly 8 lanes (lavapipe's).
-layout(constant_id = 8) const bool SHARE_A = false;
 
-layout(std430, binding = 0) readonly buffer BufA { vec4 a4[]; };
-layout(std430, binding = 1) readonly buffer BufB { vec4 b4[]; };
+// A and B are read as uniform texel buffers of vec4: llvmpipe turns texel fetches into plain vector gathers, while
+// every storage-buffer load becomes a branchy loop over the lanes (BENCHMARKS.md).
+layout(binding = 0) uniform samplerBuffer texA;
+layout(binding = 1) uniform samplerBuffer texB;
+#define a4(i) texelFetch(texA, int(i))
+#define b4(i) texelFetch(texB, int(i))
 layout(std430, binding = 2) buffer BufC { float c[]; };
 layout(std430, binding = 3) readonly buffer BufBias { float bias[]; };
 
@@ -44,8 +44,7 @@ void main() {
   const uint K = FIXED_K > 0 ? FIXED_K : p.k;
   const uint row0 = (gl_WorkGroupID.y * gl_WorkGroupSize.y + gl_LocalInvocationID.y) * TM;
   const uint col0 = (gl_WorkGroupID.x * gl_WorkGroupSize.x + gl_LocalInvocationID.x) * TNC;
-  const uint lane = gl_SubgroupInvocationID;
-  // No early return: with SHARE_A every lane must take part in the loads of its subgroup.
+  if (row0 >= p.m || col0 >= p.n) return;
 
   float acc[TM][TNC];
   [[unroll]] for (uint i = 0; i < TM; ++i)
@@ -59,54 +58,28 @@ void main() {
     float a[TM][4];
     vec4 b[4][TN4];
 #if defined(OP_NN) || defined(OP_NT)
-    if (SHARE_A) {
-      // Lane l loads row 8j+l of the fragment (4 k's); row 8j+r comes from lane r.
-      [[unroll]] for (uint j = 0; j < TM / 8; ++j) {
-        vec4 v = a4[(p.a_off + min(row0 + 8 * j + lane, p.m - 1) * p.lda + k0) / 4];
-        // subgroupBroadcast needs a constant lane: spelled out for lanes 0..7.
-#define SHARE_ROW(r) a[8 * j + r][0] = subgroupBroadcast(v.x, r); a[8 * j + r][1] = subgroupBroadcast(v.y, r); \
-                     a[8 * j + r][2] = subgroupBroadcast(v.z, r); a[8 * j + r][3] = subgroupBroadcast(v.w, r);
-        SHARE_ROW(0) SHARE_ROW(1) SHARE_ROW(2) SHARE_ROW(3) SHARE_ROW(4) SHARE_ROW(5) SHARE_ROW(6) SHARE_ROW(7)
-#undef SHARE_ROW
-      }
-    } else {
-      [[unroll]] for (uint i = 0; i < TM; ++i) {
-        vec4 v = a4[(p.a_off + rows[i] * p.lda + k0) / 4];
-        a[i][0] = v.x; a[i][1] = v.y; a[i][2] = v.z; a[i][3] = v.w;
-      }
+    [[unroll]] for (uint i = 0; i < TM; ++i) {
+      vec4 v = a4((p.a_off + rows[i] * p.lda + k0) / 4);
+      a[i][0] = v.x; a[i][1] = v.y; a[i][2] = v.z; a[i][3] = v.w;
     }
 #else  // OP_TN: A is K×M, contiguous along m
-    if (SHARE_A) {
-      // Lane l loads k = k0 + l/2, rows 8j + 4(l%2) .. +3; value (k0+kk, row 8j+4h+c) comes from lane 2kk+h.
-      uint kr = min(k0 + lane / 2, K - 1);
-      [[unroll]] for (uint j = 0; j < TM / 8; ++j) {
-        vec4 v = a4[(p.a_off + kr * p.lda + min(row0 + 8 * j + 4 * (lane % 2), p.lda - 4)) / 4];
-#define SHARE_K(kk, h) a[8 * j + 4 * h][kk] = subgroupBroadcast(v.x, 2 * kk + h);     \
-                       a[8 * j + 4 * h + 1][kk] = subgroupBroadcast(v.y, 2 * kk + h); \
-                       a[8 * j + 4 * h + 2][kk] = subgroupBroadcast(v.z, 2 * kk + h); \
-                       a[8 * j + 4 * h + 3][kk] = subgroupBroadcast(v.w, 2 * kk + h);
-        SHARE_K(0, 0) SHARE_K(0, 1) SHARE_K(1, 0) SHARE_K(1, 1) SHARE_K(2, 0) SHARE_K(2, 1) SHARE_K(3, 0) SHARE_K(3, 1)
-#undef SHARE_K
-      }
-    } else {
-      [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
-        uint kr = min(k0 + kk, K - 1);
-        [[unroll]] for (uint i = 0; i < TM; i += 4) {
-          vec4 v = a4[(p.a_off + kr * p.lda + min(row0 + i, p.lda - 4)) / 4];
-          a[i][kk] = v.x; a[i + 1][kk] = v.y; a[i + 2][kk] = v.z; a[i + 3][kk] = v.w;
-        }
+    [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
+      uint kr = min(k0 + kk, K - 1);
+      [[unroll]] for (uint i = 0; i < TM; i += 4) {
+        vec4 v = a4((p.a_off + kr * p.lda + min(row0 + i, p.lda - 4)) / 4);
+        a[i][kk] = v.x; a[i + 1][kk] = v.y; a[i + 2][kk] = v.z; a[i + 3][kk] = v.w;
       }
     }
 #endif
 #if defined(OP_NN) || defined(OP_TN)
     [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
       uint kr = min(k0 + kk, K - 1);
-      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4[(p.b_off + kr * p.ldb + min(col0 + 4 * j, p.ldb - 4)) / 4];
+      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4((p.b_off + kr * p.ldb + min(col0 + 4 * j, p.ldb - 4)) / 4);
     }
 #else  // OP_NT: B is N×K, contiguous along k
     [[unroll]] for (uint j = 0; j < TN4; ++j) {
       vec4 col[4];
-      [[unroll]] for (uint jj = 0; jj < 4; ++jj) col[jj] = b4[(p.b_off + min(col0 + 4 * j + jj, p.n - 1) * p.ldb + k0) / 4];
+      [[unroll]] for (uint jj = 0; jj < 4; ++jj) col[jj] = b4((p.b_off + min(col0 + 4 * j + jj, p.n - 1) * p.ldb + k0) / 4);
       b[0][j] = vec4(col[0].x, col[1].x, col[2].x, col[3].x);
       b[1][j] = vec4(col[0].y, col[1].y, col[2].y, col[3].y);
       b[2][j] = vec4(col[0].z, col[1].z, col[2].z, col[3].z);
@@ -127,7 +100,6 @@ void main() {
       }
   }
 
-  if (row0 >= p.m || col0 >= p.n) return;
   [[unroll]] for (uint i = 0; i < TM; ++i) {
     uint row = row0 + i;
     if (row >= p.m) break;

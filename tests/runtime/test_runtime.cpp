@@ -21,7 +21,7 @@ struct AddPush {
 };
 
 rt::KernelDesc add_kernel(float scale = 1.0f) {
-  return {"selftest_add", 2, sizeof(AddPush), {{0, 64}, {1, rt::spec_float(scale)}}};
+  return {"selftest_add", 2, 0, sizeof(AddPush), {{0, 64}, {1, rt::spec_float(scale)}}};
 }
 
 using Runtime = VulkanTest;
@@ -117,7 +117,7 @@ TEST_F(Runtime, MisuseOfKernelsIsReported) {
   EXPECT_THROW(rec.dispatch(k, {&X, &X}, uint32_t(3), {1, 1, 1}), std::invalid_argument);         // push size
   EXPECT_THROW(rec.dispatch(k, {&X, &X}, AddPush{16, 1.f}, {0, 1, 1}), std::invalid_argument);   // no groups
   EXPECT_THROW(rt::shader("no_such_kernel"), std::out_of_range);
-  EXPECT_THROW(rt::Kernel(ctx, rt::KernelDesc{"no_such_kernel", 1, 0, {}}), std::out_of_range);
+  EXPECT_THROW(rt::Kernel(ctx, rt::KernelDesc{"no_such_kernel", 1, 0, 0, {}}), std::out_of_range);
 }
 
 TEST_F(Runtime, ValidationMessagesAreCollected) {
