@@ -64,7 +64,7 @@ class DeviceProduct {
     const bool split_k = g.op == net::GemmOp::TN;
     const uint64_t per_row = split_k ? std::max(d.lda, d.ldb) : std::max(d.lda, d.ldc);
     uint32_t total = split_k ? d.k : d.m;
-    uint32_t step = uint32_t(std::min<uint64_t>(total, limit / per_row)) / 4 * 4;
+    uint32_t step = uint32_t(std::min<uint64_t>(total, limit / per_row));
     if (step == 0) throw std::length_error(g.layer + ": one row exceeds maxStorageBufferRange");
     if (split_k) c_.push_back(std::make_unique<rt::Buffer>(ctx, d.c_extent() * 4, "C"));
     for (uint32_t first = 0; first < total; first += step) {

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Runs sppnet's benchmarks on a machine that has a GPU driver but no package registry (and maybe no Vulkan loader).
+#
+#   scripts/device-bench.sh --build      # here: build the lean, portable binary into build-portable/
+#   scripts/device-bench.sh [ARGS…]      # there: find a loader and the driver's ICD, list devices, run
+#                                        #   `sppnet-bench bench gemm` (ARGS replace the default "bench gemm")
+#
+# The binary (apps/sppnet-bench) links only the runtime and net: Vulkan is opened at run time, libstdc++ is static,
+# and libgomp travels in build-portable/lib. A loader can travel as Debian's libvulkan1 .deb in .gl/ (it is
+# unpacked into a temporary folder, never into /).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=build-portable
+
+if [ "${1:-}" = "--build" ]; then
+  cmake -S . -B "$out" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSPPNET_NATIVE=OFF >/dev/null
+  cmake --build "$out" -j2 --target sppnet-bench
+  mkdir -p "$out/lib"
+  cp -L "$(g++ -print-file-name=libgomp.so.1)" "$out/lib/"
+  echo "built $out/apps/sppnet-bench (carry $out to the device machine)"
+  exit 0
+fi
+
+bin="$out/apps/sppnet-bench"
+[ -x "$bin" ] || { echo "error: $bin missing: run scripts/device-bench.sh --build first" >&2; exit 2; }
+export LD_LIBRARY_PATH="$PWD/$out/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+
+# A Vulkan loader: the system's, else one unpacked from a carried .deb.
+if ! ldconfig -p 2>/dev/null | grep -q 'libvulkan.so.1 '; then
+  deb=$(ls .gl/libvulkan1_*.deb 2>/dev/null | head -n 1 || true)
+  [ -n "$deb" ] || { echo "error: no Vulkan loader here and no .gl/libvulkan1_*.deb to unpack" >&2; exit 2; }
+  tmp=$(mktemp -d)
+  dpkg -x "$deb" "$tmp"
+  export SPPNET_VULKAN_LOADER=$(find "$tmp" -name 'libvulkan.so.1*' -type f | head -n 1)
+  echo "loader: $SPPNET_VULKAN_LOADER (from $deb)"
+fi
+
+# The driver's ICD manifest, where the loader would not look by itself.
+if [ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ]; then
+  for icd in /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json /usr/share/vulkan/icd.d/nvidia_icd.json \
+             /etc/vulkan/icd.d/nvidia_icd.json; do
+    if [ -f "$icd" ]; then export VK_DRIVER_FILES=$icd; echo "ICD: $icd"; break; fi
+  done
+fi
+
+lscpu 2>/dev/null | grep -E 'Model name|^CPU\(s\)' || true
+"$bin" devices
+if [ $# -gt 0 ]; then "$bin" "$@"; else "$bin" bench gemm; fi
