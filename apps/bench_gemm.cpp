@@ -102,6 +102,12 @@ class DeviceProduct {
     return c;
   }
   size_t dispatches() const { return pieces_.size(); }
+  // GPU time of the last run from timestamps (profiling only), summed over the pieces.
+  double gpu_ms() const {
+    double ms = 0;
+    for (const rt::Timing& t : rec_.timings()) ms += t.ms;
+    return ms;
+  }
 
  private:
   struct Piece { uint32_t first, len; };
@@ -162,12 +168,17 @@ int bench_gemm(const BenchGemmOptions& o) {
     vk_time += vk_s * g.count;
     eigen_time += eigen_s * g.count;
     flops += f * g.count;
-    shapes.push_back({{"layer", g.layer}, {"op", net::gemm_op_name(g.op)}, {"m", d.m}, {"n", d.n}, {"k", d.k},
-                      {"count", g.count}, {"vk_gflops", vk_gf}, {"eigen_gflops", eigen_gf},
-                      {"ratio", vk_gf / eigen_gf}, {"max_rel_err", err}});
-    if (!o.json)
-      std::printf("%-22s %3s %6u %5u %6u %9.2f %9.2f %7.3f %9.1e\n", g.layer.c_str(), net::gemm_op_name(g.op), d.m,
+    nlohmann::json row = {{"layer", g.layer}, {"op", net::gemm_op_name(g.op)}, {"m", d.m}, {"n", d.n},
+                          {"k", d.k}, {"count", g.count}, {"vk_gflops", vk_gf}, {"eigen_gflops", eigen_gf},
+                          {"ratio", vk_gf / eigen_gf}, {"max_rel_err", err}};
+    if (ctx.profiling()) row["gpu_ms"] = dev.gpu_ms();
+    shapes.push_back(row);
+    if (!o.json) {
+      std::printf("%-22s %3s %6u %5u %6u %9.2f %9.2f %7.3f %9.1e", g.layer.c_str(), net::gemm_op_name(g.op), d.m,
                   d.n, d.k, vk_gf, eigen_gf, vk_gf / eigen_gf, err);
+      if (ctx.profiling()) std::printf("  gpu %.3f ms in %zu dispatch(es)", dev.gpu_ms(), dev.dispatches());
+      std::printf("\n");
+    }
   }
   // FLOP-weighted over a training step: total flops over total time, each side.
   double weighted = vk_time > 0 ? eigen_time / vk_time : 0;

@@ -63,7 +63,7 @@ Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_
   RawBuffer raw = make_buffer(ctx, (bytes + kTexel - 1) / kTexel * kTexel, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host);
   buffer_ = raw.buffer;
   memory_ = raw.memory;
-  if ((raw.flags & host) == host) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+  if ((raw.flags & host) == host && !ctx.force_staging()) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
 }
 
 Buffer::~Buffer() { release(); }

@@ -166,7 +166,8 @@ std::vector<DeviceInfo> Context::list_devices() {
 
 Context::Context(const ContextOptions& options)
     : validation_(options.validation || env_flag("SPPNET_VALIDATION")),
-      profile_(options.profile || env_flag("SPPNET_PROFILE")) {
+      profile_(options.profile || env_flag("SPPNET_PROFILE")),
+      force_staging_(options.force_staging) {
   load_vulkan_loader();
   if (validation_ && !has_layer(kValidationLayer))
     throw VulkanUnavailable(

@@ -35,6 +35,7 @@ struct ContextOptions {
   std::optional<uint32_t> device;  // index into list_devices(); default: $SPPNET_DEVICE, else the first GPU
   bool validation = false;         // also on when $SPPNET_VALIDATION=1
   bool profile = false;            // timestamp queries around every dispatch (also $SPPNET_PROFILE=1)
+  bool force_staging = false;      // never map buffers, always copy through staging (as on discrete GPUs); tests
 };
 
 class Context {
@@ -50,6 +51,7 @@ class Context {
   const DeviceInfo& info() const { return info_; }
   bool profiling() const { return profile_; }
   bool validation_enabled() const { return validation_; }
+  bool force_staging() const { return force_staging_; }
 
   VkInstance instance() const { return instance_; }
   VkPhysicalDevice physical_device() const { return physical_; }
@@ -77,6 +79,7 @@ class Context {
 
   bool validation_ = false;
   bool profile_ = false;
+  bool force_staging_ = false;
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -53,6 +53,26 @@ TEST_F(Runtime, BufferRoundTripIsExact) {
   EXPECT_EQ(back[12], data[12]);
 }
 
+TEST(RuntimeStaging, UploadsAndDownloadsThroughStagingBuffers) {
+  // The path a discrete GPU takes (device-local memory the host cannot map), forced on any device.
+  rt::ContextOptions o;
+  o.validation = true;
+  o.force_staging = true;
+  rt::Context staged(o);
+  auto data = random_vector<float>(777, 9);
+  rt::Buffer buf(staged, data.size() * 4, "staged");
+  EXPECT_FALSE(buf.host_mapped());
+  buf.upload(std::span<const float>(data));
+  std::vector<float> part(5);
+  buf.download(std::span<float>(part), 100);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(part[i], data[100 + i]);
+  std::vector<float> back(data.size());
+  buf.download(std::span<float>(back));
+  EXPECT_EQ(back, data);
+  EXPECT_TRUE(staged.validation_messages().empty());
+  staged.clear_validation_messages();
+}
+
 TEST_F(Runtime, BufferMisuseIsReported) {
   rt::Buffer buf(ctx, 16, "small");
   std::vector<float> five(5);
