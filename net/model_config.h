@@ -1,0 +1,52 @@
+#pragma once
+// The shape of an SPP-Net (paper §3, Table 1): three branches of four 1×1 convolutions (Linear → ReLU → BatchNorm
+// per cell), max pooling at pyramid levels 0/1/2, fc6/fc7, two 40-D heads, translation (3) and quaternion (4).
+// One source of truth for layer sizes: the trainer, the parameter count and the benchmarks all read it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sppnet::net {
+
+// Which pooling levels feed fc6 (the paper's architecture ablation, Fig. "comparison3").
+enum class Pooling {
+  Spp,     // levels 0 + 1 + 2, each from its own branch: 512 + 4·128 + 16·32 = 1536 features
+  Single,  // level 0 only (branch 0, global max): 512 features
+  Multi,   // level 2 only (branch 2, 4×4 bins): 16·32 = 512 features
+};
+Pooling parse_pooling(const std::string& name);  // "spp" | "single" | "multi"; throws std::invalid_argument
+const char* pooling_name(Pooling p);
+
+constexpr int kInputChannels = 133;  // 128-D descriptor + in-cell position (2) + sin θ, cos θ + log(1+s)
+
+struct ModelConfig {
+  int grid = 16;          // G: 16 indoor, 32 outdoor
+  // Parameter multiplier of the paper's size study (Tables 4–5): 0.25 halves and 4 doubles every channel count of
+  // the convolutions and fully connected layers (the 40-D heads stay). 1 is the paper's network.
+  double width = 1.0;
+  Pooling pooling = Pooling::Spp;
+
+  void validate() const;  // throws std::invalid_argument naming the bad field
+};
+
+struct LayerShape {
+  std::string name;   // "conv<branch>/<depth>", "fc6", "fc7", "fc8_t", "fc8_q", "pose_t", "pose_q"
+  int in = 0, out = 0;
+  bool per_cell = false;   // a 1×1 convolution applied to every grid cell (followed by ReLU and BatchNorm)
+  bool relu = false;       // ReLU after the layer (all but the pose outputs)
+  int branch = -1;         // 0..2 for convolutions
+};
+
+struct BranchShape {
+  int index = 0;   // 0..2
+  int level = 0;   // pyramid level pooled from this branch
+  int channels = 0;
+};
+
+std::vector<BranchShape> model_branches(const ModelConfig& c);
+std::vector<LayerShape> model_layers(const ModelConfig& c);
+int pooled_features(const ModelConfig& c);
+// Weights, biases, BatchNorm γ/β and the two loss log-variances: 3,055,569 for the paper's network.
+int64_t parameter_count(const ModelConfig& c);
+
+}  // namespace sppnet::net
