@@ -1,0 +1,52 @@
+#pragma once
+// CPU twin of shaders/spp_pool.comp (to be written): one level of the spatial pyramid, max pooling of a
+// channels-last (batch·grid·grid × ch) map into 2^level × 2^level bins per view, as max_pool2d(y, grid >> level).
+#include <cassert>
+#include <cstddef>
+#include <cstdint>
+
+namespace sppnet::net::reference {
+
+// y and argmax are batch × (b·b·ch), b = 2^level, index view·(b·b·ch) + (by·b + bx)·ch + c. argmax holds the input
+// row (view·G·G + cy·G + cx) of the winner; on ties the lowest row wins, so kernels must scan in the same order or
+// break ties by row.
+template <class T>
+void spp_pool_forward(size_t batch, size_t grid, size_t ch, int level, const T* x, T* y, int32_t* argmax) {
+  const size_t b = size_t(1) << level, cell = grid / b;
+  assert(cell * b == grid && "the grid must split evenly into the level's bins");
+  for (size_t v = 0; v < batch; ++v)
+    for (size_t by = 0; by < b; ++by)
+      for (size_t bx = 0; bx < b; ++bx)
+        for (size_t c = 0; c < ch; ++c) {
+          const size_t out = v * b * b * ch + (by * b + bx) * ch + c;
+          size_t best = v * grid * grid + by * cell * grid + bx * cell;
+          // Rows ascend in this scan (y outer, x inner), so a strict > keeps the lowest row on ties.
+          for (size_t cy = by * cell; cy < (by + 1) * cell; ++cy)
+            for (size_t cx = bx * cell; cx < (bx + 1) * cell; ++cx) {
+              const size_t row = v * grid * grid + cy * grid + cx;
+              if (x[row * ch + c] > x[best * ch + c]) best = row;
+            }
+          y[out] = x[best * ch + c];
+          argmax[out] = int32_t(best);
+        }
+}
+
+// dx (batch·grid·grid × ch) is overwritten: zero except dy routed to each unit's winning row.
+template <class T>
+void spp_pool_backward(size_t batch, size_t grid, size_t ch, int level, const T* dy, const int32_t* argmax,
+                       T* dx) {
+  const size_t b = size_t(1) << level, units = batch * b * b * ch;
+  for (size_t i = 0; i < batch * grid * grid * ch; ++i) dx[i] = T(0);
+  for (size_t i = 0; i < units; ++i) dx[size_t(argmax[i]) * ch + i % ch] += dy[i];
+}
+
+// counts[row] += the number of units (bin, channel) that row wins at this level. Accumulates across levels; the
+// caller zeroes counts. A row with count 0 gets no gradient from the pyramid.
+inline void spp_contributions(size_t batch, size_t grid, size_t ch, int level, const int32_t* argmax,
+                              int32_t* counts) {
+  (void)grid;  // the winners already name rows; kept for a signature parallel to the kernels
+  const size_t b = size_t(1) << level, units = batch * b * b * ch;
+  for (size_t i = 0; i < units; ++i) ++counts[argmax[i]];
+}
+
+}  // namespace sppnet::net::reference
