@@ -1,0 +1,38 @@
+#pragma once
+// CPU twin of shaders/dropout.comp (to be written). The mask is a pure function of (seed, step, index), so the
+// shader recomputes it bit-exactly in the backward pass instead of storing it, and a run reproduces from its seed.
+#include <cstddef>
+#include <cstdint>
+
+namespace sppnet::net::reference {
+
+// lowbias32 (Chris Wellons' hash-prospector): a cheap 32-bit mixer with good avalanche, easy to write in GLSL.
+inline uint32_t hash32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+// Keep unit `index` of training step `step`? u is the top 24 bits of the hash as a float in [0, 1), exact in
+// float32 so CPU and GPU agree; drop with probability p.
+inline bool dropout_keep(uint32_t seed, uint32_t step, uint32_t index, float p) {
+  const uint32_t h = hash32((index * 0x9E3779B1U) ^ hash32(seed ^ (step * 0x85EBCA77U)));
+  const float u = float(h >> 8) * (1.0f / 16777216.0f);
+  return u >= p;
+}
+
+// Inverted dropout: kept units are scaled by 1/(1 − p) so inference needs no rescaling.
+template <class T>
+void dropout_forward(size_t n, const T* x, uint32_t seed, uint32_t step, float p, T* y) {
+  for (size_t i = 0; i < n; ++i) y[i] = dropout_keep(seed, step, uint32_t(i), p) ? x[i] / (T(1) - T(p)) : T(0);
+}
+
+template <class T>
+void dropout_backward(size_t n, const T* dy, uint32_t seed, uint32_t step, float p, T* dx) {
+  for (size_t i = 0; i < n; ++i) dx[i] = dropout_keep(seed, step, uint32_t(i), p) ? dy[i] / (T(1) - T(p)) : T(0);
+}
+
+}  // namespace sppnet::net::reference
