@@ -5,3 +5,4 @@ sppnet_gtest(test_reference
   test_reference_relu.cpp test_reference_batchnorm.cpp test_reference_spp_pool.cpp test_reference_dropout.cpp
   test_reference_pose_loss.cpp test_reference_adam.cpp
   LIBS sppnet_net)
+sppnet_gtest(test_elementwise test_elementwise.cpp LIBS sppnet_net)

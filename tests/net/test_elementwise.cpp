@@ -1,0 +1,105 @@
+// shaders/relu_backward.comp, dropout.comp and adam.comp against their CPU twins in net/reference/.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "net/elementwise.h"
+#include "net/reference/adam.h"
+#include "net/reference/dropout.h"
+#include "net/reference/relu.h"
+#include "net/step_state.h"
+#include "tests/support/random.h"
+#include "tests/support/vulkan_test.h"
+
+namespace sppnet::test {
+namespace {
+
+using Elementwise = VulkanTest;
+
+rt::Buffer device_copy(rt::Context& ctx, const std::vector<float>& v, const char* name) {
+  rt::Buffer b(ctx, v.size() * 4, name);
+  b.upload(std::span<const float>(v));
+  return b;
+}
+
+std::vector<float> host_copy(const rt::Buffer& b, size_t n) {
+  std::vector<float> v(n);
+  b.download(std::span<float>(v));
+  return v;
+}
+
+TEST_F(Elementwise, ReluBackwardMatchesTwinInPlace) {
+  const uint32_t n = 1001;
+  auto y = random_vector<float>(n, 1), dy = random_vector<float>(n, 2);
+  for (float& v : y) v = std::max(v, 0.f);  // a ReLU output: about half exact zeros
+  std::vector<float> want(n);
+  net::reference::relu_backward<float>(n, y.data(), dy.data(), want.data());
+  rt::Buffer Y = device_copy(ctx, y, "y"), DY = device_copy(ctx, dy, "dy");
+  net::Elementwise ops(ctx);
+  rt::Recording rec(ctx);
+  ops.relu_backward(rec, n, Y, DY, DY);  // dx aliases dy, as the trainer uses it
+  rec.run();
+  EXPECT_EQ(host_copy(DY, n), want);
+}
+
+TEST_F(Elementwise, DropoutMaskIsBitExactAndAdvancesWithTheStep) {
+  const uint32_t n = 4099, seed = 1234;
+  const float p = 0.5f;
+  auto x = random_vector<float>(n, 3, 0.5f, 2.0f);  // never zero, so a zero output means "dropped"
+  rt::Buffer X = device_copy(ctx, x, "x"), Y(ctx, n * 4, "y"), state(ctx, sizeof(net::StepState), "state");
+  net::Elementwise ops(ctx);
+  rt::Recording rec(ctx);
+  ops.dropout(rec, n, X, Y, state, seed, p);
+  rec.finish();
+  for (uint32_t step : {1u, 2u, 77u}) {
+    net::StepState s;
+    s.step = step;
+    state.upload(&s, sizeof s);
+    rec.run();  // the same recording, a new mask per step
+    auto got = host_copy(Y, n);
+    std::vector<float> want(n);
+    net::reference::dropout_forward<float>(n, x.data(), seed, step, p, want.data());
+    size_t kept = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      ASSERT_EQ(got[i] == 0.f, want[i] == 0.f) << "mask differs at " << i << " in step " << step;
+      EXPECT_NEAR(got[i], want[i], 1e-6f * std::fabs(want[i]));
+      kept += got[i] != 0.f;
+    }
+    EXPECT_NEAR(double(kept) / n, 1.0 - p, 0.05);
+  }
+  EXPECT_THROW(ops.dropout(rec, n, X, Y, state, seed, 1.0f), std::invalid_argument);
+}
+
+TEST_F(Elementwise, AdamFollowsTwinOverSeveralSteps) {
+  const uint32_t n = 777;
+  auto w = random_vector<float>(n, 4), m = random_vector<float>(n, 5, -0.1f, 0.1f),
+       v = random_vector<float>(n, 6, 0.f, 0.01f);
+  rt::Buffer W = device_copy(ctx, w, "w"), M = device_copy(ctx, m, "m"), V = device_copy(ctx, v, "v"),
+             G(ctx, n * 4, "g"), state(ctx, sizeof(net::StepState), "state");
+  net::AdamSettings settings;
+  settings.weight_decay = 1e-2f;  // large enough to matter in the comparison
+  net::Elementwise ops(ctx);
+  rt::Recording rec(ctx);
+  ops.adam(rec, n, W, G, M, V, state, settings);
+  net::reference::AdamParams ref;
+  ref.weight_decay = settings.weight_decay;
+  for (uint32_t step = 1; step <= 3; ++step) {
+    auto g = random_vector<float>(n, 10 + step);
+    G.upload(std::span<const float>(g));
+    net::StepState s;
+    s.step = step;
+    s.lr = ref.lr = 1e-2f / float(step);
+    state.upload(&s, sizeof s);
+    rec.run();
+    net::reference::adam_step<float>(n, w.data(), g.data(), m.data(), v.data(), ref, step);
+  }
+  auto gw = host_copy(W, n), gm = host_copy(M, n), gv = host_copy(V, n);
+  for (uint32_t i = 0; i < n; ++i) {
+    ASSERT_NEAR(gw[i], w[i], 1e-5f * std::max(1.f, std::fabs(w[i]))) << i;
+    ASSERT_NEAR(gm[i], m[i], 1e-6f) << i;
+    ASSERT_NEAR(gv[i], v[i], 1e-6f * std::max(1.f, v[i])) << i;
+  }
+}
+
+}  // namespace
+}  // namespace sppnet::test
