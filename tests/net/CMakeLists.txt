@@ -6,3 +6,4 @@ sppnet_gtest(test_reference
   test_reference_pose_loss.cpp test_reference_adam.cpp
   LIBS sppnet_net)
 sppnet_gtest(test_elementwise test_elementwise.cpp LIBS sppnet_net)
+sppnet_gtest(test_spp_pool test_spp_pool.cpp LIBS sppnet_net)

@@ -1,0 +1,71 @@
+#include "net/spp_pool.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace sppnet::net {
+namespace {
+
+struct SppPush {
+  uint32_t batch, grid, ch, ld, level, y_ld, y_off;
+};
+
+SppPush push_of(const SppLevelShape& s) { return {s.batch, s.grid, s.ch, s.ld, s.level, s.y_ld, s.y_off}; }
+
+std::array<uint32_t, 3> groups_for(uint64_t n) { return {uint32_t((n + 63) / 64), 1, 1}; }
+
+void require(const rt::Buffer& b, uint64_t elems, const char* what) {
+  if (elems * 4 > b.bytes())
+    throw std::invalid_argument(std::string("spp_pool: ") + what + " buffer '" + b.name() + "' needs " +
+                                std::to_string(elems) + " elements");
+}
+
+}  // namespace
+
+SppLevelShape SppLevelShape::resolved() const {
+  SppLevelShape s = *this;
+  if (!s.ld) s.ld = (ch + 3) / 4 * 4;
+  if (!s.y_ld) s.y_ld = bins() * ch;
+  if (s.grid == 0 || (s.grid >> s.level) << s.level != s.grid || (s.grid >> s.level) == 0)
+    throw std::invalid_argument("spp_pool: grid " + std::to_string(grid) + " does not split into 2^" +
+                                std::to_string(level) + " bins per side");
+  if (s.ld % 4 || s.ld < s.ch) throw std::invalid_argument("spp_pool: row stride must be a multiple of 4 ≥ ch");
+  if (s.y_off + bins() * ch > s.y_ld) throw std::invalid_argument("spp_pool: level does not fit its output rows");
+  return s;
+}
+
+SppPool::SppPool(rt::Context& ctx)
+    : forward_(ctx, {"spp_pool_forward", 3, 0b001, sizeof(SppPush), {}}),
+      backward_(ctx, {"spp_pool_backward", 3, 0, sizeof(SppPush), {}}),
+      contributions_(ctx, {"spp_contributions", 2, 0, sizeof(SppPush), {}}) {}
+
+void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& x, const rt::Buffer& y,
+                      const rt::Buffer& argmax) {
+  SppLevelShape s = shape.resolved();
+  require(x, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input");
+  require(y, uint64_t(s.batch) * s.y_ld, "output");
+  require(argmax, s.units(), "argmax");
+  rec.dispatch(forward_, {&x, &y, &argmax}, push_of(s), groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4)),
+               "spp_pool_forward L" + std::to_string(s.level));
+}
+
+void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& dy, const rt::Buffer& argmax,
+                       const rt::Buffer& dx) {
+  SppLevelShape s = shape.resolved();
+  require(dx, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input-gradient");
+  require(dy, uint64_t(s.batch) * s.y_ld, "output-gradient");
+  require(argmax, s.units(), "argmax");
+  rec.fill(dx, 0);
+  rec.dispatch(backward_, {&dy, &argmax, &dx}, push_of(s), groups_for(s.units()),
+               "spp_pool_backward L" + std::to_string(s.level));
+}
+
+void SppPool::contributions(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& argmax,
+                            const rt::Buffer& counts) {
+  SppLevelShape s = shape.resolved();
+  require(argmax, s.units(), "argmax");
+  require(counts, uint64_t(s.batch) * s.grid * s.grid, "counts");
+  rec.dispatch(contributions_, {&argmax, &counts}, push_of(s), groups_for(s.units()), "spp_contributions");
+}
+
+}  // namespace sppnet::net

@@ -1,0 +1,68 @@
+#version 450
+// One level of the spatial pyramid: max pooling of a channels-last (batch·G·G × ch, row stride ld) map into
+// 2^level × 2^level bins per view, written straight into its columns of the concatenated fc6 input (row stride
+// y_ld, first column y_off), with the winning input row of every unit kept for the backward pass and the
+// per-feature contribution maps. CPU twin: net/reference/spp_pool.h.
+//   SPP_FORWARD       one invocation per (view, bin, 4 channels): scan the bin's rows in ascending order, strict >
+//   SPP_BACKWARD      one invocation per unit: dx[winner, c] = dy[unit] (dx zeroed before; a level's winners of one
+//                     channel are distinct rows, so no two units write the same element)
+//   SPP_CONTRIBUTIONS one invocation per unit: counts[winner] += 1
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+layout(local_size_x = 64) in;
+
+layout(push_constant) uniform Push {
+  uint batch, grid, ch, ld;  // input map
+  uint level;
+  uint y_ld, y_off;          // pooled output (or its gradient) inside the concatenated features
+} p;
+
+#if defined(SPP_FORWARD)
+layout(binding = 0) uniform samplerBuffer x4;  // the map as vec4 texels (ld % 4 == 0)
+layout(std430, binding = 1) writeonly buffer Y { float y[]; };
+layout(std430, binding = 2) writeonly buffer Arg { int argmax[]; };
+
+void main() {
+  const uint b = 1u << p.level, cell = p.grid >> p.level, groups = (p.ch + 3) / 4;
+  const uint id = gl_GlobalInvocationID.x;
+  if (id >= p.batch * b * b * groups) return;
+  const uint g = id % groups, bin = (id / groups) % (b * b), view = id / (groups * b * b);
+  const uint by = bin / b, bx = bin % b;
+  const uint first = view * p.grid * p.grid + by * cell * p.grid + bx * cell;
+  vec4 best = texelFetch(x4, int((first * p.ld) / 4 + g));
+  uvec4 arg = uvec4(first);
+  for (uint cy = 0; cy < cell; ++cy)
+    for (uint cx = 0; cx < cell; ++cx) {
+      uint row = first + cy * p.grid + cx;
+      vec4 v = texelFetch(x4, int((row * p.ld) / 4 + g));
+      bvec4 better = greaterThan(v, best);
+      best = mix(best, v, better);
+      arg = mix(arg, uvec4(row), better);
+    }
+  for (uint k = 0; k < 4; ++k) {
+    uint c = 4 * g + k;
+    if (c >= p.ch) break;
+    y[view * p.y_ld + p.y_off + bin * p.ch + c] = best[k];
+    argmax[(view * b * b + bin) * p.ch + c] = int(arg[k]);
+  }
+}
+#elif defined(SPP_BACKWARD)
+layout(std430, binding = 0) readonly buffer DY { float dy[]; };
+layout(std430, binding = 1) readonly buffer Arg { int argmax[]; };
+layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
+
+void main() {
+  const uint b = 1u << p.level, unit = gl_GlobalInvocationID.x;
+  if (unit >= p.batch * b * b * p.ch) return;
+  const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
+  dx[uint(argmax[unit]) * p.ld + c] = dy[view * p.y_ld + p.y_off + within];
+}
+#elif defined(SPP_CONTRIBUTIONS)
+layout(std430, binding = 0) readonly buffer Arg { int argmax[]; };
+layout(std430, binding = 1) buffer Counts { int counts[]; };
+
+void main() {
+  const uint b = 1u << p.level, unit = gl_GlobalInvocationID.x;
+  if (unit < p.batch * b * b * p.ch) atomicAdd(counts[argmax[unit]], 1);
+}
+#endif
