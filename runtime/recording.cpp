@@ -88,7 +88,7 @@ uint32_t Recording::next_query() {
   return queries_++;
 }
 
-void Recording::dispatch(const Kernel& kernel, std::initializer_list<const Buffer*> buffers, const void* push,
+void Recording::dispatch(const Kernel& kernel, std::span<const Buffer* const> buffers, const void* push,
                          uint32_t push_bytes, std::array<uint32_t, 3> groups, std::string label) {
   if (finished_) throw std::logic_error("Recording::dispatch after finish()");
   if (buffers.size() != kernel.buffer_count())

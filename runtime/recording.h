@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,10 +29,20 @@ class Recording {
   Recording& operator=(const Recording&) = delete;
 
   // One dispatch of `kernel` over `groups` workgroups; `buffers` bind to 0..n-1 in order.
+  void dispatch(const Kernel& kernel, std::span<const Buffer* const> buffers, const void* push, uint32_t push_bytes,
+                std::array<uint32_t, 3> groups, std::string label = {});
   void dispatch(const Kernel& kernel, std::initializer_list<const Buffer*> buffers, const void* push,
-                uint32_t push_bytes, std::array<uint32_t, 3> groups, std::string label = {});
+                uint32_t push_bytes, std::array<uint32_t, 3> groups, std::string label = {}) {
+    dispatch(kernel, std::span<const Buffer* const>(buffers.begin(), buffers.size()), push, push_bytes, groups,
+             std::move(label));
+  }
   template <class Push>
   void dispatch(const Kernel& kernel, std::initializer_list<const Buffer*> buffers, const Push& push,
+                std::array<uint32_t, 3> groups, std::string label = {}) {
+    dispatch(kernel, buffers, &push, sizeof(Push), groups, std::move(label));
+  }
+  template <class Push>
+  void dispatch(const Kernel& kernel, std::span<const Buffer* const> buffers, const Push& push,
                 std::array<uint32_t, 3> groups, std::string label = {}) {
     dispatch(kernel, buffers, &push, sizeof(Push), groups, std::move(label));
   }

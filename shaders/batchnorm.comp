@@ -1,0 +1,145 @@
+#version 450
+// BatchNorm1d over the rows of a channels-last map (rows × ch, row stride ld % 4 == 0), PyTorch semantics, in
+// deterministic two-level reductions (row chunks, then chunks) — no float atomics, so a seed reproduces a run.
+// With WEIGHTED, row r stands for weight[r] identical rows (an empty grid cell computed once). CPU twin:
+// net/reference/batchnorm.h. Variants (one -D each):
+//   BN_STATS_PARTIAL   per (chunk, 4 channels): W = Σw, chunk mean, M2 = Σ w (x − mean)²   (two passes over the chunk)
+//   BN_STATS_FINAL     per channel: Chan's combination of the chunks → mean, invstd; running stats (momentum)
+//   BN_APPLY           per (row, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
+//   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
+//   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
+//   BN_GRAD_APPLY      per (row, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ)
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+layout(local_size_x = 64) in;
+layout(constant_id = 0) const bool WEIGHTED = false;
+layout(constant_id = 1) const bool INFER = false;
+layout(constant_id = 2) const uint CHUNK = 256;  // rows per partial reduction
+
+layout(push_constant) uniform Push {
+  uint rows, ch, ld, chunks;
+  float eps, momentum, total;  // total: N = Σ weights (= rows when not weighted)
+} p;
+
+// Binding plan shared by all variants (unused ones are simply not declared by a variant):
+// 0 x (texels) | 1 weight | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var
+// 8 partial sums (three arrays of chunks × ld/4 vec4, back to back) | 9 out (y or dx) | 10 dy (texels)
+// 11 dgamma | 12 dbeta
+layout(binding = 0) uniform samplerBuffer x4;
+layout(std430, binding = 1) readonly buffer Weight { float weight[]; };
+layout(std430, binding = 2) readonly buffer Gamma { float gamma[]; };
+layout(std430, binding = 3) readonly buffer Beta { float beta[]; };
+layout(std430, binding = 4) buffer Mean { float mean_[]; };
+layout(std430, binding = 5) buffer Invstd { float invstd_[]; };
+layout(std430, binding = 6) buffer RunMean { float run_mean[]; };
+layout(std430, binding = 7) buffer RunVar { float run_var[]; };
+layout(std430, binding = 8) buffer Partial { vec4 part[]; };
+layout(std430, binding = 9) writeonly buffer Out { vec4 out4[]; };
+layout(binding = 10) uniform samplerBuffer dy4;
+layout(std430, binding = 11) buffer DGamma { float dgamma[]; };
+layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
+#define part_a(i) part[(i)]
+#define part_b(i) part[p.chunks * (p.ld / 4) + (i)]
+#define part_c(i) part[2 * p.chunks * (p.ld / 4) + (i)]
+
+float row_weight(uint r) { return WEIGHTED ? weight[r] : 1.0; }
+vec4 load4(uint r, uint g) { return texelFetch(x4, int(r * (p.ld / 4) + g)); }
+vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch: unused lanes of the vec4)
+  vec4 v;
+  for (uint k = 0; k < 4; ++k) {
+    uint c = min(4 * g + k, p.ch - 1);
+    v[k] = is_gamma ? gamma[c] : beta[c];
+  }
+  return v;
+}
+vec4 stat4(uint g, bool is_mean) {
+  vec4 v;
+  for (uint k = 0; k < 4; ++k) {
+    uint c = min(4 * g + k, p.ch - 1);
+    if (INFER) v[k] = is_mean ? run_mean[c] : inversesqrt(run_var[c] + p.eps);
+    else v[k] = is_mean ? mean_[c] : invstd_[c];
+  }
+  return v;
+}
+
+void main() {
+  const uint groups = p.ld / 4;
+#if defined(BN_STATS_PARTIAL) || defined(BN_GRAD_PARTIAL)
+  const uint id = gl_GlobalInvocationID.x, g = id % groups, chunk = id / groups;
+  if (chunk >= p.chunks) return;
+  const uint r0 = chunk * CHUNK, r1 = min(p.rows, r0 + CHUNK);
+#if defined(BN_STATS_PARTIAL)
+  float w = 0.0;
+  vec4 sum = vec4(0.0);
+  for (uint r = r0; r < r1; ++r) {
+    float wr = row_weight(r);
+    w += wr;
+    sum += wr * load4(r, g);
+  }
+  vec4 m = w > 0.0 ? sum / w : vec4(0.0);
+  vec4 m2 = vec4(0.0);
+  for (uint r = r0; r < r1; ++r) {
+    vec4 d = load4(r, g) - m;
+    m2 += row_weight(r) * d * d;
+  }
+  part_a(chunk * groups + g) = vec4(w);
+  part_b(chunk * groups + g) = m;
+  part_c(chunk * groups + g) = m2;
+#else
+  vec4 m = stat4(g, true), is = stat4(g, false), db = vec4(0.0), dg = vec4(0.0);
+  for (uint r = r0; r < r1; ++r) {
+    vec4 dy = texelFetch(dy4, int(r * groups + g));
+    db += dy;
+    dg += dy * (load4(r, g) - m) * is;
+  }
+  part_a(chunk * groups + g) = db;
+  part_b(chunk * groups + g) = dg;
+#endif
+#elif defined(BN_STATS_FINAL) || defined(BN_GRAD_FINAL)
+  const uint c = gl_GlobalInvocationID.x;
+  if (c >= p.ch) return;
+  const uint g = c / 4, k = c % 4;
+#if defined(BN_STATS_FINAL)
+  float n = 0.0, m = 0.0, m2 = 0.0;
+  for (uint i = 0; i < p.chunks; ++i) {  // Chan et al.: merge (n, m, m2) with the next chunk's
+    float nb = part_a(i * groups + g)[k], mb = part_b(i * groups + g)[k], m2b = part_c(i * groups + g)[k];
+    if (nb == 0.0) continue;
+    float nab = n + nb, delta = mb - m;
+    m += delta * (nb / nab);
+    m2 += m2b + delta * delta * (n * nb / nab);
+    n = nab;
+  }
+  float var = n > 0.0 ? m2 / n : 0.0;
+  mean_[c] = m;
+  invstd_[c] = inversesqrt(var + p.eps);
+  float unbiased = n > 1.0 ? m2 / (n - 1.0) : var;
+  run_mean[c] = (1.0 - p.momentum) * run_mean[c] + p.momentum * m;
+  run_var[c] = (1.0 - p.momentum) * run_var[c] + p.momentum * unbiased;
+#else
+  float db = 0.0, dg = 0.0;
+  for (uint i = 0; i < p.chunks; ++i) {
+    db += part_a(i * groups + g)[k];
+    dg += part_b(i * groups + g)[k];
+  }
+  dbeta[c] = db;
+  dgamma[c] = dg;
+#endif
+#else  // BN_APPLY, BN_GRAD_APPLY
+  const uint id = gl_GlobalInvocationID.x, g = id % groups, r = id / groups;
+  if (r >= p.rows) return;
+  vec4 m = stat4(g, true), is = stat4(g, false), x = load4(r, g), gam = param4(g, true);
+#if defined(BN_APPLY)
+  out4[r * groups + g] = gam * (x - m) * is + param4(g, false);
+#else
+  vec4 db, dg;
+  for (uint k = 0; k < 4; ++k) {
+    uint c = min(4 * g + k, p.ch - 1);
+    db[k] = dbeta[c];
+    dg[k] = dgamma[c];
+  }
+  float w = row_weight(r);
+  vec4 dy = texelFetch(dy4, int(r * groups + g));
+  out4[r * groups + g] = gam * is / p.total * (p.total * dy - w * db - w * (x - m) * is * dg);
+#endif
+#endif
+}
