@@ -39,6 +39,7 @@ include_directories(${CMAKE_SOURCE_DIR})
 add_subdirectory(shaders)
 add_subdirectory(runtime)
 add_subdirectory(net)
+add_subdirectory(synth)
 add_subdirectory(apps)
 
 enable_testing()

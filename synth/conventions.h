@@ -1,0 +1,42 @@
+#pragma once
+// Every conversion between a file format's conventions and ours (see DESIGN.md, "Conventions").
+// Pose member functions declared in scene.h are implemented in conventions.cpp too.
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "synth/scene.h"
+
+namespace sppnet::synth {
+
+// VisualSFM measurements are relative to the image centre; ours are relative to the top-left corner of the
+// top-left pixel. `origin` is the pixel that NVM's (0, 0) denotes: (width/2, height/2) unless FixedK gives one.
+Eigen::Vector2d nvm_measurement_to_pixel(double mx, double my, const Eigen::Vector2d& origin);
+Eigen::Vector2d pixel_to_nvm_measurement(const Eigen::Vector2d& pixel, const Eigen::Vector2d& origin);
+
+// VisualSFM's radial term undistorts measurements: p_u = p_d·(1 + r·|p_d|²), p relative to the centre, in pixels.
+// Our model distorts: u_d = u·(1 + k1|u|² + k2|u|⁴) on u = p/f. Inverting the series gives
+// k1 = −r·f², k2 = 3·r²·f⁴ (exact to the fourth order in |u|), which is what we store.
+std::pair<double, double> nvm_radial_to_k1k2(double r, double focal);
+
+// Apply VisualSFM's undistortion to a measurement relative to the centre (used by tests and diagnostics).
+Eigen::Vector2d nvm_undistort(const Eigen::Vector2d& centred, double r);
+
+// Quaternion from (w, x, y, z) as files write it; Eigen's constructor takes the same order, its storage does not.
+inline Eigen::Quaterniond quaternion_wxyz(double w, double x, double y, double z) {
+  return Eigen::Quaterniond(w, x, y, z);
+}
+
+// Poses as formats store them. NVM and Cambridge: world→camera q and centre c. COLMAP: world→camera q and t.
+inline Pose pose_from_nvm(const Eigen::Quaterniond& q, const Eigen::Vector3d& c) { return Pose::from_qc(q, c); }
+inline Pose pose_from_cambridge(const Eigen::Quaterniond& q, const Eigen::Vector3d& c) {
+  return Pose::from_qc(q, c);
+}
+inline Pose pose_from_colmap(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) { return Pose::from_qt(q, t); }
+
+// Files write quaternions with limited precision; anything this far from unit length is a wrong column, not
+// rounding.
+constexpr double kUnitQuaternionTolerance = 1e-2;
+bool is_unit_quaternion(const Eigen::Quaterniond& q);
+
+}  // namespace sppnet::synth
