@@ -1,0 +1,121 @@
+// COLMAP's BINARY model, little endian throughout:
+//   cameras.bin   u64 n, then n × (u32 camera_id, i32 model_id, u64 width, u64 height, f64 params[model])
+//   images.bin    u64 n, then n × (u32 image_id, f64 qw qx qy qz, f64 tx ty tz, u32 camera_id, name NUL,
+//                                 u64 m, m × (f64 x, f64 y, i64 point3D_id))
+//   points3D.bin  u64 n, then n × (u64 point3D_id, f64 x y z, u8 r g b, f64 error,
+//                                 u64 k, k × (u32 image_id, u32 point2D_idx))
+#include <string>
+
+#include "synth/conventions.h"
+#include "synth/io/byte_reader.h"
+#include "synth/io/colmap_model.h"
+
+namespace sppnet::synth::io {
+
+namespace {
+
+std::string record(const char* kind, uint64_t i, uint64_t n) {
+  return std::string(kind) + " " + std::to_string(i + 1) + " of " + std::to_string(n);
+}
+
+std::vector<ColmapCamera> read_cameras(const std::string& path) {
+  ByteReader in(path);
+  const uint64_t n = in.u64("the number of cameras");
+  in.check_count(n, 24, "cameras");
+  std::vector<ColmapCamera> out;
+  out.reserve(n);
+  for (uint64_t i = 0; i < n; ++i) {
+    in.set_record(record("camera", i, n));
+    ColmapCamera c;
+    c.where = record("camera", i, n);
+    c.id = in.u32("camera_id");
+    const int32_t model_id = in.i32("model_id");
+    c.model = colmap_model_name(model_id);
+    if (c.model.empty()) in.fail("a COLMAP camera model id (0 to 10)", std::to_string(model_id));
+    c.width = in.u64("width");
+    c.height = in.u64("height");
+    const int params = colmap_param_count(c.model);
+    for (int k = 0; k < params; ++k) c.params.push_back(in.finite_f64("a camera parameter"));
+    out.push_back(std::move(c));
+  }
+  in.set_record("");
+  in.expect_end(std::to_string(n) + " cameras");
+  return out;
+}
+
+std::vector<ColmapImage> read_images(const std::string& path) {
+  ByteReader in(path);
+  const uint64_t n = in.u64("the number of images");
+  in.check_count(n, 4 + 7 * 8 + 4 + 1 + 8, "images");
+  std::vector<ColmapImage> out;
+  out.reserve(n);
+  for (uint64_t i = 0; i < n; ++i) {
+    in.set_record(record("image", i, n));
+    ColmapImage im;
+    im.where = record("image", i, n);
+    im.id = in.u32("image_id");
+    double q[4], t[3];
+    for (double& v : q) v = in.finite_f64("the quaternion qvec");
+    for (double& v : t) v = in.finite_f64("the translation tvec");
+    im.q = quaternion_wxyz(q[0], q[1], q[2], q[3]);
+    im.t = Eigen::Vector3d(t[0], t[1], t[2]);
+    im.camera_id = in.u32("camera_id");
+    im.name = in.cstring("image name");
+    const uint64_t m = in.u64("the number of points2D");
+    in.check_count(m, 24, "points2D");
+    im.points2d.resize(m);
+    for (ColmapPoint2D& p : im.points2d) {
+      p.x = in.finite_f64("a point2D x");
+      p.y = in.finite_f64("a point2D y");
+      p.point3d_id = in.i64("a point3D_id");
+      if (p.point3d_id < -1) in.fail("a point3D_id of -1 or more", std::to_string(p.point3d_id));
+    }
+    out.push_back(std::move(im));
+  }
+  in.set_record("");
+  in.expect_end(std::to_string(n) + " images");
+  return out;
+}
+
+std::vector<ColmapPoint3D> read_points(const std::string& path) {
+  ByteReader in(path);
+  const uint64_t n = in.u64("the number of points");
+  in.check_count(n, 8 + 3 * 8 + 3 + 8 + 8, "points");
+  std::vector<ColmapPoint3D> out;
+  out.reserve(n);
+  for (uint64_t i = 0; i < n; ++i) {
+    in.set_record(record("point", i, n));
+    ColmapPoint3D p;
+    p.where = record("point", i, n);
+    p.id = in.u64("point3D_id");
+    for (int k = 0; k < 3; ++k) p.xyz[k] = in.finite_f64("the position xyz");
+    for (auto& ch : p.rgb) ch = in.u8("the colour rgb");
+    p.error = in.finite_f64("the reprojection error");
+    const uint64_t k = in.u64("the track length");
+    in.check_count(k, 8, "track elements");
+    p.track.resize(k);
+    for (ColmapTrackElement& e : p.track) {
+      e.image_id = in.u32("a track image_id");
+      e.point2d_idx = in.u32("a track point2D_idx");
+    }
+    out.push_back(std::move(p));
+  }
+  in.set_record("");
+  in.expect_end(std::to_string(n) + " points");
+  return out;
+}
+
+}  // namespace
+
+ColmapModel read_colmap_binary(const std::string& dir) {
+  ColmapModel m;
+  m.cameras_file = dir + "/cameras.bin";
+  m.images_file = dir + "/images.bin";
+  m.points_file = dir + "/points3D.bin";
+  m.cameras = read_cameras(m.cameras_file);
+  m.images = read_images(m.images_file);
+  m.points = read_points(m.points_file);
+  return m;
+}
+
+}  // namespace sppnet::synth::io
