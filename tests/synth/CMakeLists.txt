@@ -1,2 +1,3 @@
 sppnet_gtest(test_synth_conventions test_conventions.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_nvm test_nvm.cpp LIBS sppnet_synth)
+sppnet_gtest(test_synth_cambridge test_cambridge.cpp LIBS sppnet_synth)
