@@ -10,39 +10,47 @@ constexpr uint32_t kChunk = 256;  // rows per partial reduction (CHUNK in the sh
 constexpr uint32_t kBindings = 13;
 constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 10);  // x and dy are read as vec4 texels
 
-struct BnPush {
-  uint32_t rows, ch, ld, chunks;
-  float eps, momentum, total;
-};
-
 const char* shader_name(int v) {
   static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",
                                 "bn_grad_partial",  "bn_grad_final",  "bn_grad_apply"};
   return names[v];
 }
 
-void require(const rt::Buffer& b, uint64_t floats, const char* what) {
-  if (floats * 4 > b.bytes())
-    throw std::invalid_argument(std::string("batchnorm: ") + what + " buffer '" + b.name() + "' needs " +
+uint32_t chunks_of(uint32_t rows) { return (rows + kChunk - 1) / kChunk; }
+
+void require(const rt::Buffer* b, uint64_t floats, const char* what) {
+  if (!b) throw std::invalid_argument(std::string("batchnorm: no ") + what + " buffer");
+  if (floats * 4 > b->bytes())
+    throw std::invalid_argument(std::string("batchnorm: ") + what + " buffer '" + b->name() + "' needs " +
                                 std::to_string(floats) + " floats");
+}
+
+void check_layer(const BatchNormLayer& l, std::span<const BatchNormPart> parts) {
+  if (!l.ch || parts.empty()) throw std::invalid_argument("batchnorm: empty map");
+  if (l.stride() % 4 || l.stride() < l.ch) throw std::invalid_argument("batchnorm: row stride must be a multiple of 4 ≥ ch");
+  require(l.params, uint64_t(std::max(l.gamma_off, l.beta_off)) + l.ch, "parameter");
+  for (const rt::Buffer* b : {l.mean, l.invstd, l.running_mean, l.running_var}) require(b, uint64_t(l.stat_off) + l.ch, "statistics");
+  bool weighted = parts[0].weight != nullptr;
+  for (const BatchNormPart& p : parts) {
+    if (!p.rows) throw std::invalid_argument("batchnorm: a part has no rows");
+    if ((p.weight != nullptr) != weighted) throw std::invalid_argument("batchnorm: weights on some parts only");
+    require(p.x, uint64_t(p.rows) * l.stride(), "input");
+    if (p.weight) require(p.weight, p.rows, "weight");
+  }
 }
 
 }  // namespace
 
-BatchNormShape BatchNormShape::resolved() const {
-  BatchNormShape s = *this;
-  if (!s.ld) s.ld = (ch + 3) / 4 * 4;
-  if (!s.total) s.total = float(rows);
-  if (!rows || !ch) throw std::invalid_argument("batchnorm: empty map");
-  if (s.ld % 4 || s.ld < ch) throw std::invalid_argument("batchnorm: row stride must be a multiple of 4 ≥ ch");
-  return s;
-}
+struct BatchNorm::Push {
+  uint32_t rows, ch, ld, chunks, chunk_base, total_chunks;
+  float eps, momentum, total;
+  uint32_t gamma_off, beta_off, dgamma_off, dbeta_off, stat_off;
+};
 
-uint32_t BatchNormShape::chunks() const { return (rows + kChunk - 1) / kChunk; }
-
-uint64_t BatchNorm::scratch_floats(const BatchNormShape& shape) {
-  BatchNormShape s = shape.resolved();
-  return 3ull * s.chunks() * s.ld;  // three partial arrays of chunks × ld floats
+uint64_t BatchNorm::scratch_floats(const BatchNormLayer& layer, std::span<const BatchNormPart> parts) {
+  uint64_t chunks = 0;
+  for (const BatchNormPart& p : parts) chunks += chunks_of(p.rows);
+  return 3 * chunks * layer.stride();  // three partial arrays of chunks × ld floats
 }
 
 BatchNorm::BatchNorm(rt::Context& ctx) : ctx_(ctx), dummy_(ctx, 16, "batchnorm-unused") {}
@@ -51,67 +59,97 @@ const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool infer) {
   auto& slot = kernels_[v][weighted][infer];
   if (!slot)
     slot = std::make_unique<rt::Kernel>(
-        ctx_, rt::KernelDesc{shader_name(v), kBindings, kTexelBindings, sizeof(BnPush),
+        ctx_, rt::KernelDesc{shader_name(v), kBindings, kTexelBindings, sizeof(Push),
                              {{0, uint32_t(weighted)}, {1, uint32_t(infer)}, {2, kChunk}}});
   return *slot;
 }
 
-void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const BatchNormShape& s,
+void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const Push& push,
                          std::vector<const rt::Buffer*> bindings, uint64_t invocations) {
   bindings.resize(kBindings, nullptr);
   for (const rt::Buffer*& b : bindings)
     if (!b) b = &dummy_;
-  BnPush push{s.rows, s.ch, s.ld, s.chunks(), s.eps, s.momentum, s.total};
   rec.dispatch(kernel(v, weighted, infer), std::span<const rt::Buffer* const>(bindings), push,
                {uint32_t((invocations + 63) / 64), 1, 1}, shader_name(v));
 }
 
-void BatchNorm::forward_train(rt::Recording& rec, const BatchNormShape& shape, const rt::Buffer& x,
-                              const BatchNormTensors& t, const rt::Buffer& y, const rt::Buffer& scratch,
-                              const rt::Buffer* weight) {
-  BatchNormShape s = shape.resolved();
-  require(x, uint64_t(s.rows) * s.ld, "input");
-  require(y, uint64_t(s.rows) * s.ld, "output");
-  require(scratch, scratch_floats(s), "scratch");
-  if (weight) require(*weight, s.rows, "weight");
-  dispatch(rec, StatsPartial, weight, false, s,
-           {&x, weight, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &scratch},
-           uint64_t(s.chunks()) * (s.ld / 4));
+// Bindings: 0 x | 1 weight | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var | 8 partial
+//           9 out | 10 dy | 11 dgamma | 12 dbeta   (shaders/batchnorm.comp)
+
+void BatchNorm::forward_train(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              const rt::Buffer& scratch, float total) {
+  check_layer(l, parts);
+  require(&scratch, scratch_floats(l, parts), "scratch");
+  uint32_t all_rows = 0, total_chunks = 0;
+  for (const BatchNormPart& p : parts) all_rows += p.rows, total_chunks += chunks_of(p.rows);
+  const bool weighted = parts[0].weight;
+  Push push{0, l.ch, l.stride(), 0, 0, total_chunks, l.eps, l.momentum, total ? total : float(all_rows),
+            l.gamma_off, l.beta_off, 0, 0, l.stat_off};
+  uint32_t base = 0;
+  for (const BatchNormPart& p : parts) {
+    push.rows = p.rows, push.chunks = chunks_of(p.rows), push.chunk_base = base;
+    dispatch(rec, StatsPartial, weighted, false, push, {p.x, p.weight, nullptr, nullptr, nullptr, nullptr, nullptr,
+                                                        nullptr, &scratch},
+             uint64_t(push.chunks) * (l.stride() / 4));
+    base += push.chunks;
+  }
   rec.barrier();
-  dispatch(rec, StatsFinal, weight, false, s,
-           {&x, weight, nullptr, nullptr, t.mean, t.invstd, t.running_mean, t.running_var, &scratch},
-           s.ch);
+  dispatch(rec, StatsFinal, weighted, false, push,
+           {parts[0].x, nullptr, nullptr, nullptr, l.mean, l.invstd, l.running_mean, l.running_var, &scratch}, l.ch);
   rec.barrier();
-  dispatch(rec, Apply, weight, false, s, {&x, weight, t.gamma, t.beta, t.mean, t.invstd, nullptr, nullptr, nullptr, &y},
-           uint64_t(s.rows) * (s.ld / 4));
+  for (const BatchNormPart& p : parts) {
+    require(p.y, uint64_t(p.rows) * l.stride(), "output");
+    push.rows = p.rows;
+    dispatch(rec, Apply, weighted, false, push, {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr, nullptr,
+                                                 nullptr, p.y},
+             uint64_t(p.rows) * (l.stride() / 4));
+  }
 }
 
-void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormShape& shape, const rt::Buffer& x,
-                              const BatchNormTensors& t, const rt::Buffer& y) {
-  BatchNormShape s = shape.resolved();
-  require(x, uint64_t(s.rows) * s.ld, "input");
-  require(y, uint64_t(s.rows) * s.ld, "output");
-  dispatch(rec, Apply, false, true, s,
-           {&x, nullptr, t.gamma, t.beta, nullptr, nullptr, t.running_mean, t.running_var, nullptr, &y},
-           uint64_t(s.rows) * (s.ld / 4));
+void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts) {
+  check_layer(l, parts);
+  Push push{0, l.ch, l.stride(), 0, 0, 0, l.eps, l.momentum, 0, l.gamma_off, l.beta_off, 0, 0, l.stat_off};
+  for (const BatchNormPart& p : parts) {
+    require(p.y, uint64_t(p.rows) * l.stride(), "output");
+    push.rows = p.rows;
+    dispatch(rec, Apply, false, true, push, {p.x, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean,
+                                             l.running_var, nullptr, p.y},
+             uint64_t(p.rows) * (l.stride() / 4));
+  }
 }
 
-void BatchNorm::backward(rt::Recording& rec, const BatchNormShape& shape, const rt::Buffer& x,
-                         const BatchNormTensors& t, const rt::Buffer& dy, const rt::Buffer& dx,
-                         const rt::Buffer& dgamma, const rt::Buffer& dbeta, const rt::Buffer& scratch,
-                         const rt::Buffer* weight) {
-  BatchNormShape s = shape.resolved();
-  require(dy, uint64_t(s.rows) * s.ld, "output-gradient");
-  require(dx, uint64_t(s.rows) * s.ld, "input-gradient");
-  require(scratch, scratch_floats(s), "scratch");
-  std::vector<const rt::Buffer*> common = {&x,       weight,  t.gamma, nullptr, t.mean, t.invstd, nullptr,
-                                           nullptr,  &scratch, nullptr, &dy,     &dgamma, &dbeta};
-  dispatch(rec, GradPartial, weight, false, s, common, uint64_t(s.chunks()) * (s.ld / 4));
+void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                         const rt::Buffer& scratch, float total) {
+  check_layer(l, parts);
+  require(&scratch, scratch_floats(l, parts), "scratch");
+  require(l.grads, uint64_t(std::max(l.dgamma_off, l.dbeta_off)) + l.ch, "gradient");
+  uint32_t all_rows = 0, total_chunks = 0;
+  for (const BatchNormPart& p : parts) all_rows += p.rows, total_chunks += chunks_of(p.rows);
+  const bool weighted = parts[0].weight;
+  Push push{0, l.ch, l.stride(), 0, 0, total_chunks, l.eps, l.momentum, total ? total : float(all_rows),
+            l.gamma_off, l.beta_off, l.dgamma_off, l.dbeta_off, l.stat_off};
+  uint32_t base = 0;
+  for (const BatchNormPart& p : parts) {
+    require(p.dy, uint64_t(p.rows) * l.stride(), "output-gradient");
+    push.rows = p.rows, push.chunks = chunks_of(p.rows), push.chunk_base = base;
+    dispatch(rec, GradPartial, weighted, false, push, {p.x, p.weight, nullptr, nullptr, l.mean, l.invstd, nullptr,
+                                                       nullptr, &scratch, nullptr, p.dy},
+             uint64_t(push.chunks) * (l.stride() / 4));
+    base += push.chunks;
+  }
   rec.barrier();
-  dispatch(rec, GradFinal, weight, false, s, common, s.ch);
+  dispatch(rec, GradFinal, weighted, false, push,
+           {parts[0].x, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &scratch, nullptr, parts[0].dy,
+            l.grads, l.grads},
+           l.ch);
   rec.barrier();
-  common[9] = &dx;
-  dispatch(rec, GradApply, weight, false, s, common, uint64_t(s.rows) * (s.ld / 4));
+  for (const BatchNormPart& p : parts) {
+    require(p.dx, uint64_t(p.rows) * l.stride(), "input-gradient");
+    push.rows = p.rows;
+    dispatch(rec, GradApply, weighted, false, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr,
+                                                     nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
+             uint64_t(p.rows) * (l.stride() / 4));
+  }
 }
 
 }  // namespace sppnet::net

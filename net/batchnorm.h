@@ -1,9 +1,11 @@
 #pragma once
 // Records BatchNorm1d over a channels-last map (shaders/batchnorm.comp): training forward with batch statistics
-// (and the running-statistics update), inference forward, and the backward pass. Optional per-row weights let one
-// row stand for several identical rows (empty grid cells computed once).
+// (and the running-statistics update), inference forward, and the backward pass. A map too large for one buffer
+// comes as parts (sub-batches of whole views) whose statistics are combined; optional per-row weights let one row
+// stand for several identical rows (empty grid cells computed once).
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "runtime/buffer.h"
@@ -13,46 +15,53 @@
 
 namespace sppnet::net {
 
-struct BatchNormShape {
-  uint32_t rows = 0, ch = 0;
-  uint32_t ld = 0;          // row stride (multiple of 4; 0 = ch rounded up to 4)
-  float eps = 1e-5f;        // PyTorch's defaults
-  float momentum = 0.1f;
-  float total = 0;          // N = Σ row weights; 0 = rows (unweighted)
-  BatchNormShape resolved() const;
-  uint32_t chunks() const;  // row chunks of the partial reductions
+// Where one BatchNorm layer's tensors live (offsets in floats into the model's flat buffers).
+struct BatchNormLayer {
+  uint32_t ch = 0;
+  uint32_t ld = 0;                   // row stride of the map (multiple of 4; 0 = ch rounded up to 4)
+  float eps = 1e-5f, momentum = 0.1f;  // PyTorch's defaults
+  const rt::Buffer* params = nullptr;  // γ at gamma_off, β at beta_off
+  uint32_t gamma_off = 0, beta_off = 0;
+  const rt::Buffer* grads = nullptr;   // dγ at dgamma_off, dβ at dbeta_off (backward overwrites them)
+  uint32_t dgamma_off = 0, dbeta_off = 0;
+  const rt::Buffer* mean = nullptr;    // batch statistics (forward_train writes, backward reads) at stat_off
+  const rt::Buffer* invstd = nullptr;
+  const rt::Buffer* running_mean = nullptr;  // updated by forward_train, read by forward_infer, at stat_off
+  const rt::Buffer* running_var = nullptr;
+  uint32_t stat_off = 0;
+
+  uint32_t stride() const { return ld ? ld : (ch + 3) / 4 * 4; }
 };
 
-// Per-channel statistics and parameters of one BatchNorm layer (ch floats each).
-struct BatchNormTensors {
-  const rt::Buffer* gamma;
-  const rt::Buffer* beta;
-  const rt::Buffer* mean;          // batch statistics written by forward_train, read by backward
-  const rt::Buffer* invstd;
-  const rt::Buffer* running_mean;  // updated by forward_train, read by forward_infer
-  const rt::Buffer* running_var;
+// One part of the map: its rows, input x, and the output of the pass that reads it.
+struct BatchNormPart {
+  uint32_t rows = 0;
+  const rt::Buffer* x = nullptr;       // the layer's input (all passes)
+  const rt::Buffer* y = nullptr;       // forward output
+  const rt::Buffer* dy = nullptr;      // backward: gradient of y
+  const rt::Buffer* dx = nullptr;      // backward: gradient of x (must not alias dy)
+  const rt::Buffer* weight = nullptr;  // optional: row r stands for weight[r] rows
 };
 
 class BatchNorm {
  public:
   explicit BatchNorm(rt::Context& ctx);
 
-  // Floats of scratch a layer of this shape needs (the partial sums of both passes).
-  static uint64_t scratch_floats(const BatchNormShape& s);
+  // Floats of scratch the partial sums of a layer over these parts need.
+  static uint64_t scratch_floats(const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
 
-  void forward_train(rt::Recording& rec, const BatchNormShape& s, const rt::Buffer& x, const BatchNormTensors& t,
-                     const rt::Buffer& y, const rt::Buffer& scratch, const rt::Buffer* weight = nullptr);
-  void forward_infer(rt::Recording& rec, const BatchNormShape& s, const rt::Buffer& x, const BatchNormTensors& t,
-                     const rt::Buffer& y);
-  // dgamma, dbeta are overwritten; dx may not alias dy.
-  void backward(rt::Recording& rec, const BatchNormShape& s, const rt::Buffer& x, const BatchNormTensors& t,
-                const rt::Buffer& dy, const rt::Buffer& dx, const rt::Buffer& dgamma, const rt::Buffer& dbeta,
-                const rt::Buffer& scratch, const rt::Buffer* weight = nullptr);
+  // `total`: N = Σ row weights over all parts (0: the number of rows).
+  void forward_train(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                     const rt::Buffer& scratch, float total = 0);
+  void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
+  void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                const rt::Buffer& scratch, float total = 0);
 
  private:
   enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, Variants };
+  struct Push;
   const rt::Kernel& kernel(Variant v, bool weighted, bool infer);
-  void dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const BatchNormShape& s,
+  void dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const Push& push,
                 std::vector<const rt::Buffer*> bindings, uint64_t invocations);
 
   rt::Context& ctx_;

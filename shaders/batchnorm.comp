@@ -16,9 +16,14 @@ layout(constant_id = 0) const bool WEIGHTED = false;
 layout(constant_id = 1) const bool INFER = false;
 layout(constant_id = 2) const uint CHUNK = 256;  // rows per partial reduction
 
+// A map too large for one buffer is split into parts (sub-batches of whole views); each part's partial sums go to
+// chunks [chunk_base, chunk_base + chunks) of the partial arrays, and the FINAL variants combine all total_chunks.
+// γ, β, their gradients and the statistics sit at offsets in larger flat buffers (the model's parameters).
 layout(push_constant) uniform Push {
-  uint rows, ch, ld, chunks;
-  float eps, momentum, total;  // total: N = Σ weights (= rows when not weighted)
+  uint rows, ch, ld, chunks;          // this part: rows, channels, row stride, its row chunks
+  uint chunk_base, total_chunks;
+  float eps, momentum, total;         // total: N = Σ weights over all parts (= all rows when not weighted)
+  uint gamma_off, beta_off, dgamma_off, dbeta_off, stat_off;
 } p;
 
 // Binding plan shared by all variants (unused ones are simply not declared by a variant):
@@ -39,8 +44,8 @@ layout(binding = 10) uniform samplerBuffer dy4;
 layout(std430, binding = 11) buffer DGamma { float dgamma[]; };
 layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
 #define part_a(i) part[(i)]
-#define part_b(i) part[p.chunks * (p.ld / 4) + (i)]
-#define part_c(i) part[2 * p.chunks * (p.ld / 4) + (i)]
+#define part_b(i) part[p.total_chunks * (p.ld / 4) + (i)]
+#define part_c(i) part[2 * p.total_chunks * (p.ld / 4) + (i)]
 
 float row_weight(uint r) { return WEIGHTED ? weight[r] : 1.0; }
 vec4 load4(uint r, uint g) { return texelFetch(x4, int(r * (p.ld / 4) + g)); }
@@ -48,7 +53,7 @@ vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch:
   vec4 v;
   for (uint k = 0; k < 4; ++k) {
     uint c = min(4 * g + k, p.ch - 1);
-    v[k] = is_gamma ? gamma[c] : beta[c];
+    v[k] = is_gamma ? gamma[p.gamma_off + c] : beta[p.beta_off + c];
   }
   return v;
 }
@@ -56,8 +61,9 @@ vec4 stat4(uint g, bool is_mean) {
   vec4 v;
   for (uint k = 0; k < 4; ++k) {
     uint c = min(4 * g + k, p.ch - 1);
-    if (INFER) v[k] = is_mean ? run_mean[c] : inversesqrt(run_var[c] + p.eps);
-    else v[k] = is_mean ? mean_[c] : invstd_[c];
+    uint at = p.stat_off + c;
+    if (INFER) v[k] = is_mean ? run_mean[at] : inversesqrt(run_var[at] + p.eps);
+    else v[k] = is_mean ? mean_[at] : invstd_[at];
   }
   return v;
 }
@@ -65,9 +71,9 @@ vec4 stat4(uint g, bool is_mean) {
 void main() {
   const uint groups = p.ld / 4;
 #if defined(BN_STATS_PARTIAL) || defined(BN_GRAD_PARTIAL)
-  const uint id = gl_GlobalInvocationID.x, g = id % groups, chunk = id / groups;
-  if (chunk >= p.chunks) return;
-  const uint r0 = chunk * CHUNK, r1 = min(p.rows, r0 + CHUNK);
+  const uint id = gl_GlobalInvocationID.x, g = id % groups, local = id / groups, chunk = p.chunk_base + local;
+  if (local >= p.chunks) return;
+  const uint r0 = local * CHUNK, r1 = min(p.rows, r0 + CHUNK);
 #if defined(BN_STATS_PARTIAL)
   float w = 0.0;
   vec4 sum = vec4(0.0);
@@ -101,7 +107,7 @@ void main() {
   const uint g = c / 4, k = c % 4;
 #if defined(BN_STATS_FINAL)
   float n = 0.0, m = 0.0, m2 = 0.0;
-  for (uint i = 0; i < p.chunks; ++i) {  // Chan et al.: merge (n, m, m2) with the next chunk's
+  for (uint i = 0; i < p.total_chunks; ++i) {  // Chan et al.: merge (n, m, m2) with the next chunk's
     float nb = part_a(i * groups + g)[k], mb = part_b(i * groups + g)[k], m2b = part_c(i * groups + g)[k];
     if (nb == 0.0) continue;
     float nab = n + nb, delta = mb - m;
@@ -110,19 +116,20 @@ void main() {
     n = nab;
   }
   float var = n > 0.0 ? m2 / n : 0.0;
-  mean_[c] = m;
-  invstd_[c] = inversesqrt(var + p.eps);
+  const uint at = p.stat_off + c;
+  mean_[at] = m;
+  invstd_[at] = inversesqrt(var + p.eps);
   float unbiased = n > 1.0 ? m2 / (n - 1.0) : var;
-  run_mean[c] = (1.0 - p.momentum) * run_mean[c] + p.momentum * m;
-  run_var[c] = (1.0 - p.momentum) * run_var[c] + p.momentum * unbiased;
+  run_mean[at] = (1.0 - p.momentum) * run_mean[at] + p.momentum * m;
+  run_var[at] = (1.0 - p.momentum) * run_var[at] + p.momentum * unbiased;
 #else
   float db = 0.0, dg = 0.0;
-  for (uint i = 0; i < p.chunks; ++i) {
+  for (uint i = 0; i < p.total_chunks; ++i) {
     db += part_a(i * groups + g)[k];
     dg += part_b(i * groups + g)[k];
   }
-  dbeta[c] = db;
-  dgamma[c] = dg;
+  dbeta[p.dbeta_off + c] = db;
+  dgamma[p.dgamma_off + c] = dg;
 #endif
 #else  // BN_APPLY, BN_GRAD_APPLY
   const uint id = gl_GlobalInvocationID.x, g = id % groups, r = id / groups;
@@ -134,8 +141,8 @@ void main() {
   vec4 db, dg;
   for (uint k = 0; k < 4; ++k) {
     uint c = min(4 * g + k, p.ch - 1);
-    db[k] = dbeta[c];
-    dg[k] = dgamma[c];
+    db[k] = dbeta[p.dbeta_off + c];
+    dg[k] = dgamma[p.dgamma_off + c];
   }
   float w = row_weight(r);
   vec4 dy = texelFetch(dy4, int(r * groups + g));

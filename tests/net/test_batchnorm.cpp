@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "net/batchnorm.h"
 #include "net/reference/batchnorm.h"
@@ -93,33 +94,76 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   net::reference::batchnorm_forward_infer(rows, ch, xd.data(), gd.data(), bd.data(), rm.data(), rv.data(), eps,
                                           yi.data());
 
-  // The kernels.
-  rt::Buffer X = upload(ctx, to_ld(h.x, rows, ch, ld, 1e30f), "x"), DY = upload(ctx, to_ld(h.dy, rows, ch, ld, 0.f), "dy");
-  rt::Buffer G = upload(ctx, h.gamma, "gamma"), B = upload(ctx, h.beta, "beta"), M(ctx, ch * 4, "mean"),
-             IS(ctx, ch * 4, "invstd"), RM = upload(ctx, h.run_mean, "run_mean"), RV = upload(ctx, h.run_var, "run_var"),
-             W = upload(ctx, h.weight, "weight");
-  rt::Buffer Y(ctx, size_t(rows) * ld * 4, "y"), YI(ctx, size_t(rows) * ld * 4, "y_infer"),
-      DX(ctx, size_t(rows) * ld * 4, "dx"), DG(ctx, ch * 4, "dgamma"), DB(ctx, ch * 4, "dbeta");
-  net::BatchNormShape s{rows, ch, ld, 1e-5f, 0.1f, float(total)};
-  rt::Buffer scratch(ctx, net::BatchNorm::scratch_floats(s) * 4, "scratch");
-  net::BatchNormTensors t{&G, &B, &M, &IS, &RM, &RV};
+  // The kernels: the map in two parts (as a batch split over buffers), the layer's tensors at offsets inside
+  // flat buffers (as in the model).
+  const uint32_t rows0 = rows > 512 ? 512 : rows, rows1 = rows - rows0;  // part 0: two whole row chunks
+  auto xs = to_ld(h.x, rows, ch, ld, 1e30f), dys = to_ld(h.dy, rows, ch, ld, 0.f);
+  auto slice = [&](const std::vector<float>& v, uint32_t first, uint32_t n) {
+    return std::vector<float>(v.begin() + size_t(first) * ld, v.begin() + size_t(first + n) * ld);
+  };
+  const uint32_t off = 8;  // γ at 8, β at 8 + ld; statistics at 8
+  std::vector<float> params(off + 2 * ld, 5.f), stats_mean(off + ch, 0.f), stats_var(off + ch, 0.f);
+  for (uint32_t c = 0; c < ch; ++c) {
+    params[off + c] = h.gamma[c], params[off + ld + c] = h.beta[c];
+    stats_mean[off + c] = h.run_mean[c], stats_var[off + c] = h.run_var[c];
+  }
+  rt::Buffer P = upload(ctx, params, "params"), RM = upload(ctx, stats_mean, "run_mean"),
+             RV = upload(ctx, stats_var, "run_var"), M(ctx, (off + ch) * 4, "mean"), IS(ctx, (off + ch) * 4, "invstd"),
+             GR(ctx, (off + 2 * ld) * 4, "grads");
+  std::vector<std::unique_ptr<rt::Buffer>> keep;
+  auto buf = [&](const std::vector<float>& v, const char* name) {
+    keep.push_back(std::make_unique<rt::Buffer>(upload(ctx, v, name)));
+    return keep.back().get();
+  };
+  auto empty = [&](uint32_t n, const char* name) {
+    keep.push_back(std::make_unique<rt::Buffer>(ctx, size_t(n) * ld * 4, name));
+    return keep.back().get();
+  };
+  std::vector<net::BatchNormPart> parts;
+  for (auto [first, n] : {std::pair{0u, rows0}, {rows0, rows1}}) {
+    if (!n) continue;
+    net::BatchNormPart part;
+    part.rows = n;
+    part.x = buf(slice(xs, first, n), "x");
+    part.y = empty(n, "y");
+    part.dy = buf(slice(dys, first, n), "dy");
+    part.dx = empty(n, "dx");
+    if (weighted) part.weight = buf(std::vector<float>(h.weight.begin() + first, h.weight.begin() + first + n), "w");
+    parts.push_back(part);
+  }
+  std::vector<net::BatchNormPart> infer_parts = parts;
+  for (auto& part : infer_parts) part.y = empty(part.rows, "y_infer");
+  net::BatchNormLayer layer{ch, ld, 1e-5f, 0.1f, &P, off, off + ld, &GR, off + ld, off, &M, &IS, &RM, &RV, off};
+  rt::Buffer scratch(ctx, net::BatchNorm::scratch_floats(layer, parts) * 4, "scratch");
   net::BatchNorm bn(ctx);
   rt::Recording rec(ctx);
-  bn.forward_train(rec, s, X, t, Y, scratch, weighted ? &W : nullptr);
+  bn.forward_train(rec, layer, parts, scratch, float(total));
   rec.barrier();
-  bn.forward_infer(rec, s, X, t, YI);
-  bn.backward(rec, s, X, t, DY, DX, DG, DB, scratch, weighted ? &W : nullptr);
+  bn.forward_infer(rec, layer, infer_parts);
+  bn.backward(rec, layer, parts, scratch, float(total));
   rec.run();
 
-  EXPECT_LE(rel_err(widen(download(M, ch)), mean), 1e-5);
-  EXPECT_LE(rel_err(widen(download(IS, ch)), invstd), 1e-5);
-  EXPECT_LE(rel_err(widen(download(RM, ch)), rm), 1e-5);
-  EXPECT_LE(rel_err(widen(download(RV, ch)), rv), 1e-5);
-  EXPECT_LE(rel_err(from_ld(download(Y, size_t(rows) * ld), rows, ch, ld), y), 1e-5);
-  EXPECT_LE(rel_err(from_ld(download(YI, size_t(rows) * ld), rows, ch, ld), yi), 1e-5);
-  EXPECT_LE(rel_err(from_ld(download(DX, size_t(rows) * ld), rows, ch, ld), dx), 1e-5);
-  EXPECT_LE(rel_err(widen(download(DG, ch)), dgamma), 1e-5);
-  EXPECT_LE(rel_err(widen(download(DB, ch)), dbeta), 1e-5);
+  auto gather = [&](auto member, const std::vector<net::BatchNormPart>& ps) {
+    std::vector<float> all;
+    for (const auto& part : ps) {
+      auto v = download(*(part.*member), size_t(part.rows) * ld);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    return from_ld(all, rows, ch, ld);
+  };
+  auto at_off = [&](const rt::Buffer& b, uint32_t o) {
+    auto v = download(b, o + ch);
+    return std::vector<double>(v.begin() + o, v.end());
+  };
+  EXPECT_LE(rel_err(at_off(M, off), mean), 1e-5);
+  EXPECT_LE(rel_err(at_off(IS, off), invstd), 1e-5);
+  EXPECT_LE(rel_err(at_off(RM, off), rm), 1e-5);
+  EXPECT_LE(rel_err(at_off(RV, off), rv), 1e-5);
+  EXPECT_LE(rel_err(gather(&net::BatchNormPart::y, parts), y), 1e-5);
+  EXPECT_LE(rel_err(gather(&net::BatchNormPart::y, infer_parts), yi), 1e-5);
+  EXPECT_LE(rel_err(gather(&net::BatchNormPart::dx, parts), dx), 1e-5);
+  EXPECT_LE(rel_err(at_off(GR, off + ld), dgamma), 1e-5);
+  EXPECT_LE(rel_err(at_off(GR, off), dbeta), 1e-5);
 }
 
 TEST_F(BatchNormKernels, DenseMatchesTwinAcrossChunks) {
