@@ -7,10 +7,12 @@ namespace sppnet::net {
 namespace {
 
 struct SppPush {
-  uint32_t batch, grid, ch, ld, level, y_ld, y_off;
+  uint32_t batch, grid, ch, ld, level, y_ld, y_off, view_base;
 };
 
-SppPush push_of(const SppLevelShape& s) { return {s.batch, s.grid, s.ch, s.ld, s.level, s.y_ld, s.y_off}; }
+SppPush push_of(const SppLevelShape& s) {
+  return {s.batch, s.grid, s.ch, s.ld, s.level, s.y_ld, s.y_off, s.view_base};
+}
 
 std::array<uint32_t, 3> groups_for(uint64_t n) { return {uint32_t((n + 63) / 64), 1, 1}; }
 
@@ -43,7 +45,7 @@ void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::
                       const rt::Buffer& argmax) {
   SppLevelShape s = shape.resolved();
   require(x, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input");
-  require(y, uint64_t(s.batch) * s.y_ld, "output");
+  require(y, uint64_t(s.view_base + s.batch) * s.y_ld, "output");
   require(argmax, s.units(), "argmax");
   rec.dispatch(forward_, {&x, &y, &argmax}, push_of(s), groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4)),
                "spp_pool_forward L" + std::to_string(s.level));
@@ -53,7 +55,7 @@ void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt:
                        const rt::Buffer& dx) {
   SppLevelShape s = shape.resolved();
   require(dx, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input-gradient");
-  require(dy, uint64_t(s.batch) * s.y_ld, "output-gradient");
+  require(dy, uint64_t(s.view_base + s.batch) * s.y_ld, "output-gradient");
   require(argmax, s.units(), "argmax");
   rec.fill(dx, 0);
   rec.dispatch(backward_, {&dy, &argmax, &dx}, push_of(s), groups_for(s.units()),

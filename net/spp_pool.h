@@ -15,6 +15,7 @@ struct SppLevelShape {
   uint32_t ld = 0;            // row stride of the map (multiple of 4; 0 = ch rounded up to 4)
   uint32_t level = 0;         // bins per side: 2^level
   uint32_t y_ld = 0, y_off = 0;  // row stride and first column of this level in the pooled features (0: tight)
+  uint32_t view_base = 0;        // row of this part's first view in the pooled features (batch split in parts)
 
   uint32_t bins() const { return 1u << (2 * level); }
   uint32_t units() const { return batch * bins() * ch; }  // max-pool units = argmax entries

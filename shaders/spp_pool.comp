@@ -15,6 +15,7 @@ layout(push_constant) uniform Push {
   uint batch, grid, ch, ld;  // input map
   uint level;
   uint y_ld, y_off;          // pooled output (or its gradient) inside the concatenated features
+  uint view_base;            // first view of this part of the batch: its row in the features
 } p;
 
 #if defined(SPP_FORWARD)
@@ -42,7 +43,7 @@ void main() {
   for (uint k = 0; k < 4; ++k) {
     uint c = 4 * g + k;
     if (c >= p.ch) break;
-    y[view * p.y_ld + p.y_off + bin * p.ch + c] = best[k];
+    y[(p.view_base + view) * p.y_ld + p.y_off + bin * p.ch + c] = best[k];
     argmax[(view * b * b + bin) * p.ch + c] = int(arg[k]);
   }
 }
@@ -55,7 +56,7 @@ void main() {
   const uint b = 1u << p.level, unit = gl_GlobalInvocationID.x;
   if (unit >= p.batch * b * b * p.ch) return;
   const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
-  dx[uint(argmax[unit]) * p.ld + c] = dy[view * p.y_ld + p.y_off + within];
+  dx[uint(argmax[unit]) * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + within];
 }
 #elif defined(SPP_CONTRIBUTIONS)
 layout(std430, binding = 0) readonly buffer Arg { int argmax[]; };

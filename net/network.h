@@ -1,0 +1,93 @@
+#pragma once
+// SPP-Net on the device: every buffer of a training step and the recording of its forward pass, loss, backward
+// pass and Adam update (paper §3, the PyTorch peer's layer order: Linear → ReLU → BatchNorm per cell, spatial
+// pyramid max pooling, fc6/fc7 with ReLU and dropout, 40-D heads with ReLU, linear pose outputs).
+// The batch is split into parts of whole views wherever a per-cell tensor would exceed maxStorageBufferRange;
+// batch-norm statistics combine all parts, so results do not depend on the split.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "net/batchnorm.h"
+#include "net/elementwise.h"
+#include "net/gemm.h"
+#include "net/model_config.h"
+#include "net/parameters.h"
+#include "net/pose_loss.h"
+#include "net/spp_pool.h"
+#include "net/step_state.h"
+#include "runtime/buffer.h"
+#include "runtime/context.h"
+#include "runtime/recording.h"
+
+namespace sppnet::net {
+
+struct NetworkOptions {
+  ModelConfig config;
+  uint32_t batch = 300;
+  uint64_t seed = 1;           // parameter initialisation and dropout masks
+  float dropout = 0.5f;
+  LossNorm norm = LossNorm::L2;
+  AdamSettings adam;
+  uint32_t max_part_views = 0;  // 0: as many views per part as fit a buffer (tests force small parts)
+};
+
+struct LossValues {
+  float loss = 0, t_term = 0, q_term = 0;
+};
+
+class Network {
+ public:
+  Network(rt::Context& ctx, const NetworkOptions& options);
+  ~Network();
+
+  const NetworkOptions& options() const { return opt_; }
+  const ParameterLayout& layout() const { return layout_; }
+  uint32_t cells_per_view() const { return opt_.config.grid * opt_.config.grid; }
+  static constexpr uint32_t kInputStride = 136;  // 133 input channels padded to 4
+
+  // Host ↔ device. `cells` is batch·G·G rows × kInputStride (grid encoder layout); t_gt batch × 3, q_gt batch × 4.
+  void upload_batch(const float* cells, const float* t_gt, const float* q_gt);
+  void set_step(uint32_t step, float lr);  // StepState of the next replay
+  void upload_parameters(const std::vector<float>& w);
+  std::vector<float> download_parameters() const;
+  std::vector<float> download_gradients() const;
+  LossValues download_loss() const;
+  void download_poses(std::vector<float>& t, std::vector<float>& q) const;  // batch × 3, batch × 4
+
+  // Recordings (each appends dispatches and the barriers between them).
+  void record_forward(rt::Recording& rec, bool train);  // train: batch statistics, dropout, loss
+  void record_backward(rt::Recording& rec);             // after record_forward(rec, true)
+  void record_update(rt::Recording& rec);               // Adam on every parameter
+  void record_train_step(rt::Recording& rec);           // all three
+
+ private:
+  struct Part;
+  struct Branch;
+  void allocate();
+  void record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x, const rt::Buffer& y,
+                             uint32_t rows, bool relu);
+  // dW (+)= dyᵀ·x, db (+)= Σ dy, and dx = dy·W when dx is given.
+  void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, const rt::Buffer& x,
+                              uint32_t rows, const rt::Buffer* dx, bool accumulate_dx, bool accumulate_dw);
+  BatchNormLayer bn_layer(const LayerParams& l) const;
+
+  rt::Context& ctx_;
+  NetworkOptions opt_;
+  ParameterLayout layout_;
+  Gemm gemm_;
+  BatchNorm bn_;
+  SppPool pool_;
+  Elementwise ew_;
+  PoseLossKernel loss_;
+
+  std::unique_ptr<rt::Buffer> params_, grads_, adam_m_, adam_v_, bn_mean_, bn_invstd_, run_mean_, run_var_,
+      bn_scratch_, state_, ones_;
+  std::vector<std::unique_ptr<Part>> parts_;
+  // Batch-level tensors: pooled features, fc activations and their gradients, heads, targets, loss.
+  std::unique_ptr<rt::Buffer> features_, d_features_, h6_, d6_, h7_, d7_, ht_, hq_, t_, q_, t_gt_, q_gt_, dh6_, dd6_,
+      dh7_, dd7_, dht_, dhq_, dt_, dq_, loss_values_;
+  uint32_t features_ld_ = 0;
+};
+
+}  // namespace sppnet::net

@@ -1,0 +1,137 @@
+// The whole SPP-Net on the device: its gradient against finite differences of its own loss, independence of the
+// batch split, and a real learning test (a tiny model overfits a handful of views).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "net/network.h"
+#include "tests/support/random.h"
+#include "tests/support/vulkan_test.h"
+
+namespace sppnet::test {
+namespace {
+
+using NetworkTest = VulkanTest;
+
+struct Batch {
+  std::vector<float> cells, t, q;
+};
+
+// Random encoded views: ~60 % of cells filled (133 channels in [0, 1]), the rest empty (zero), as real grids are.
+Batch random_batch(uint32_t views, uint32_t grid, uint32_t seed) {
+  Batch b;
+  const uint32_t rows = views * grid * grid;
+  b.cells.assign(size_t(rows) * net::Network::kInputStride, 0.f);
+  auto u = random_vector<float>(size_t(rows) * 134, seed, 0.f, 1.f);
+  for (uint32_t r = 0; r < rows; ++r) {
+    if (u[size_t(r) * 134 + 133] < 0.4f) continue;
+    for (int c = 0; c < 133; ++c) b.cells[size_t(r) * net::Network::kInputStride + c] = u[size_t(r) * 134 + c];
+  }
+  b.t = random_vector<float>(views * 3, seed + 1, -2.f, 2.f);
+  b.q = random_vector<float>(views * 4, seed + 2);
+  for (uint32_t v = 0; v < views; ++v) {
+    float n = 0;
+    for (int i = 0; i < 4; ++i) n += b.q[v * 4 + i] * b.q[v * 4 + i];
+    for (int i = 0; i < 4; ++i) b.q[v * 4 + i] /= std::sqrt(n);
+  }
+  return b;
+}
+
+net::NetworkOptions tiny(uint32_t batch) {
+  net::NetworkOptions o;
+  o.config.grid = 16;
+  o.config.width = 1.0 / 16;  // a quarter of every channel count
+  o.batch = batch;
+  o.seed = 5;
+  return o;
+}
+
+TEST_F(NetworkTest, GradientMatchesFiniteDifferencesOfTheLoss) {
+  net::NetworkOptions o = tiny(3);
+  net::Network net(ctx, o);
+  Batch b = random_batch(o.batch, o.config.grid, 1);
+  net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
+  rt::Recording forward(ctx), step(ctx);
+  net.record_forward(forward, true);
+  net.record_forward(step, true);
+  net.record_backward(step);
+  step.run();
+  const std::vector<float> grad = net.download_gradients(), w0 = net.download_parameters();
+
+  // A spread of parameters: first and last convolutions, a batch-norm γ and β, fc6, both heads, s_T and s_q.
+  const net::ParameterLayout& L = net.layout();
+  std::vector<std::pair<std::string, uint32_t>> probes = {
+      {"conv0/1 W", L.layer("conv0/1").weight + 5},  {"conv0/4 W", L.layer("conv0/4").weight + 17},
+      {"conv1/2 b", L.layer("conv1/2").bias + 3},    {"conv2/4 W", L.layer("conv2/4").weight + 2},
+      {"conv1/3 γ", L.layer("conv1/3").gamma + 1},   {"conv0/2 β", L.layer("conv0/2").beta + 4},
+      {"fc6 W", L.layer("fc6").weight + 100},        {"fc7 b", L.layer("fc7").bias + 7},
+      {"fc8_q W", L.layer("fc8_q").weight + 33},     {"pose_t W", L.layer("pose_t").weight + 1},
+      {"pose_q b", L.layer("pose_q").bias + 2},      {"s_T", L.log_vars},
+      {"s_q", L.log_vars + 1}};
+  int checked = 0;
+  for (auto& [name, at] : probes) {
+    const float eps = 2e-3f * std::max(1.f, std::fabs(w0[at]));
+    auto loss_at = [&](float value) {
+      std::vector<float> w = w0;
+      w[at] = value;
+      net.upload_parameters(w);
+      forward.run();
+      return double(net.download_loss().loss);
+    };
+    const double fd = (loss_at(w0[at] + eps) - loss_at(w0[at] - eps)) / (2.0 * eps);
+    EXPECT_NEAR(grad[at], fd, 0.03 * std::fabs(fd) + 2e-3) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 13);
+  net.upload_parameters(w0);
+}
+
+TEST_F(NetworkTest, SplittingTheBatchIntoPartsChangesNothing) {
+  net::NetworkOptions whole = tiny(4), split = tiny(4);
+  split.max_part_views = 1;  // four parts of one view each
+  Batch b = random_batch(4, 16, 2);
+  std::vector<float> g[2];
+  float loss[2];
+  for (int i = 0; i < 2; ++i) {
+    net::Network net(ctx, i ? split : whole);
+    net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
+    rt::Recording rec(ctx);
+    net.record_forward(rec, true);
+    net.record_backward(rec);
+    rec.run();
+    g[i] = net.download_gradients();
+    loss[i] = net.download_loss().loss;
+  }
+  EXPECT_NEAR(loss[0], loss[1], 1e-5 * std::fabs(loss[0]));
+  double num = 0, den = 0;
+  for (size_t i = 0; i < g[0].size(); ++i) {
+    num = std::max(num, double(std::fabs(g[0][i] - g[1][i])));
+    den = std::max(den, double(std::fabs(g[0][i])));
+  }
+  EXPECT_LE(num / den, 1e-4);
+}
+
+TEST_F(NetworkTest, TinyModelOverfitsAHandfulOfViews) {
+  net::NetworkOptions o = tiny(6);
+  o.dropout = 0;  // memorising six views is the point here, not regularisation
+  net::Network net(ctx, o);
+  Batch b = random_batch(o.batch, o.config.grid, 3);
+  net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
+  rt::Recording rec(ctx);
+  net.record_train_step(rec);
+  float first_t = 0, first_q = 0;
+  net::LossValues last;
+  for (uint32_t step = 1; step <= 200; ++step) {
+    net.set_step(step, 3e-3f);
+    rec.run();
+    last = net.download_loss();
+    ASSERT_TRUE(std::isfinite(last.loss)) << "step " << step;
+    if (step == 1) first_t = last.t_term, first_q = last.q_term;
+  }
+  // Both error terms (mean ‖t − t†‖ and ‖q/‖q‖ − q†‖) fall by at least 10×.
+  EXPECT_LE(last.t_term, first_t / 10) << first_t << " → " << last.t_term;
+  EXPECT_LE(last.q_term, first_q / 10) << first_q << " → " << last.q_term;
+}
+
+}  // namespace
+}  // namespace sppnet::test
