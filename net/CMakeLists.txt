@@ -1,3 +1,5 @@
 # SPP-Net on the runtime: Vulkan + header-only Eigen, never OpenCV or Embree (the lean engine).
-add_library(sppnet_net STATIC gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp elementwise.cpp spp_pool.cpp batchnorm.cpp)
+# synth/scene.h is included for its plain data types only (header-only): sppnet_synth is never linked here.
+add_library(sppnet_net STATIC gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp elementwise.cpp spp_pool.cpp
+  batchnorm.cpp grid_encoder.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime Eigen3::Eigen)
