@@ -8,3 +8,4 @@ sppnet_gtest(test_reference
 sppnet_gtest(test_elementwise test_elementwise.cpp LIBS sppnet_net)
 sppnet_gtest(test_spp_pool test_spp_pool.cpp LIBS sppnet_net)
 sppnet_gtest(test_batchnorm test_batchnorm.cpp LIBS sppnet_net)
+sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
