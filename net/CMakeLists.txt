@@ -1,3 +1,6 @@
 # SPP-Net on the runtime: Vulkan + header-only Eigen, never OpenCV or Embree (the lean engine).
-add_library(sppnet_net STATIC gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp elementwise.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp parameters.cpp network.cpp)
+# synth/scene.h is included for its plain data types only (header-only): sppnet_synth is never linked here.
+add_library(sppnet_net STATIC
+  gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp parameters.cpp grid_encoder.cpp
+  elementwise.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp network.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime Eigen3::Eigen)
