@@ -1,6 +1,6 @@
 find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks' reference
 
-add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp selfcheck.cpp)
+add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp bench_train.cpp selfcheck.cpp)
 target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
 add_executable(sppnet main.cpp)

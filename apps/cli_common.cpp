@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "apps/bench_gemm.h"
+#include "apps/bench_train.h"
 #include "runtime/context.h"
 #include "runtime/error.h"
 
@@ -45,6 +46,22 @@ void add_bench_commands(CLI::App& app) {
   gemm->add_option("--tile", o->tile, "register tile LXxLY/TMxTN (default: the device's)");
   gemm->add_option("--only", o->only, "only layers whose name contains this text");
   gemm->callback([o] { verb_status = bench_gemm(*o); });
+
+  auto* t = new BenchTrainOptions;
+  for (const char* verb : {"train", "infer"}) {
+    bool train = std::string(verb) == "train";
+    auto* cmd = bench->add_subcommand(verb, train ? "SPP-Net training throughput vs the PyTorch peer"
+                                                  : "single-view inference latency vs the PyTorch peer");
+    cmd->add_flag("--json", t->json, "print one JSON document");
+    cmd->add_option("--grid", t->grid, "grid size")->check(CLI::IsMember({16, 32}));
+    if (train) cmd->add_option("--batch", t->batch, "views per batch")->check(CLI::Range(1, 4096));
+    cmd->add_option("--fill", t->fill, "fraction of filled grid cells")->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--width", t->width, "parameter multiplier (0.25, 1, 4)")->check(CLI::Range(0.01, 16.0));
+    cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
+    cmd->add_option("--peer", t->peer, "path of sppnet_torch.py");
+    cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");
+    cmd->callback([t, train] { verb_status = train ? bench_train(*t) : bench_infer(*t); });
+  }
 }
 
 void add_global_options(CLI::App& app) {

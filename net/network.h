@@ -11,6 +11,7 @@
 #include "net/batchnorm.h"
 #include "net/elementwise.h"
 #include "net/gemm.h"
+#include "net/grid_encoder.h"
 #include "net/model_config.h"
 #include "net/parameters.h"
 #include "net/pose_loss.h"
@@ -44,7 +45,7 @@ class Network {
   const NetworkOptions& options() const { return opt_; }
   const ParameterLayout& layout() const { return layout_; }
   uint32_t cells_per_view() const { return opt_.config.grid * opt_.config.grid; }
-  static constexpr uint32_t kInputStride = 136;  // 133 input channels padded to 4
+  static constexpr uint32_t kInputStride = kEncodedLd;  // the grid encoder's row: 133 channels padded to 4
 
   // Host ↔ device. `cells` is batch·G·G rows × kInputStride (grid encoder layout); t_gt batch × 3, q_gt batch × 4.
   void upload_batch(const float* cells, const float* t_gt, const float* q_gt);

@@ -1,0 +1,205 @@
+#include "apps/bench_train.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include "net/network.h"
+
+namespace sppnet::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A batch of random encoded views with the given fraction of filled cells.
+struct RandomBatch {
+  std::vector<float> cells, t, q;
+  RandomBatch(uint32_t views, uint32_t grid, double fill, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    const uint32_t rows = views * grid * grid;
+    cells.assign(size_t(rows) * net::kEncodedLd, 0.f);
+    for (uint32_t r = 0; r < rows; ++r)
+      if (u(rng) < fill)
+        for (uint32_t c = 0; c < uint32_t(net::kInputChannels); ++c) cells[size_t(r) * net::kEncodedLd + c] = u(rng);
+    for (uint32_t v = 0; v < views; ++v) {
+      for (int i = 0; i < 3; ++i) t.push_back(4.f * u(rng) - 2.f);
+      float qv[4], n = 0;
+      for (float& x : qv) n += (x = u(rng) - 0.5f) * x;
+      for (float x : qv) q.push_back(x / std::sqrt(n));
+    }
+  }
+};
+
+template <class F>
+double median_seconds(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    auto t0 = Clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+std::string find_peer(const std::string& given) {
+  if (!given.empty()) return given;
+  for (const char* p : {"shared/peer/sppnet_torch.py", "../shared/peer/sppnet_torch.py"})
+    if (std::filesystem::exists(p)) return p;
+  return {};
+}
+
+// Runs the PyTorch peer; returns its JSON line, or a JSON object with "error".
+nlohmann::json run_peer(const BenchTrainOptions& o) {
+  std::string script = find_peer(o.peer);
+  if (script.empty()) return {{"error", "peer script shared/peer/sppnet_torch.py not found (give --peer PATH)"}};
+  unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  std::string cmd = "/usr/bin/python3 '" + script + "' --grid " + std::to_string(o.grid) + " --batch " +
+                    std::to_string(o.batch) + " --threads " + std::to_string(threads) + " --steps " +
+                    std::to_string(o.steps) + " --scale " + std::to_string(std::sqrt(o.width)) + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return {{"error", "could not start /usr/bin/python3"}};
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  int status = pclose(pipe);
+  auto brace = out.rfind('{');
+  if (status != 0 || brace == std::string::npos)
+    return {{"error", "peer failed (is python3-torch installed? `apt-get install python3-torch`): " +
+                          out.substr(0, 300)}};
+  try {
+    return nlohmann::json::parse(out.substr(brace));
+  } catch (const std::exception&) {
+    return {{"error", "peer printed no JSON: " + out.substr(0, 300)}};
+  }
+}
+
+// Per-layer GPU time from the timestamps of one step: dispatch labels grouped by their first word.
+nlohmann::json layer_times(const rt::Recording& rec) {
+  std::map<std::string, double> ms;
+  for (const rt::Timing& t : rec.timings()) ms[t.label.substr(0, t.label.find(' '))] += t.ms;
+  nlohmann::json j = nlohmann::json::object();
+  for (auto& [k, v] : ms) j[k] = v;
+  return j;
+}
+
+void print_layer_times(const nlohmann::json& j) {
+  std::vector<std::pair<double, std::string>> rows;
+  double total = 0;
+  for (auto& [k, v] : j.items()) rows.push_back({v.get<double>(), k}), total += v.get<double>();
+  std::sort(rows.rbegin(), rows.rend());
+  std::printf("\nGPU time per layer/kernel (timestamps, one step): total %.1f ms\n", total);
+  for (auto& [ms, name] : rows) std::printf("  %-20s %9.2f ms  %5.1f %%\n", name.c_str(), ms, 100 * ms / total);
+}
+
+net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch) {
+  net::NetworkOptions n;
+  n.config.grid = o.grid;
+  n.config.width = o.width;
+  n.batch = batch;
+  return n;
+}
+
+}  // namespace
+
+int bench_train(const BenchTrainOptions& o) {
+  rt::Context ctx;
+  net::Network net(ctx, network_options(o, uint32_t(o.batch)));
+  RandomBatch batch(o.batch, o.grid, o.fill, 1);
+  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  rt::Recording rec(ctx);
+  net.record_train_step(rec);
+  rec.finish();
+  uint32_t step = 1;
+  auto run = [&] {
+    net.set_step(step++, 1e-3f);
+    rec.run();
+  };
+  run();  // warm-up: pipeline compilation, first touch of memory
+  double step_s = median_seconds(o.steps, run);
+  double sps = o.batch / step_s;
+
+  nlohmann::json r;
+  r["device"] = ctx.info().name;
+  r["grid"] = o.grid;
+  r["batch"] = o.batch;
+  r["fill"] = o.fill;
+  r["width"] = o.width;
+  r["params"] = net::parameter_count(net.options().config);
+  r["step_ms"] = step_s * 1e3;
+  r["samples_per_s"] = sps;
+  r["loss"] = net.download_loss().loss;
+  if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
+  if (!o.no_peer) {
+    nlohmann::json peer = run_peer(o);
+    r["peer"] = peer;
+    if (peer.contains("samples_per_s")) r["ratio"] = sps / peer["samples_per_s"].get<double>();
+  }
+  if (o.json) {
+    std::cout << r.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("device: %s\nSPP-Net grid %d, width %g, %lld parameters, batch %d, fill %.2f\n", ctx.info().name.c_str(),
+              o.grid, o.width, (long long)r["params"].get<int64_t>(), o.batch, o.fill);
+  std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s\n", step_s * 1e3, sps);
+  if (r.contains("peer")) {
+    if (r["peer"].contains("error"))
+      std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
+    else
+      std::printf("peer (PyTorch CPU, %d threads): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n",
+                  r["peer"]["threads"].get<int>(), r["peer"]["step_ms"].get<double>(),
+                  r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
+  }
+  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"]);
+  return 0;
+}
+
+int bench_infer(const BenchTrainOptions& o) {
+  rt::Context ctx;
+  net::Network net(ctx, network_options(o, 1));
+  RandomBatch batch(1, o.grid, o.fill, 2);
+  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  rt::Recording rec(ctx);
+  net.record_forward(rec, false);
+  rec.finish();
+  std::vector<float> t, q;
+  auto run = [&] {
+    net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());  // a real query uploads its view
+    rec.run();
+    net.download_poses(t, q);
+  };
+  run();
+  double ms = median_seconds(std::max(20, o.steps), run) * 1e3;
+  nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"infer_ms_per_image", ms}};
+  if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
+  if (!o.no_peer) {
+    nlohmann::json peer = run_peer(o);
+    r["peer"] = peer;
+    if (peer.contains("infer_ms_per_image")) r["ratio"] = peer["infer_ms_per_image"].get<double>() / ms;
+  }
+  if (o.json) {
+    std::cout << r.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("device: %s\nsppnet (Vulkan): %.3f ms per view (grid %d, upload + forward + download)\n",
+              ctx.info().name.c_str(), ms, o.grid);
+  if (r.contains("peer")) {
+    if (r["peer"].contains("error"))
+      std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
+    else
+      std::printf("peer (PyTorch CPU): %.3f ms per view  →  speed-up %.2f\n",
+                  r["peer"]["infer_ms_per_image"].get<double>(), r["ratio"].get<double>());
+  }
+  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"]);
+  return 0;
+}
+
+}  // namespace sppnet::apps

@@ -1,0 +1,23 @@
+#pragma once
+// `sppnet bench train` and `sppnet bench infer`: SPP-Net training throughput and single-view latency on the
+// device, with the PyTorch peer (shared/peer/sppnet_torch.py) measured in the same run for the ratio.
+#include <cstdint>
+#include <string>
+
+namespace sppnet::apps {
+
+struct BenchTrainOptions {
+  bool json = false;
+  int grid = 16;
+  int batch = 300;
+  double fill = 1.0;     // fraction of grid cells holding a feature (real views: 0.4–0.7)
+  double width = 1.0;
+  int steps = 5;         // timed steps (median), after one warm-up
+  std::string peer;      // path of sppnet_torch.py; empty: look in shared/peer and ../shared/peer
+  bool no_peer = false;
+};
+
+int bench_train(const BenchTrainOptions& o);
+int bench_infer(const BenchTrainOptions& o);
+
+}  // namespace sppnet::apps
