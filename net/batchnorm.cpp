@@ -17,6 +17,8 @@ const char* shader_name(int v) {
 }
 
 uint32_t chunks_of(uint32_t rows) { return (rows + kChunk - 1) / kChunk; }
+constexpr uint32_t kRowsPerInvocation = 32;  // ROWS_PER_INVOCATION of the apply variants
+uint64_t row_blocks(uint32_t rows) { return (rows + kRowsPerInvocation - 1) / kRowsPerInvocation; }
 
 void require(const rt::Buffer* b, uint64_t floats, const char* what) {
   if (!b) throw std::invalid_argument(std::string("batchnorm: no ") + what + " buffer");
@@ -55,22 +57,23 @@ uint64_t BatchNorm::scratch_floats(const BatchNormLayer& layer, std::span<const 
 
 BatchNorm::BatchNorm(rt::Context& ctx) : ctx_(ctx), dummy_(ctx, 16, "batchnorm-unused") {}
 
-const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool infer) {
-  auto& slot = kernels_[v][weighted][infer];
+const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool flag) {
+  auto& slot = kernels_[v][weighted][flag];
   if (!slot)
     slot = std::make_unique<rt::Kernel>(
         ctx_, rt::KernelDesc{shader_name(v), kBindings, kTexelBindings, sizeof(Push),
-                             {{0, uint32_t(weighted)}, {1, uint32_t(infer)}, {2, kChunk}}});
+                             {{0, uint32_t(weighted)}, {1, uint32_t(v == Apply && flag)}, {2, kChunk},
+                              {3, uint32_t(v == GradApply && flag)}}});
   return *slot;
 }
 
-void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const Push& push,
+void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
                          std::vector<const rt::Buffer*> bindings, uint64_t invocations) {
   bindings.resize(kBindings, nullptr);
   for (const rt::Buffer*& b : bindings)
     if (!b) b = &dummy_;
-  rec.dispatch(kernel(v, weighted, infer), std::span<const rt::Buffer* const>(bindings), push,
-               {uint32_t((invocations + 63) / 64), 1, 1}, shader_name(v));
+  rec.dispatch(kernel(v, weighted, flag), std::span<const rt::Buffer* const>(bindings), push,
+               rt::groups_for(invocations, 64), shader_name(v));
 }
 
 // Bindings: 0 x | 1 weight | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var | 8 partial
@@ -102,7 +105,7 @@ void BatchNorm::forward_train(rt::Recording& rec, const BatchNormLayer& l, std::
     push.rows = p.rows;
     dispatch(rec, Apply, weighted, false, push, {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr, nullptr,
                                                  nullptr, p.y},
-             uint64_t(p.rows) * (l.stride() / 4));
+             row_blocks(p.rows) * (l.stride() / 4));
   }
 }
 
@@ -114,12 +117,12 @@ void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::
     push.rows = p.rows;
     dispatch(rec, Apply, false, true, push, {p.x, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean,
                                              l.running_var, nullptr, p.y},
-             uint64_t(p.rows) * (l.stride() / 4));
+             row_blocks(p.rows) * (l.stride() / 4));
   }
 }
 
 void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
-                         const rt::Buffer& scratch, float total) {
+                         const rt::Buffer& scratch, float total, bool relu_mask) {
   check_layer(l, parts);
   require(&scratch, scratch_floats(l, parts), "scratch");
   require(l.grads, uint64_t(std::max(l.dgamma_off, l.dbeta_off)) + l.ch, "gradient");
@@ -146,9 +149,9 @@ void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<
   for (const BatchNormPart& p : parts) {
     require(p.dx, uint64_t(p.rows) * l.stride(), "input-gradient");
     push.rows = p.rows;
-    dispatch(rec, GradApply, weighted, false, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr,
+    dispatch(rec, GradApply, weighted, relu_mask, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr,
                                                      nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
-             uint64_t(p.rows) * (l.stride() / 4));
+             row_blocks(p.rows) * (l.stride() / 4));
   }
 }
 

@@ -50,18 +50,20 @@ class BatchNorm {
   // Floats of scratch the partial sums of a layer over these parts need.
   static uint64_t scratch_floats(const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
 
-  // `total`: N = Σ row weights over all parts (0: the number of rows).
+  // `total`: N = Σ row weights over all parts (0: the number of rows). With relu_mask, backward also applies the
+  // ReLU that produced x (dx = 0 where x = 0), saving a pass over the map.
   void forward_train(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
                      const rt::Buffer& scratch, float total = 0);
   void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
   void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
-                const rt::Buffer& scratch, float total = 0);
+                const rt::Buffer& scratch, float total = 0, bool relu_mask = false);
 
  private:
   enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, Variants };
   struct Push;
-  const rt::Kernel& kernel(Variant v, bool weighted, bool infer);
-  void dispatch(rt::Recording& rec, Variant v, bool weighted, bool infer, const Push& push,
+  const rt::Kernel& kernel(Variant v, bool weighted, bool flag);
+  // flag: INFER for Apply, RELU_MASK for GradApply
+  void dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
                 std::vector<const rt::Buffer*> bindings, uint64_t invocations);
 
   rt::Context& ctx_;

@@ -8,8 +8,6 @@ namespace {
 
 constexpr uint32_t kGroup = 64;  // local_size_x of the element-wise shaders
 
-std::array<uint32_t, 3> groups_for(uint32_t n) { return {(n + kGroup - 1) / kGroup, 1, 1}; }
-
 void require(const rt::Buffer& b, uint32_t n, const char* op) {
   if (uint64_t(n) * sizeof(float) > b.bytes())
     throw std::invalid_argument(std::string(op) + ": buffer '" + b.name() + "' holds fewer than " + std::to_string(n) +
@@ -30,7 +28,7 @@ Elementwise::Elementwise(rt::Context& ctx)
 void Elementwise::relu_backward(rt::Recording& rec, uint32_t n, const rt::Buffer& y, const rt::Buffer& dy,
                                 const rt::Buffer& dx) {
   for (const rt::Buffer* b : {&y, &dy, &dx}) require(*b, n, "relu_backward");
-  rec.dispatch(relu_backward_, {&y, &dy, &dx}, CountPush{n}, groups_for(n));
+  rec.dispatch(relu_backward_, {&y, &dy, &dx}, CountPush{n}, rt::groups_for(n, kGroup));
 }
 
 void Elementwise::dropout(rt::Recording& rec, uint32_t n, const rt::Buffer& x, const rt::Buffer& y,
@@ -38,13 +36,13 @@ void Elementwise::dropout(rt::Recording& rec, uint32_t n, const rt::Buffer& x, c
   if (!(p >= 0.f && p < 1.f)) throw std::invalid_argument("dropout: p = " + std::to_string(p) + " outside [0, 1)");
   require(x, n, "dropout");
   require(y, n, "dropout");
-  rec.dispatch(dropout_, {&x, &y, &state}, DropoutPush{n, seed, p}, groups_for(n));
+  rec.dispatch(dropout_, {&x, &y, &state}, DropoutPush{n, seed, p}, rt::groups_for(n, kGroup));
 }
 
 void Elementwise::adam(rt::Recording& rec, uint32_t n, const rt::Buffer& w, const rt::Buffer& g, const rt::Buffer& m,
                        const rt::Buffer& v, const rt::Buffer& state, const AdamSettings& s) {
   for (const rt::Buffer* b : {&w, &g, &m, &v}) require(*b, n, "adam");
-  rec.dispatch(adam_, {&w, &g, &m, &v, &state}, AdamPush{n, s.beta1, s.beta2, s.eps, s.weight_decay}, groups_for(n));
+  rec.dispatch(adam_, {&w, &g, &m, &v, &state}, AdamPush{n, s.beta1, s.beta2, s.eps, s.weight_decay}, rt::groups_for(n, kGroup));
 }
 
 }  // namespace sppnet::net

@@ -325,16 +325,14 @@ void Network::record_backward(rt::Recording& rec) {
                      *d_features_, *p->argmax[k], *p->g0);
     column += (1u << (2 * branches[k].level)) * branches[k].channels;
     rec.barrier();
-    // g0 holds ∂L/∂y of the current layer; batch-norm backward writes ∂L/∂a into g1, ReLU masks it in place, and
-    // the linear backward writes ∂L/∂(its input) back into g0 for the layer below.
+    // g0 holds ∂L/∂y of the current layer; batch-norm backward writes ∂L/∂z (through the ReLU: a = relu(z)) into
+    // g1, and the linear backward writes ∂L/∂(its input) back into g0 for the layer below.
     for (int depth = 3; depth >= 0; --depth) {
       const uint32_t li = uint32_t(4 * k + depth);
       const LayerParams& l = layout_.layers[li];
       std::vector<BatchNormPart> bn_parts;
       for (auto& p : parts_) bn_parts.push_back({p->rows, p->a[li].get(), nullptr, p->g0.get(), p->g1.get(), nullptr});
-      bn_.backward(rec, bn_layer(l), bn_parts, *bn_scratch_);
-      rec.barrier();
-      for (auto& p : parts_) ew_.relu_backward(rec, p->rows * l.ld_out, *p->a[li], *p->g1, *p->g1);
+      bn_.backward(rec, bn_layer(l), bn_parts, *bn_scratch_, 0, /*relu_mask=*/true);  // a = ReLU output
       rec.barrier();
       for (size_t pi = 0; pi < parts_.size(); ++pi) {
         Part& p = *parts_[pi];

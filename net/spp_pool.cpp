@@ -14,8 +14,6 @@ SppPush push_of(const SppLevelShape& s) {
   return {s.batch, s.grid, s.ch, s.ld, s.level, s.y_ld, s.y_off, s.view_base};
 }
 
-std::array<uint32_t, 3> groups_for(uint64_t n) { return {uint32_t((n + 63) / 64), 1, 1}; }
-
 void require(const rt::Buffer& b, uint64_t elems, const char* what) {
   if (elems * 4 > b.bytes())
     throw std::invalid_argument(std::string("spp_pool: ") + what + " buffer '" + b.name() + "' needs " +
@@ -47,7 +45,8 @@ void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::
   require(x, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input");
   require(y, uint64_t(s.view_base + s.batch) * s.y_ld, "output");
   require(argmax, s.units(), "argmax");
-  rec.dispatch(forward_, {&x, &y, &argmax}, push_of(s), groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4)),
+  rec.dispatch(forward_, {&x, &y, &argmax}, push_of(s),
+               rt::groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4), 64),
                "spp_pool_forward L" + std::to_string(s.level));
 }
 
@@ -58,7 +57,7 @@ void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt:
   require(dy, uint64_t(s.view_base + s.batch) * s.y_ld, "output-gradient");
   require(argmax, s.units(), "argmax");
   rec.fill(dx, 0);
-  rec.dispatch(backward_, {&dy, &argmax, &dx}, push_of(s), groups_for(s.units()),
+  rec.dispatch(backward_, {&dy, &argmax, &dx}, push_of(s), rt::groups_for(s.units(), 64),
                "spp_pool_backward L" + std::to_string(s.level));
 }
 
@@ -67,7 +66,7 @@ void SppPool::contributions(rt::Recording& rec, const SppLevelShape& shape, cons
   SppLevelShape s = shape.resolved();
   require(argmax, s.units(), "argmax");
   require(counts, uint64_t(s.batch) * s.grid * s.grid, "counts");
-  rec.dispatch(contributions_, {&argmax, &counts}, push_of(s), groups_for(s.units()), "spp_contributions");
+  rec.dispatch(contributions_, {&argmax, &counts}, push_of(s), rt::groups_for(s.units(), 64), "spp_contributions");
 }
 
 }  // namespace sppnet::net

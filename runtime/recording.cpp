@@ -1,5 +1,6 @@
 #include "runtime/recording.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "runtime/buffer.h"
@@ -21,6 +22,14 @@ void memory_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src_stage, VkAcces
   vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, &b, 0, nullptr, 0, nullptr);
 }
 }  // namespace
+
+std::array<uint32_t, 3> groups_for(uint64_t invocations, uint32_t local) {
+  uint64_t groups = std::max<uint64_t>(1, (invocations + local - 1) / local);
+  constexpr uint64_t kMaxX = 65535;
+  if (groups <= kMaxX) return {uint32_t(groups), 1, 1};
+  uint64_t y = (groups + kMaxX - 1) / kMaxX;
+  return {uint32_t((groups + y - 1) / y), uint32_t(y), 1};
+}
 
 Recording::Recording(Context& ctx) : ctx_(&ctx) {
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};

@@ -16,6 +16,10 @@ class Buffer;
 class Context;
 class Kernel;
 
+// Workgroups for `invocations` threads of a 1-D problem in groups of `local`: spread over y when x would pass
+// 65535 (Vulkan's guaranteed maximum per dimension); shaders index with flat_invocation() (shaders/common.glsl).
+std::array<uint32_t, 3> groups_for(uint64_t invocations, uint32_t local);
+
 struct Timing {
   std::string label;
   double ms = 0;

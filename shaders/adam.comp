@@ -13,7 +13,7 @@ layout(std430, binding = 4) readonly buffer Step { uint step; float lr; } state;
 layout(push_constant) uniform Push { uint n; float beta1, beta2, eps, weight_decay; } pc;
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint i = flat_invocation();
   if (i >= pc.n) return;
   float grad = g[i] + pc.weight_decay * w[i];
   float mi = pc.beta1 * m[i] + (1.0 - pc.beta1) * grad;

@@ -5,16 +5,18 @@
 // net/reference/batchnorm.h. Variants (one -D each):
 //   BN_STATS_PARTIAL   per (chunk, 4 channels): W = Σw, chunk mean, M2 = Σ w (x − mean)²   (two passes over the chunk)
 //   BN_STATS_FINAL     per channel: Chan's combination of the chunks → mean, invstd; running stats (momentum)
-//   BN_APPLY           per (row, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
+//   BN_APPLY           per (32 rows, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
-//   BN_GRAD_APPLY      per (row, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ)
+//   BN_GRAD_APPLY      per (32 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const bool WEIGHTED = false;
 layout(constant_id = 1) const bool INFER = false;
 layout(constant_id = 2) const uint CHUNK = 256;  // rows per partial reduction
+layout(constant_id = 3) const bool RELU_MASK = false;  // GRAD_APPLY: x is a ReLU output; dx = 0 where x = 0
+const uint ROWS_PER_INVOCATION = 32;  // APPLY variants: per-channel values are loaded once for this many rows
 
 // A map too large for one buffer is split into parts (sub-batches of whole views); each part's partial sums go to
 // chunks [chunk_base, chunk_base + chunks) of the partial arrays, and the FINAL variants combine all total_chunks.
@@ -71,7 +73,7 @@ vec4 stat4(uint g, bool is_mean) {
 void main() {
   const uint groups = p.ld / 4;
 #if defined(BN_STATS_PARTIAL) || defined(BN_GRAD_PARTIAL)
-  const uint id = gl_GlobalInvocationID.x, g = id % groups, local = id / groups, chunk = p.chunk_base + local;
+  const uint id = flat_invocation(), g = id % groups, local = id / groups, chunk = p.chunk_base + local;
   if (local >= p.chunks) return;
   const uint r0 = local * CHUNK, r1 = min(p.rows, r0 + CHUNK);
 #if defined(BN_STATS_PARTIAL)
@@ -102,7 +104,7 @@ void main() {
   part_b(chunk * groups + g) = dg;
 #endif
 #elif defined(BN_STATS_FINAL) || defined(BN_GRAD_FINAL)
-  const uint c = gl_GlobalInvocationID.x;
+  const uint c = flat_invocation();
   if (c >= p.ch) return;
   const uint g = c / 4, k = c % 4;
 #if defined(BN_STATS_FINAL)
@@ -132,11 +134,15 @@ void main() {
   dgamma[p.dgamma_off + c] = dg;
 #endif
 #else  // BN_APPLY, BN_GRAD_APPLY
-  const uint id = gl_GlobalInvocationID.x, g = id % groups, r = id / groups;
-  if (r >= p.rows) return;
-  vec4 m = stat4(g, true), is = stat4(g, false), x = load4(r, g), gam = param4(g, true);
+  // Per-channel values are storage-buffer loads (a loop over the lanes each on lavapipe): load them once and
+  // apply them to a block of rows.
+  const uint id = flat_invocation(), g = id % groups, r0 = (id / groups) * ROWS_PER_INVOCATION;
+  if (r0 >= p.rows) return;
+  const uint r1 = min(p.rows, r0 + ROWS_PER_INVOCATION);
+  vec4 m = stat4(g, true), is = stat4(g, false), gam = param4(g, true);
 #if defined(BN_APPLY)
-  out4[r * groups + g] = gam * (x - m) * is + param4(g, false);
+  vec4 scale = gam * is, shift = param4(g, false) - m * scale;
+  for (uint r = r0; r < r1; ++r) out4[r * groups + g] = load4(r, g) * scale + shift;
 #else
   vec4 db, dg;
   for (uint k = 0; k < 4; ++k) {
@@ -144,9 +150,14 @@ void main() {
     db[k] = dbeta[p.dbeta_off + c];
     dg[k] = dgamma[p.dgamma_off + c];
   }
-  float w = row_weight(r);
-  vec4 dy = texelFetch(dy4, int(r * groups + g));
-  out4[r * groups + g] = gam * is / p.total * (p.total * dy - w * db - w * (x - m) * is * dg);
+  const vec4 coef = gam * is / p.total;
+  for (uint r = r0; r < r1; ++r) {
+    float w = row_weight(r);
+    vec4 x = load4(r, g), dy = texelFetch(dy4, int(r * groups + g));
+    vec4 dx = coef * (p.total * dy - w * db - w * (x - m) * is * dg);
+    if (RELU_MASK) dx = mix(vec4(0.0), dx, greaterThan(x, vec4(0.0)));
+    out4[r * groups + g] = dx;
+  }
 #endif
 #endif
 }

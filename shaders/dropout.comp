@@ -17,7 +17,7 @@ uint hash32(uint v) {  // lowbias32
 }
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint i = flat_invocation();
   if (i >= pc.n) return;
   uint h = hash32(i * 0x9E3779B1u ^ hash32(pc.seed ^ (state.step * 0x85EBCA77u)));
   float u = float(h >> 8) * (1.0 / 16777216.0);

@@ -9,6 +9,6 @@ layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
 layout(push_constant) uniform Push { uint n; } pc;
 
 void main() {
-  uint i = gl_GlobalInvocationID.x;
+  uint i = flat_invocation();
   if (i < pc.n) dx[i] = y[i] > 0.0 ? dy[i] : 0.0;
 }

@@ -25,7 +25,7 @@ layout(std430, binding = 2) writeonly buffer Arg { int argmax[]; };
 
 void main() {
   const uint b = 1u << p.level, cell = p.grid >> p.level, groups = (p.ch + 3) / 4;
-  const uint id = gl_GlobalInvocationID.x;
+  const uint id = flat_invocation();
   if (id >= p.batch * b * b * groups) return;
   const uint g = id % groups, bin = (id / groups) % (b * b), view = id / (groups * b * b);
   const uint by = bin / b, bx = bin % b;
@@ -53,7 +53,7 @@ layout(std430, binding = 1) readonly buffer Arg { int argmax[]; };
 layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
 
 void main() {
-  const uint b = 1u << p.level, unit = gl_GlobalInvocationID.x;
+  const uint b = 1u << p.level, unit = flat_invocation();
   if (unit >= p.batch * b * b * p.ch) return;
   const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
   dx[uint(argmax[unit]) * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + within];
@@ -63,7 +63,7 @@ layout(std430, binding = 0) readonly buffer Arg { int argmax[]; };
 layout(std430, binding = 1) buffer Counts { int counts[]; };
 
 void main() {
-  const uint b = 1u << p.level, unit = gl_GlobalInvocationID.x;
+  const uint b = 1u << p.level, unit = flat_invocation();
   if (unit < p.batch * b * b * p.ch) atomicAdd(counts[argmax[unit]], 1);
 }
 #endif
