@@ -1,14 +1,21 @@
-# Scene data and file formats. Eigen only so far; OpenCV and Embree join with SIFT and view synthesis.
+# Scene data, file formats and workspaces (Eigen, zlib, nlohmann-json); SIFT in sppnet_synth_features (OpenCV).
+find_package(ZLIB REQUIRED)
 add_library(sppnet_synth STATIC
   conventions.cpp
   format_error.cpp
   io/text_lines.cpp
   io/byte_reader.cpp
+  io/byte_writer.cpp
+  io/checked_file.cpp
   io/nvm.cpp
   io/cambridge.cpp
   io/colmap_cameras.cpp
   io/colmap_text.cpp
   io/colmap_binary.cpp
   io/colmap_model.cpp
+  view_store.cpp
+  map_store.cpp
+  map_split.cpp
+  workspace.cpp
 )
-target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen)
+target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)

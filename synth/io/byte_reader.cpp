@@ -1,5 +1,6 @@
 #include "synth/io/byte_reader.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <fstream>
@@ -56,6 +57,18 @@ std::string ByteReader::cstring(const char* what) {
     }
   }
   fail(std::string("a NUL-terminated ") + what, "end of file first");
+}
+
+void ByteReader::bytes(unsigned char* out, std::size_t count, const char* what) {
+  if (remaining() < count) {
+    fail(std::to_string(count) + " bytes for " + what, std::to_string(remaining()) + " before end of file");
+  }
+  std::copy_n(data_.begin() + static_cast<std::ptrdiff_t>(pos_), count, out);
+  pos_ += count;
+}
+
+void ByteReader::exclude_trailer(std::size_t bytes) {
+  data_.resize(data_.size() - std::min(bytes, data_.size() - pos_));
 }
 
 void ByteReader::check_count(uint64_t count, std::size_t min_bytes, const char* what) {

@@ -22,6 +22,11 @@ class ByteReader {
   int64_t i64(const char* what);
   double finite_f64(const char* what);   // NaN and infinities are errors
   std::string cstring(const char* what);  // up to and without the terminating NUL
+  void bytes(unsigned char* out, std::size_t count, const char* what);
+
+  // The whole file as read, and a way to stop reading before a trailer (e.g. a checksum) that is not data.
+  const std::vector<unsigned char>& data() const { return data_; }
+  void exclude_trailer(std::size_t bytes);
 
   // A count is plausible only if `count` records of at least `min_bytes` each fit in what is left; this stops
   // garbage counts before they become huge allocations.
