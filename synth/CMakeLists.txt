@@ -19,3 +19,9 @@ add_library(sppnet_synth STATIC
   workspace.cpp
 )
 target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_sources(sppnet_synth PRIVATE keypoint_association.cpp)
+
+# SIFT and image files (OpenCV): kept apart so that only the `sppnet` executable links OpenCV.
+add_library(sppnet_synth_features STATIC features/sift.cpp features/image_size.cpp)
+target_include_directories(sppnet_synth_features PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sppnet_synth_features PUBLIC sppnet_synth ${OpenCV_LIBS})

@@ -80,4 +80,16 @@ bool is_unit_quaternion(const Eigen::Quaterniond& q) {
   return std::isfinite(n) && std::abs(n - 1.0) <= kUnitQuaternionTolerance;
 }
 
+double opencv_angle_to_orientation(double degrees) {
+  double r = std::remainder(degrees * (M_PI / 180.0), 2 * M_PI);  // [−π, π]
+  if (r <= -M_PI) r += 2 * M_PI;
+  return r;
+}
+
+double colmap_affine_to_scale(double a11, double a12, double a21, double a22) {
+  return std::sqrt(std::abs(a11 * a22 - a12 * a21));
+}
+
+double colmap_affine_to_orientation(double a11, double a21) { return std::atan2(a21, a11); }
+
 }  // namespace sppnet::synth

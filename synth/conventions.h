@@ -34,6 +34,27 @@ inline Pose pose_from_cambridge(const Eigen::Quaterniond& q, const Eigen::Vector
 }
 inline Pose pose_from_colmap(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) { return Pose::from_qt(q, t); }
 
+// OpenCV puts pixel centres at integers ((0, 0) is the centre of the top-left pixel); we put them at +0.5.
+inline Eigen::Vector2d opencv_pixel_to_pixel(double x, double y) { return {x + 0.5, y + 0.5}; }
+// cv::SIFT in OpenCV 4.6 doubles the image by linear interpolation and maps the doubled pixel i back to i/2,
+// while it samples the original at (i + 0.5)/2 − 0.5: every keypoint comes out 0.25 px too far right and down
+// (opencv/opencv#23123, fixed only by the `enable_precise_upscale` option of later releases). Undo both.
+inline constexpr double kOpenCvSiftUpscaleBias = 0.25;
+inline Eigen::Vector2d opencv_sift_pixel_to_pixel(double x, double y) {
+  return opencv_pixel_to_pixel(x - kOpenCvSiftUpscaleBias, y - kOpenCvSiftUpscaleBias);
+}
+
+// Keypoint orientation: radians in (−π, π], measured in the image from the +x axis towards +y (down), as
+// COLMAP's atan2(a21, a11) gives it. OpenCV's KeyPoint::angle is degrees in [0, 360) in the same sense.
+double opencv_angle_to_orientation(double degrees);
+// Keypoint scale: the Gaussian σ of the detection in pixels (COLMAP's scale). OpenCV's KeyPoint::size is the
+// diameter 2σ.
+inline double opencv_size_to_scale(double size) { return size / 2; }
+// COLMAP's affine keypoint shape A = [a11 a12; a21 a22] = scale·R(θ) for a similarity: scale = √|det A|
+// (the geometric mean of the two axis scales when the shape is a general affinity), θ = atan2(a21, a11).
+double colmap_affine_to_scale(double a11, double a12, double a21, double a22);
+double colmap_affine_to_orientation(double a11, double a21);
+
 // Files write quaternions with limited precision; anything this far from unit length is a wrong column, not
 // rounding.
 constexpr double kUnitQuaternionTolerance = 1e-2;

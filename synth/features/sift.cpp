@@ -1,0 +1,99 @@
+#include "synth/features/sift.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <numeric>
+#include <thread>
+#include <tuple>
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "synth/conventions.h"
+#include "synth/format_error.h"
+
+namespace sppnet::synth {
+
+std::array<uint8_t, 128> descriptor_to_uint8(const float* values) {
+  std::array<uint8_t, 128> out{};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const float v = std::isfinite(values[i]) ? values[i] : 0.f;
+    out[i] = static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+  }
+  return out;
+}
+
+std::vector<Keypoint> extract_sift(const cv::Mat& gray, const SiftOptions& options) {
+  // Lowe's parameters (OpenCV's defaults); float descriptors so the uint8 rounding is ours and documented.
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(std::max(0, options.max_features), 3, 0.04, 10, 1.6, CV_32F);
+  std::vector<cv::KeyPoint> found;
+  cv::Mat descriptors;
+  sift->detectAndCompute(gray, cv::noArray(), found, descriptors);
+
+  std::vector<Keypoint> out(found.size());
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const cv::KeyPoint& f = found[i];
+    const Eigen::Vector2d px = opencv_sift_pixel_to_pixel(f.pt.x, f.pt.y);
+    out[i].x = px.x();
+    out[i].y = px.y();
+    out[i].scale = opencv_size_to_scale(f.size);
+    out[i].orientation = opencv_angle_to_orientation(f.angle);
+    out[i].descriptor = descriptor_to_uint8(descriptors.ptr<float>(static_cast<int>(i)));
+  }
+  auto order = [](const Keypoint& a, const Keypoint& b) {
+    return std::tie(a.y, a.x, a.scale, a.orientation, a.descriptor) <
+           std::tie(b.y, b.x, b.scale, b.orientation, b.descriptor);
+  };
+  std::sort(out.begin(), out.end(), order);
+  return out;
+}
+
+std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
+                                                          const std::string& images_dir, const SiftOptions& options,
+                                                          const ProgressFn& progress) {
+  std::vector<std::vector<Keypoint>> out(views.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;  // guards `error`, `done` and progress calls
+  std::exception_ptr error;
+  std::size_t done = 0;
+
+  auto work = [&] {
+    for (std::size_t i; !failed && (i = next++) < views.size();) {
+      try {
+        const View& v = views[i];
+        const std::string path = (std::filesystem::path(images_dir) / v.name).string();
+        const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+        if (gray.empty()) throw FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
+        if (gray.cols != v.intrinsics.width || gray.rows != v.intrinsics.height) {
+          throw FormatError::whole_file(
+              path, std::to_string(v.intrinsics.width) + "x" + std::to_string(v.intrinsics.height) +
+                        " pixels (the model's size)", std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
+        }
+        out[i] = extract_sift(gray, options);
+        std::lock_guard lock(mutex);
+        ++done;
+        if (progress) progress(done, views.size());
+      } catch (...) {
+        std::lock_guard lock(mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t threads =
+      std::min<std::size_t>(views.size(), options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
+}  // namespace sppnet::synth
