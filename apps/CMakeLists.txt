@@ -3,8 +3,12 @@ find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks'
 add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp selfcheck.cpp)
 target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
+# Dataset import and workspaces need OpenCV (SIFT): linked into `sppnet` only, never into sppnet-bench.
+add_library(sppnet_import STATIC import.cpp import_pipeline.cpp)
+target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli)
+target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/cli_common.h"
+#include "apps/import.h"
 #include "apps/selfcheck.h"
 
 int main(int argc, char** argv) {
@@ -11,5 +12,7 @@ int main(int argc, char** argv) {
   sppnet::apps::add_devices_command(app);
   sppnet::apps::add_selfcheck_command(app);
   sppnet::apps::add_bench_commands(app);
+  sppnet::apps::add_import_commands(app);
+  sppnet::apps::add_info_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }

@@ -55,6 +55,13 @@ std::vector<Keypoint> extract_sift(const cv::Mat& gray, const SiftOptions& optio
 std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
                                                           const std::string& images_dir, const SiftOptions& options,
                                                           const ProgressFn& progress) {
+  const ImagePathFn in_folder = [&](const View& v) { return (std::filesystem::path(images_dir) / v.name).string(); };
+  return extract_sift_for_views(views, in_folder, options, progress);
+}
+
+std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
+                                                          const ImagePathFn& image_path, const SiftOptions& options,
+                                                          const ProgressFn& progress) {
   std::vector<std::vector<Keypoint>> out(views.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
@@ -66,7 +73,7 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
     for (std::size_t i; !failed && (i = next++) < views.size();) {
       try {
         const View& v = views[i];
-        const std::string path = (std::filesystem::path(images_dir) / v.name).string();
+        const std::string path = image_path(v);
         const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
         if (gray.empty()) throw FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
         if (gray.cols != v.intrinsics.width || gray.rows != v.intrinsics.height) {

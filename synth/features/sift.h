@@ -36,4 +36,11 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
                                                           const std::string& images_dir, const SiftOptions& options,
                                                           const ProgressFn& progress = {});
 
+// The same with the image file of each view chosen by `image_path` (datasets whose lists and files differ in
+// extension, e.g. Cambridge's .jpg names for .png frames).
+using ImagePathFn = std::function<std::string(const View&)>;
+std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
+                                                          const ImagePathFn& image_path, const SiftOptions& options,
+                                                          const ProgressFn& progress = {});
+
 }  // namespace sppnet::synth

@@ -1,0 +1,158 @@
+#include "apps/import.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+
+#include "apps/import_pipeline.h"
+#include "synth/features/image_size.h"
+#include "synth/format_error.h"
+#include "synth/io/cambridge.h"
+#include "synth/io/colmap_model.h"
+#include "synth/io/image_list.h"
+#include "synth/io/nvm.h"
+
+namespace sppnet::apps {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SourceArgs {
+  std::string source, images, test_list, database;
+  ImportOptions options;
+};
+
+// Bad input files become std::invalid_argument, which run_cli reports as "error: …" with status 2.
+template <typename F>
+auto as_bad_input(F&& f) {
+  return [f = std::forward<F>(f)] {
+    try {
+      f();
+    } catch (const synth::FormatError& e) {
+      throw std::invalid_argument(e.what());
+    }
+  };
+}
+
+CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, SourceArgs& a,
+                          const char* source_help) {
+  CLI::App* cmd = import->add_subcommand(name, help);
+  cmd->add_option("source", a.source, source_help)->required();
+  cmd->add_option("-o,--output", a.options.output, "workspace folder to create (replaced if it is a workspace)")
+      ->required();
+  cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
+      ->check(CLI::IsMember({"indoor", "outdoor"}));
+  cmd->add_option("--max-features", a.options.sift.max_features, "SIFT features kept per image (0: all)")
+      ->check(CLI::Range(0, 1 << 20));
+  cmd->add_option("--threads", a.options.sift.threads, "images extracted at once (0: one per core)")
+      ->check(CLI::Range(0, 1024));
+  return cmd;
+}
+
+std::string scene_name(const std::string& path) {
+  fs::path p = fs::path(path).lexically_normal();
+  if (!p.has_filename()) p = p.parent_path();
+  return fs::is_directory(p) ? p.filename().string() : p.stem().string();
+}
+
+synth::io::ImageSizeFn sizes_from_images(const std::string& images_dir) {
+  return [images_dir](const std::string& name) -> std::optional<std::pair<int, int>> {
+    const std::string path = find_image(images_dir, name);
+    const auto size = synth::read_image_size(path);
+    if (!size) throw synth::FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
+    return size;
+  };
+}
+
+synth::ImagePathFn images_in(const std::string& dir) {
+  return [dir](const synth::View& v) { return find_image(dir, v.name); };
+}
+
+void mark_split(synth::Map& map, const std::string& test_list) {
+  if (test_list.empty()) {
+    for (synth::View& v : map.views) v.train = true;  // no list: every registered image trains
+    return;
+  }
+  synth::io::apply_test_list(map, synth::io::read_image_list(test_list), test_list);
+}
+
+void import_nvm(const SourceArgs& a) {
+  if (a.images.empty()) throw std::invalid_argument("import nvm: --images DIR is required");
+  synth::Map map = synth::io::read_nvm(a.source, sizes_from_images(a.images));
+  mark_split(map, a.test_list);
+  import_map(std::move(map), {scene_name(a.source), "nvm " + a.source, synth::SceneKind::outdoor, images_in(a.images)},
+             a.options);
+}
+
+void import_colmap(const SourceArgs& a) {
+  if (a.images.empty()) throw std::invalid_argument("import colmap: --images DIR is required");
+  if (!a.database.empty()) {
+    throw std::invalid_argument("import colmap: --database is not supported yet; leave it out to extract SIFT");
+  }
+  synth::Map map = synth::io::read_colmap(a.source);
+  mark_split(map, a.test_list);
+  import_map(std::move(map),
+             {scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images)}, a.options);
+}
+
+// Cambridge Landmarks: SCENE/reconstruction.nvm, dataset_train.txt, dataset_test.txt, images under SCENE.
+void import_cambridge(const SourceArgs& a) {
+  const fs::path dir(a.source);
+  const std::string nvm = (dir / "reconstruction.nvm").string();
+  const std::string train_list = (dir / "dataset_train.txt").string(), test_list = (dir / "dataset_test.txt").string();
+  synth::Map map = synth::io::read_nvm(nvm, sizes_from_images(a.source));
+  const auto train = synth::io::read_cambridge_list(train_list);
+  const auto test = synth::io::read_cambridge_list(test_list);
+  const synth::io::SplitReport report = synth::io::apply_cambridge_split(map, train, test, test_list);
+  if (!report.missing_train.empty() || !report.missing_test.empty()) {
+    // Cambridge's lists name frames the reconstruction did not register; they cannot be used, say how many.
+    std::fprintf(stderr, "note: %zu training and %zu test images of the lists are not in the reconstruction\n",
+                 report.missing_train.size(), report.missing_test.size());
+  }
+  import_map(std::move(map),
+             {scene_name(a.source), "cambridge " + a.source, synth::SceneKind::outdoor, images_in(a.source)},
+             a.options);
+}
+
+}  // namespace
+
+void add_import_commands(CLI::App& app) {
+  CLI::App* import = app.add_subcommand("import", "build a workspace (map, train and test views with SIFT) from a dataset");
+  import->require_subcommand(1);
+
+  auto* nvm = new SourceArgs;  // live as long as the App (the process)
+  CLI::App* n = add_import_verb(import, "nvm", "a VisualSFM NVM_V3 reconstruction and its images", *nvm,
+                                "the .nvm file");
+  n->add_option("--images", nvm->images, "folder the NVM image names are relative to")->required();
+  n->add_option("--test-list", nvm->test_list, "file naming the test images, one per line (default: none)");
+  n->callback(as_bad_input([nvm] { import_nvm(*nvm); }));
+
+  auto* colmap = new SourceArgs;
+  CLI::App* c = add_import_verb(import, "colmap", "a COLMAP sparse model (text or binary) and its images", *colmap,
+                                "the model folder (cameras, images, points3D)");
+  c->add_option("--images", colmap->images, "folder the COLMAP image names are relative to")->required();
+  c->add_option("--test-list", colmap->test_list, "file naming the test images, one per line (default: none)");
+  c->add_option("--database", colmap->database, "COLMAP database.db with the model's keypoints (not yet)");
+  c->callback(as_bad_input([colmap] { import_colmap(*colmap); }));
+
+  auto* cambridge = new SourceArgs;
+  CLI::App* k = add_import_verb(import, "cambridge",
+                                "a Cambridge Landmarks scene: reconstruction.nvm, dataset_train/test.txt, seq*/ frames",
+                                *cambridge, "the scene folder");
+  k->callback(as_bad_input([cambridge] { import_cambridge(*cambridge); }));
+}
+
+void add_info_command(CLI::App& app) {
+  auto* dir = new std::string;
+  CLI::App* cmd = app.add_subcommand("info", "what a workspace holds, one count per line");
+  cmd->add_option("workspace", *dir, "the workspace folder")->required();
+  cmd->callback(as_bad_input([dir] {
+    for (const std::string& line : synth::describe_workspace(synth::read_workspace(*dir))) {
+      std::printf("%s\n", line.c_str());
+    }
+  }));
+}
+
+}  // namespace sppnet::apps

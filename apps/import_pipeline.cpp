@@ -1,0 +1,100 @@
+#include "apps/import_pipeline.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <unistd.h>
+
+#include "synth/io/cambridge.h"
+#include "synth/keypoint_association.h"
+#include "synth/map_split.h"
+
+namespace sppnet::apps {
+
+namespace fs = std::filesystem;
+
+std::string find_image(const std::string& images_dir, const std::string& name) {
+  const fs::path exact = fs::path(images_dir) / name;
+  std::error_code ec;
+  if (fs::exists(exact, ec)) return exact.string();
+  const std::string stem = synth::io::name_without_extension(name);
+  for (const char* ext : {".png", ".jpg", ".jpeg", ".PNG", ".JPG", ".JPEG"}) {
+    const fs::path other = fs::path(images_dir) / (stem + ext);
+    if (fs::exists(other, ec)) return other.string();
+  }
+  return exact.string();
+}
+
+namespace {
+
+// A progress bar on a terminal; on anything else one line at the end, so logs stay readable.
+synth::ProgressFn progress_bar(const char* what) {
+  const bool tty = ::isatty(::fileno(stderr));
+  return [what, tty](std::size_t done, std::size_t total) {
+    if (tty) {
+      constexpr int kWidth = 30;
+      const int filled = static_cast<int>(kWidth * done / std::max<std::size_t>(total, 1));
+      std::fprintf(stderr, "\r%s [%-*s] %zu/%zu", what, kWidth, std::string(filled, '#').c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    } else if (done == total) {
+      std::fprintf(stderr, "%s: %zu images\n", what, total);
+    }
+    std::fflush(stderr);
+  };
+}
+
+// SIFT for the train and test views only: the others leave the workspace anyway.
+synth::AssociationCounts extract_and_associate(synth::Map& map, const ImportSource& source,
+                                               const synth::SiftOptions& sift) {
+  std::vector<std::size_t> used;
+  std::vector<synth::View> used_views;
+  for (std::size_t i = 0; i < map.views.size(); ++i) {
+    if (map.views[i].train || map.views[i].test) {
+      used.push_back(i);
+      used_views.push_back(map.views[i]);
+      used_views.back().keypoints.clear();
+    }
+  }
+  auto found = synth::extract_sift_for_views(used_views, source.image_path, sift, progress_bar("SIFT"));
+  std::vector<std::vector<synth::Keypoint>> per_view(map.views.size());
+  for (std::size_t j = 0; j < used.size(); ++j) per_view[used[j]] = std::move(found[j]);
+  return synth::associate_observations(map, std::move(per_view));
+}
+
+}  // namespace
+
+void import_map(synth::Map map, const ImportSource& source, const ImportOptions& options) {
+  if (options.output.empty()) throw std::invalid_argument("no workspace given: -o WS");
+  synth::AssociationCounts matched;
+  if (!source.has_descriptors) matched = extract_and_associate(map, source, options.sift);
+
+  synth::SplitCounts removed;
+  synth::TrainTestSplit split = synth::split_train_test(map, &removed);
+  if (split.train.views.empty()) {
+    throw std::invalid_argument(source.description + ": no training views (every view is a test view or unused)");
+  }
+  synth::Workspace ws;
+  ws.scene.name = source.name;
+  ws.scene.kind = options.kind.empty() ? source.default_kind : synth::parse_scene_kind(options.kind);
+  ws.scene.grid = synth::default_grid(ws.scene.kind);
+  ws.scene.intrinsics = split.train.views.front().intrinsics;
+  ws.scene.source = source.description;
+  ws.map = std::move(split.train);
+  ws.test = std::move(split.test);
+  synth::write_workspace(options.output, ws);
+
+  std::printf("imported %s into %s\n", source.description.c_str(), options.output.c_str());
+  for (const std::string& line : synth::describe_workspace(ws)) std::printf("%s\n", line.c_str());
+  if (source.has_descriptors) {
+    std::printf("observations matched to a keypoint: all (keypoints from the model's database)\n");
+  } else {
+    std::printf("observations matched to a keypoint: %zu of %zu (within %.0f px)\n", matched.matched,
+                matched.observations, synth::kAssociationRadiusPx);
+  }
+  std::printf("test observations removed: %zu\n", removed.test_observations_dropped);
+  std::printf("points removed (seen in fewer than 2 training views): %zu\n", removed.points_dropped);
+  if (removed.unused_views) std::printf("views in neither list (left out): %zu\n", removed.unused_views);
+}
+
+}  // namespace sppnet::apps
