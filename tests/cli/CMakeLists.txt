@@ -9,3 +9,9 @@ add_test(NAME cli_bad_device COMMAND sppnet --device 99 selfcheck)
 set_tests_properties(cli_bad_device PROPERTIES PASS_REGULAR_EXPRESSION "error: device 99 does not exist")
 set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
   FAIL_REGULAR_EXPRESSION "validation:")
+
+# Import and info: a gtest that writes a tiny dataset and runs the binary on it.
+sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features)
+target_compile_definitions(test_cli_import PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_import sppnet)

@@ -1,0 +1,186 @@
+// `sppnet import` and `sppnet info` run as a user runs them, on a tiny dataset written here: summaries, the
+// workspace they leave, and bad input of each kind ending in one `error:` line, status 2 and no workspace.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <gtest/gtest.h>
+
+#include "../synth/temp_dir.h"
+#include "synth/workspace.h"
+#include "tiny_dataset.h"
+
+namespace sppnet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+RunResult sppnet(const std::string& args) {
+  const std::string cmd = std::string(SPPNET_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) r.output.append(buf.data(), n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+bool has_line(const std::string& output, const std::string& line) {
+  return output.find("\n" + line + "\n") != std::string::npos || output.rfind(line + "\n", 0) == 0;
+}
+
+// Nothing named after the workspace exists beside it: no workspace, no temporary folder.
+void expect_no_workspace(const TempDir& dir) {
+  for (const auto& e : fs::directory_iterator(dir.path())) {
+    EXPECT_EQ(e.path().filename().string().rfind("ws", 0), std::string::npos) << e.path().filename();
+  }
+}
+
+class CliImport : public ::testing::Test {
+ protected:
+  TempDir dir;
+  TinyDataset data{dir.path()};
+  // A path quoted for the shell.
+  std::string q(const std::string& name) const {
+    std::string quoted(1, '\'');
+    quoted.append(dir.file(name)).push_back('\'');
+    return quoted;
+  }
+};
+
+TEST_F(CliImport, ColmapWithTestList) {
+  data.write_colmap_text(dir.file("model"));
+  dir.write("test.txt", "# the held-out frame\nseq1/frame00003.png\n");
+  const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " --test-list " + q("test.txt") +
+                       " -o " + q("ws") + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "train views: 2")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "cameras: 1")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "points: 12")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations: 24")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: 36 of 36 (within 2 px)")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test observations removed: 12")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "views with descriptors: 3")) << r.output;
+
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  EXPECT_EQ(ws.scene.kind, synth::SceneKind::outdoor);
+  EXPECT_EQ(ws.scene.grid, 32);
+  EXPECT_EQ(ws.scene.intrinsics.width, TinyDataset::kWidth);
+  ASSERT_EQ(ws.test.size(), 1u);
+  EXPECT_EQ(ws.test[0].name, "seq1/frame00003.png");
+  EXPECT_EQ(ws.test[0].keypoints, data.keypoints[2]);  // the CLI's SIFT is the library's, whatever the threads
+  for (const synth::MapPoint& p : ws.map.points) {
+    for (const synth::Observation& o : p.track) EXPECT_TRUE(ws.map.views[o.view].train);
+  }
+
+  const RunResult info = sppnet("info " + q("ws"));
+  ASSERT_EQ(info.status, 0) << info.output;
+  EXPECT_TRUE(has_line(info.output, "train views: 2")) << info.output;
+  EXPECT_TRUE(has_line(info.output, "points: 12")) << info.output;
+}
+
+TEST_F(CliImport, NvmWithoutTestListTrainsOnEverything) {
+  data.write_nvm(dir.file("scene.nvm"));
+  const RunResult r = sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " --kind indoor -o " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "train views: 3")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 0")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "grid: 16")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: 36 of 36 (within 2 px)")) << r.output;
+  // Importing again replaces the workspace.
+  const RunResult again = sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " -o " + q("ws"));
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(synth::read_workspace(dir.file("ws")).scene.grid, 32);
+}
+
+TEST_F(CliImport, CambridgeScene) {
+  data.write_cambridge(dir.path());
+  const RunResult r = sppnet("import cambridge " + q("") + " -o " + q("ws") + " --max-features 500");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "train views: 2")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
+}
+
+TEST_F(CliImport, EveryVerbHasHelp) {
+  for (const char* verb : {"import nvm", "import colmap", "import cambridge", "info"}) {
+    const RunResult r = sppnet(std::string(verb) + " --help");
+    EXPECT_EQ(r.status, 0) << verb;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << verb;
+  }
+}
+
+// One `error: FILE:LINE: …` line (or `error: FILE: …`), status 2, no workspace.
+void expect_bad_input(const RunResult& r, const TempDir& dir, const std::string& where) {
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + where), std::string::npos) << r.output;
+  expect_no_workspace(dir);
+}
+
+TEST_F(CliImport, ColmapNaNNamesFileAndLine) {
+  data.write_colmap_text(dir.file("model"));
+  std::ifstream in(dir.file("model/images.txt"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t line5 = text.find('\n', text.find("\n1 ") + 1) + 1;  // the second image line
+  text.replace(line5, text.find(' ', line5) - line5, "nan");  // first POINTS2D x of image 1 … on line 6
+  dir.write("model/images.txt", text);
+  const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws"));
+  expect_bad_input(r, dir, dir.file("model/images.txt") + ":");
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("images\\.txt:[0-9]+: expected"))) << r.output;
+}
+
+TEST_F(CliImport, UnknownCameraModel) {
+  data.write_colmap_text(dir.file("model"));
+  dir.write("model/cameras.txt", "1 FISHEYE_9000 320 240 300 160 120\n");
+  expect_bad_input(sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws")), dir,
+                   dir.file("model/cameras.txt"));
+}
+
+TEST_F(CliImport, TruncatedNvm) {
+  data.write_nvm(dir.file("scene.nvm"));
+  const auto size = fs::file_size(dir.file("scene.nvm"));
+  fs::resize_file(dir.file("scene.nvm"), size / 2);
+  expect_bad_input(sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " -o " + q("ws")), dir,
+                   dir.file("scene.nvm") + ":");
+}
+
+TEST_F(CliImport, MissingImage) {
+  data.write_colmap_text(dir.file("model"));
+  fs::remove(dir.file("seq1/frame00002.png"));
+  expect_bad_input(sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws")), dir,
+                   dir.file("seq1/frame00002.png"));
+  data.write_nvm(dir.file("scene.nvm"));
+  expect_bad_input(sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " -o " + q("ws")), dir,
+                   dir.file("seq1/frame00002.png"));
+}
+
+TEST_F(CliImport, TestListNamingNoImage) {
+  data.write_colmap_text(dir.file("model"));
+  dir.write("test.txt", "seq1/frame00003.png\nseq9/nothing.png\n");
+  expect_bad_input(sppnet("import colmap " + q("model") + " --images " + q("") + " --test-list " + q("test.txt") +
+                          " -o " + q("ws")),
+                   dir, dir.file("test.txt") + ":2: expected the name of an image in the model");
+}
+
+TEST_F(CliImport, InfoOnDamagedWorkspace) {
+  data.write_nvm(dir.file("scene.nvm"));
+  ASSERT_EQ(sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " -o " + q("ws")).status, 0);
+  fs::resize_file(dir.file("ws/train.views"), fs::file_size(dir.file("ws/train.views")) - 3);
+  const RunResult r = sppnet("info " + q("ws"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + dir.file("ws/train.views") + ": expected"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace sppnet::test

@@ -1,0 +1,97 @@
+#include "tiny_dataset.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "../synth/colmap_writer.h"
+#include "../synth/synthetic_image.h"
+#include "synth/features/sift.h"
+
+namespace sppnet::test {
+
+namespace {
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+constexpr double kFocal = 300;
+}  // namespace
+
+TinyDataset::TinyDataset(const std::string& dir) {
+  std::filesystem::create_directories(std::filesystem::path(dir) / "seq1");
+  for (int i = 0; i < kImages; ++i) {
+    names.push_back("seq1/frame0000" + std::to_string(i + 1) + ".png");
+    const cv::Mat img = synthetic_image(kWidth, kHeight, 100 + static_cast<unsigned>(i));
+    cv::imwrite((std::filesystem::path(dir) / names.back()).string(), img);
+    keypoints.push_back(synth::extract_sift(img, synth::SiftOptions{}));
+    poses.push_back(synth::Pose::from_qc(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitY())),
+                                         Eigen::Vector3d(0.5 * i, 0, 0)));
+  }
+}
+
+void TinyDataset::write_colmap_text(const std::string& model_dir) const {
+  std::filesystem::create_directories(model_dir);
+  synth::io::ColmapModel m;
+  m.cameras.push_back({1, "PINHOLE", kWidth, kHeight, {kFocal, kFocal, kWidth / 2.0, kHeight / 2.0}, ""});
+  for (int i = 0; i < kImages; ++i) {
+    synth::io::ColmapImage im;
+    im.id = static_cast<uint32_t>(i + 1);
+    im.q = poses[i].q;
+    im.t = poses[i].translation();
+    im.camera_id = 1;
+    im.name = names[i];
+    for (int j = 0; j < kPoints; ++j) im.points2d.push_back({measurement(i, j).x, measurement(i, j).y, j + 1});
+    m.images.push_back(im);
+  }
+  for (int j = 0; j < kPoints; ++j) {
+    synth::io::ColmapPoint3D p;
+    p.id = static_cast<uint64_t>(j + 1);
+    p.xyz = Eigen::Vector3d(0.1 * j, -0.05 * j, 5);
+    for (int i = 0; i < kImages; ++i) p.track.push_back({static_cast<uint32_t>(i + 1), static_cast<uint32_t>(j)});
+    m.points.push_back(p);
+  }
+  test::write_colmap_text(m, model_dir);
+}
+
+void TinyDataset::write_nvm(const std::string& path, const std::string& extension) const {
+  std::ofstream out(path);
+  out << "NVM_V3\n\n" << kImages << "\n";
+  for (int i = 0; i < kImages; ++i) {
+    const synth::Pose& p = poses[i];
+    const std::string name = names[i].substr(0, names[i].size() - 4) + extension;
+    out << name << " " << fmt(kFocal) << " " << fmt(p.q.w()) << " " << fmt(p.q.x()) << " " << fmt(p.q.y()) << " "
+        << fmt(p.q.z()) << " " << fmt(p.c.x()) << " " << fmt(p.c.y()) << " " << fmt(p.c.z()) << " 0 0\n";
+  }
+  out << kPoints << "\n";
+  for (int j = 0; j < kPoints; ++j) {
+    out << fmt(0.1 * j) << " " << fmt(-0.05 * j) << " 5 10 20 30 " << kImages;
+    // NVM measurements are relative to the image centre.
+    for (int i = 0; i < kImages; ++i) {
+      out << " " << i << " " << j << " " << fmt(measurement(i, j).x - kWidth / 2.0) << " "
+          << fmt(measurement(i, j).y - kHeight / 2.0);
+    }
+    out << "\n";
+  }
+  out << "\n0\n";
+}
+
+void TinyDataset::write_cambridge(const std::string& scene_dir) const {
+  write_nvm((std::filesystem::path(scene_dir) / "reconstruction.nvm").string(), ".jpg");
+  auto list = [&](const std::string& file, int first, int last) {
+    std::ofstream out(std::filesystem::path(scene_dir) / file);
+    out << "Visual Landmark Dataset V1\nImageFile, Camera Position [X Y Z W P Q R]\n\n";
+    for (int i = first; i < last; ++i) {
+      const synth::Pose& p = poses[i];
+      out << names[i] << " " << fmt(p.c.x()) << " " << fmt(p.c.y()) << " " << fmt(p.c.z()) << " " << fmt(p.q.w())
+          << " " << fmt(p.q.x()) << " " << fmt(p.q.y()) << " " << fmt(p.q.z()) << "\n";
+    }
+  };
+  list("dataset_train.txt", 0, 2);
+  list("dataset_test.txt", 2, 3);
+}
+
+}  // namespace sppnet::test

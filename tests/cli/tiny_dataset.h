@@ -1,0 +1,29 @@
+#pragma once
+// A tiny dataset written by the test itself: three drawn 320×240 PNG frames, and an SfM model of them whose
+// measurements sit exactly on SIFT keypoints of those frames, as COLMAP text, NVM and a Cambridge scene.
+#include <string>
+#include <vector>
+
+#include "synth/scene.h"
+
+namespace sppnet::test {
+
+struct TinyDataset {
+  static constexpr int kWidth = 320, kHeight = 240, kImages = 3, kPoints = 12;
+  std::vector<std::string> names;  // "seq1/frame0000N.png"
+  std::vector<synth::Pose> poses;
+  std::vector<std::vector<synth::Keypoint>> keypoints;  // SIFT of each frame; point j is keypoints[i][j·3]
+
+  // Draws the frames into `dir`/seq1/.
+  explicit TinyDataset(const std::string& dir);
+
+  const synth::Keypoint& measurement(int image, int point) const { return keypoints[image][point * 3]; }
+
+  void write_colmap_text(const std::string& model_dir) const;
+  // `extension` replaces .png in the names the NVM file gives (Cambridge's lists say .png, its NVM .jpg).
+  void write_nvm(const std::string& path, const std::string& extension = ".png") const;
+  // reconstruction.nvm (names .jpg), dataset_train.txt (frames 1, 2), dataset_test.txt (frame 3).
+  void write_cambridge(const std::string& scene_dir) const;
+};
+
+}  // namespace sppnet::test
