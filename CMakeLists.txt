@@ -33,6 +33,8 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 # OpenCV and Embree are found here so a missing package fails at configure time; only synth/ links them.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 find_package(embree 3 REQUIRED)
+find_package(ZLIB REQUIRED)     # workspace file checksums
+find_package(SQLite3 REQUIRED)  # COLMAP databases
 
 include_directories(${CMAKE_SOURCE_DIR})
 

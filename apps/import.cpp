@@ -9,6 +9,7 @@
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
 #include "synth/io/cambridge.h"
+#include "synth/io/colmap_database.h"
 #include "synth/io/colmap_model.h"
 #include "synth/io/image_list.h"
 #include "synth/io/nvm.h"
@@ -88,13 +89,16 @@ void import_nvm(const SourceArgs& a) {
 
 void import_colmap(const SourceArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("import colmap: --images DIR is required");
-  if (!a.database.empty()) {
-    throw std::invalid_argument("import colmap: --database is not supported yet; leave it out to extract SIFT");
-  }
   synth::Map map = synth::io::read_colmap(a.source);
+  // With the database the model's own keypoints gain descriptors; without it SIFT runs and is associated.
+  if (!a.database.empty()) {
+    synth::io::apply_colmap_database(map, synth::io::read_colmap_database(a.database), a.database);
+  }
   mark_split(map, a.test_list);
   import_map(std::move(map),
-             {scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images)}, a.options);
+             {scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images),
+              !a.database.empty()},
+             a.options);
 }
 
 // Cambridge Landmarks: SCENE/reconstruction.nvm, dataset_train.txt, dataset_test.txt, images under SCENE.
@@ -134,7 +138,7 @@ void add_import_commands(CLI::App& app) {
                                 "the model folder (cameras, images, points3D)");
   c->add_option("--images", colmap->images, "folder the COLMAP image names are relative to")->required();
   c->add_option("--test-list", colmap->test_list, "file naming the test images, one per line (default: none)");
-  c->add_option("--database", colmap->database, "COLMAP database.db with the model's keypoints (not yet)");
+  c->add_option("--database", colmap->database, "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction)");
   c->callback(as_bad_input([colmap] { import_colmap(*colmap); }));
 
   auto* cambridge = new SourceArgs;

@@ -1,5 +1,4 @@
 # Scene data, file formats and workspaces (Eigen, zlib, nlohmann-json); SIFT in sppnet_synth_features (OpenCV).
-find_package(ZLIB REQUIRED)
 add_library(sppnet_synth STATIC
   conventions.cpp
   format_error.cpp
@@ -14,12 +13,13 @@ add_library(sppnet_synth STATIC
   io/colmap_binary.cpp
   io/colmap_model.cpp
   io/image_list.cpp
+  io/colmap_database.cpp
   view_store.cpp
   map_store.cpp
   map_split.cpp
   workspace.cpp
 )
-target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_sources(sppnet_synth PRIVATE keypoint_association.cpp)
 
 # SIFT and image files (OpenCV): kept apart so that only the `sppnet` executable links OpenCV.

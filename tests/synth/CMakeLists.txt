@@ -6,3 +6,4 @@ sppnet_gtest(test_synth_colmap_errors test_colmap_errors.cpp colmap_writer.cpp L
 sppnet_gtest(test_synth_view_store test_view_store.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_workspace test_workspace.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_sift test_sift.cpp LIBS sppnet_synth_features)
+sppnet_gtest(test_synth_colmap_database test_colmap_database.cpp LIBS sppnet_synth SQLite::SQLite3)
