@@ -12,6 +12,6 @@ set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json PROPERTIES EN
 
 # Import and info: a gtest that writes a tiny dataset and runs the binary on it.
 sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features)
+  LIBS sppnet_synth_features SQLite::SQLite3)
 target_compile_definitions(test_cli_import PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import sppnet)

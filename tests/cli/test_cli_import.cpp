@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../synth/colmap_db_writer.h"
 #include "../synth/temp_dir.h"
 #include "synth/workspace.h"
 #include "tiny_dataset.h"
@@ -38,6 +39,12 @@ RunResult sppnet(const std::string& args) {
 
 bool has_line(const std::string& output, const std::string& line) {
   return output.find("\n" + line + "\n") != std::string::npos || output.rfind(line + "\n", 0) == 0;
+}
+
+// Bad input: status 2 and one error line naming `where`.
+void expect_bad_input_at(const RunResult& r, const std::string& where) {
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + where), std::string::npos) << r.output;
 }
 
 // Nothing named after the workspace exists beside it: no workspace, no temporary folder.
@@ -89,6 +96,35 @@ TEST_F(CliImport, ColmapWithTestList) {
   ASSERT_EQ(info.status, 0) << info.output;
   EXPECT_TRUE(has_line(info.output, "train views: 2")) << info.output;
   EXPECT_TRUE(has_line(info.output, "points: 12")) << info.output;
+}
+
+TEST_F(CliImport, ColmapWithDatabaseNeedsNoExtraction) {
+  data.write_colmap_text(dir.file("model"));
+  std::vector<DbImage> db;
+  for (int i = 0; i < TinyDataset::kImages; ++i) {
+    DbImage im{i + 1, data.names[i], 4, {}, {}};
+    for (int j = 0; j < TinyDataset::kPoints; ++j) {
+      const synth::Keypoint& k = data.measurement(i, j);
+      for (double v : {k.x, k.y, k.scale, k.orientation}) im.keypoints.push_back(static_cast<float>(v));
+      im.descriptors.insert(im.descriptors.end(), k.descriptor.begin(), k.descriptor.end());
+    }
+    db.push_back(im);
+  }
+  write_colmap_database(dir.file("database.db"), db);
+  fs::remove_all(dir.file("seq1"));  // the images are not read
+  const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " --database " +
+                             q("database.db") + " -o " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: all (keypoints from the model's database)"))
+      << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations: 36")) << r.output;
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  EXPECT_EQ(ws.map.views[1].keypoints[2].descriptor, data.measurement(1, 2).descriptor);
+
+  write_colmap_database(dir.file("short.db"), {db[0]});  // images 2 and 3 missing
+  expect_bad_input_at(sppnet("import colmap " + q("model") + " --images " + q("") + " --database " +
+                             q("short.db") + " -o " + q("ws2")),
+                      dir.file("short.db") + ": image seq1/frame00002.png");
 }
 
 TEST_F(CliImport, NvmWithoutTestListTrainsOnEverything) {
