@@ -180,6 +180,30 @@ std::vector<float> Network::download_gradients() const {
   return g;
 }
 
+NetworkState Network::download_state() const {
+  auto get = [](const rt::Buffer& b, uint32_t n) {
+    std::vector<float> v(n);
+    b.download(std::span<float>(v));
+    return v;
+  };
+  return {get(*params_, layout_.floats), get(*adam_m_, layout_.floats), get(*adam_v_, layout_.floats),
+          get(*run_mean_, layout_.stat_floats), get(*run_var_, layout_.stat_floats)};
+}
+
+void Network::upload_state(const NetworkState& s) {
+  auto put = [](rt::Buffer& b, const std::vector<float>& v, uint32_t n, const char* what) {
+    if (v.size() != n)
+      throw std::invalid_argument(std::string("network state: ") + what + " has " + std::to_string(v.size()) +
+                                  " values, the model needs " + std::to_string(n));
+    b.upload(std::span<const float>(v));
+  };
+  put(*params_, s.params, layout_.floats, "parameters");
+  put(*adam_m_, s.adam_m, layout_.floats, "Adam m");
+  put(*adam_v_, s.adam_v, layout_.floats, "Adam v");
+  put(*run_mean_, s.running_mean, layout_.stat_floats, "running mean");
+  put(*run_var_, s.running_var, layout_.stat_floats, "running variance");
+}
+
 LossValues Network::download_loss() const {
   float v[4];
   loss_values_->download(v, sizeof v);

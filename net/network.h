@@ -33,6 +33,12 @@ struct NetworkOptions {
   uint32_t max_part_views = 0;  // 0: as many views per part as fit a buffer (tests force small parts)
 };
 
+// Everything a checkpoint needs to continue training exactly: parameters, Adam moments, batch-norm running
+// statistics (the step counter and epoch belong to the trainer).
+struct NetworkState {
+  std::vector<float> params, adam_m, adam_v, running_mean, running_var;
+};
+
 struct LossValues {
   float loss = 0, t_term = 0, q_term = 0;
 };
@@ -53,6 +59,8 @@ class Network {
   void upload_parameters(const std::vector<float>& w);
   std::vector<float> download_parameters() const;
   std::vector<float> download_gradients() const;
+  NetworkState download_state() const;
+  void upload_state(const NetworkState& s);  // sizes must match layout() (checked)
   LossValues download_loss() const;
   void download_poses(std::vector<float>& t, std::vector<float>& q) const;  // batch × 3, batch × 4
 
