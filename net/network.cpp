@@ -15,6 +15,7 @@ struct Network::Part {
   std::vector<std::unique_ptr<rt::Buffer>> a, y;      // per per-cell layer: ReLU output, batch-norm output
   std::unique_ptr<rt::Buffer> g0, g1;                 // gradient ping-pong, rows × widest layer
   std::vector<std::unique_ptr<rt::Buffer>> argmax;    // per branch: winners of its pyramid level
+  std::unique_ptr<rt::Buffer> contributions;          // rows int32: units won per cell
 };
 
 namespace {
@@ -64,6 +65,7 @@ void Network::allocate() {
     }
     p->g0 = make(ctx_, uint64_t(p->rows) * widest, "grad0");
     p->g1 = make(ctx_, uint64_t(p->rows) * widest, "grad1");
+    p->contributions = make(ctx_, p->rows, "contributions");
     for (const BranchShape& b : branches)  // views · bins · channels winners
       p->argmax.push_back(make(ctx_, uint64_t(p->views) * (1u << (2 * b.level)) * b.channels, "argmax"));
     parts_.push_back(std::move(p));
@@ -366,6 +368,28 @@ void Network::record_backward(rt::Recording& rec) {
       }
     }
   }
+}
+
+void Network::record_contributions(rt::Recording& rec) {
+  const auto branches = model_branches(opt_.config);
+  for (auto& p : parts_) {
+    rec.fill(*p->contributions, 0);
+    for (size_t k = 0; k < branches.size(); ++k) {
+      const LayerParams& last = layout_.layers[4 * k + 3];
+      pool_.contributions(rec,
+                          {p->views, opt_.config.grid, uint32_t(last.shape.out), last.ld_out,
+                           uint32_t(branches[k].level), 0, 0, 0},
+                          *p->argmax[k], *p->contributions);
+    }
+  }
+  rec.barrier();
+}
+
+std::vector<int32_t> Network::download_contributions() const {
+  std::vector<int32_t> counts(size_t(opt_.batch) * cells_per_view());
+  for (const auto& p : parts_)
+    p->contributions->download(counts.data() + size_t(p->first_view) * cells_per_view(), size_t(p->rows) * 4);
+  return counts;
 }
 
 void Network::record_update(rt::Recording& rec) {

@@ -69,6 +69,10 @@ class Network {
   void record_backward(rt::Recording& rec);             // after record_forward(rec, true)
   void record_update(rt::Recording& rec);               // Adam on every parameter
   void record_train_step(rt::Recording& rec);           // all three
+  // After a forward pass: per input cell, how many max-pool units (over every level and channel) it wins — the
+  // paper's per-feature contribution (§5, "Visualizing leveraged image features").
+  void record_contributions(rt::Recording& rec);
+  std::vector<int32_t> download_contributions() const;  // batch·G·G counts, view-major
 
  private:
   struct Part;

@@ -111,6 +111,37 @@ TEST_F(NetworkTest, SplittingTheBatchIntoPartsChangesNothing) {
   EXPECT_LE(num / den, 1e-4);
 }
 
+TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
+  net::NetworkOptions o = tiny(2);
+  net::Network net(ctx, o);
+  Batch b = random_batch(o.batch, o.config.grid, 4);
+  net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
+  rt::Recording rec(ctx);
+  net.record_forward(rec, false);
+  net.record_contributions(rec);
+  rec.run();
+  std::vector<float> t, q;
+  net.download_poses(t, q);
+  ASSERT_EQ(t.size(), 6u);
+  ASSERT_EQ(q.size(), 8u);
+  for (float v : t) EXPECT_TRUE(std::isfinite(v));
+  // Every max-pool unit has exactly one winner: the counts of a view add up to its units over all levels.
+  auto counts = net.download_contributions();
+  int64_t units_per_view = 0;
+  for (const net::BranchShape& br : net::model_branches(o.config)) units_per_view += (1 << (2 * br.level)) * br.channels;
+  for (uint32_t v = 0; v < o.batch; ++v) {
+    int64_t sum = 0;
+    for (uint32_t c = 0; c < 256; ++c) sum += counts[v * 256 + c];
+    EXPECT_EQ(sum, units_per_view) << "view " << v;
+  }
+  // Inference is deterministic (no dropout, running statistics).
+  std::vector<float> t2, q2;
+  rec.run();
+  net.download_poses(t2, q2);
+  EXPECT_EQ(t, t2);
+  EXPECT_EQ(q, q2);
+}
+
 TEST_F(NetworkTest, TinyModelOverfitsAHandfulOfViews) {
   net::NetworkOptions o = tiny(6);
   o.dropout = 0;  // memorising six views is the point here, not regularisation
