@@ -1,0 +1,242 @@
+#include "net/checkpoint.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include <unistd.h>
+#include <zlib.h>
+
+#include "net/parameters.h"
+
+namespace sppnet::net {
+
+namespace {
+
+constexpr char kMagic[4] = {'S', 'P', 'P', 'C'};
+constexpr std::size_t kHeaderBytes = 64, kChecksumBytes = 4, kSizeOffset = 8;
+
+uint32_t crc32_of(const unsigned char* p, std::size_t n) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  while (n > 0) {  // zlib takes uInt lengths
+    const uInt chunk = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
+    crc = crc32(crc, p, chunk);
+    p += chunk;
+    n -= chunk;
+  }
+  return static_cast<uint32_t>(crc);
+}
+
+// Little-endian on every host, so checkpoints move between machines unchanged.
+class Writer {
+ public:
+  void u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes.push_back(static_cast<unsigned char>(v >> (8 * i)));
+  }
+  void u64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) bytes.push_back(static_cast<unsigned char>(v >> (8 * i)));
+  }
+  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<uint64_t>(v)); }
+  void floats(const std::vector<float>& v) {
+    bytes.reserve(bytes.size() + v.size() * 4);
+    for (float x : v) f32(x);
+  }
+  void patch_u64(std::size_t at, uint64_t v) {
+    for (int i = 0; i < 8; ++i) bytes[at + i] = static_cast<unsigned char>(v >> (8 * i));
+  }
+  std::vector<unsigned char> bytes;
+};
+
+// Reads within [pos, end); the caller has checked the size, so running past `end` is a bug in the format code.
+class Reader {
+ public:
+  Reader(const std::vector<unsigned char>& d, std::size_t end) : d_(d), end_(end) {}
+  uint32_t u32() {
+    need(4);
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(d_[pos_ + i]) << (8 * i);
+    pos_ += 4;
+    return v;
+  }
+  uint64_t u64() {
+    const uint64_t lo = u32();
+    return lo | uint64_t(u32()) << 32;
+  }
+  float f32() { return std::bit_cast<float>(u32()); }
+  double f64() { return std::bit_cast<double>(u64()); }
+  std::vector<float> floats(std::size_t n) {
+    std::vector<float> v(n);
+    for (float& x : v) x = f32();
+    return v;
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (pos_ + n > end_) throw std::logic_error("checkpoint reader ran past the checked size");
+  }
+  const std::vector<unsigned char>& d_;
+  std::size_t pos_ = 0, end_;
+};
+
+std::vector<unsigned char> read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path, "a readable checkpoint", "a missing or unreadable file");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_atomically(const std::string& path, const std::vector<unsigned char>& data) {
+  namespace fs = std::filesystem;
+  // Same folder as the target, so the rename never crosses file systems; the pid keeps writers apart.
+  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  std::FILE* f = std::fopen(temp.c_str(), "wb");
+  if (!f) throw CheckpointError(path, "a writable location", "cannot create " + fs::path(temp).filename().string());
+  const bool written = std::fwrite(data.data(), 1, data.size(), f) == data.size();
+  const bool closed = std::fclose(f) == 0;
+  std::error_code ec;
+  if (!(written && closed)) {
+    fs::remove(temp, ec);
+    throw CheckpointError(path, "room to write " + std::to_string(data.size()) + " bytes", "a write error");
+  }
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw CheckpointError(path, "a file that can be replaced", ec.message());
+  }
+}
+
+uint32_t pooling_code(Pooling p) {
+  switch (p) {
+    case Pooling::Spp: return 0;
+    case Pooling::Single: return 1;
+    case Pooling::Multi: return 2;
+  }
+  return 0;
+}
+
+void check_size(const std::string& path, const char* name, std::size_t got, std::size_t want) {
+  if (got != want) {
+    throw CheckpointError(path, std::string(name) + " of " + std::to_string(want) + " floats (the configuration's)",
+                          std::to_string(got));
+  }
+}
+
+}  // namespace
+
+CheckpointError::CheckpointError(const std::string& path, const std::string& expected, const std::string& found)
+    : std::runtime_error(path + ": expected " + expected + ", found " + found) {}
+
+std::string describe_config(const ModelConfig& c) {
+  char w[32];
+  std::snprintf(w, sizeof w, "%g", c.width);
+  return "grid " + std::to_string(c.grid) + ", width " + w + ", pooling " + pooling_name(c.pooling);
+}
+
+void write_checkpoint(const std::string& path, const Checkpoint& c) {
+  const ParameterLayout layout(c.config);
+  const NetworkState& s = c.state;
+  check_size(path, "params", s.params.size(), layout.floats);
+  check_size(path, "adam_m", s.adam_m.size(), layout.floats);
+  check_size(path, "adam_v", s.adam_v.size(), layout.floats);
+  check_size(path, "running_mean", s.running_mean.size(), layout.stat_floats);
+  check_size(path, "running_var", s.running_var.size(), layout.stat_floats);
+
+  Writer w;
+  for (char ch : kMagic) w.bytes.push_back(static_cast<unsigned char>(ch));
+  w.u32(kCheckpointVersion);
+  w.u64(0);  // size, patched below
+  w.u32(static_cast<uint32_t>(c.config.grid));
+  w.u32(pooling_code(c.config.pooling));
+  w.f64(c.config.width);
+  w.u32(layout.floats);
+  w.u32(layout.stat_floats);
+  w.u32(c.epoch);
+  w.u32(c.step);
+  w.u64(c.seed);
+  w.f32(c.lr);
+  w.u32(0);
+  for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.floats(*v);
+  w.patch_u64(kSizeOffset, w.bytes.size() + kChecksumBytes);
+  w.u32(crc32_of(w.bytes.data(), w.bytes.size()));
+  write_atomically(path, w.bytes);
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  const std::vector<unsigned char> d = read_all(path);
+  if (d.size() < 4 || std::memcmp(d.data(), kMagic, 4) != 0) {
+    throw CheckpointError(path, "an SPP-Net checkpoint (magic SPPC)", "another kind of file");
+  }
+  if (d.size() < kHeaderBytes + kChecksumBytes) {
+    throw CheckpointError(path, "at least " + std::to_string(kHeaderBytes + kChecksumBytes) + " bytes",
+                          std::to_string(d.size()) + " (truncated)");
+  }
+  Reader in(d, d.size() - kChecksumBytes);
+  in.u32();  // the magic, checked above
+  const uint32_t version = in.u32();
+  if (version != kCheckpointVersion) {
+    throw CheckpointError(path, "checkpoint version " + std::to_string(kCheckpointVersion),
+                          "version " + std::to_string(version));
+  }
+  const uint64_t size = in.u64();
+  if (size != d.size()) {
+    throw CheckpointError(path, std::to_string(size) + " bytes (the size its header gives)",
+                          std::to_string(d.size()) + (d.size() < size ? " (truncated)" : " (trailing bytes)"));
+  }
+  uint32_t stored = 0;
+  for (int i = 0; i < 4; ++i) stored |= uint32_t(d[d.size() - kChecksumBytes + i]) << (8 * i);
+  const uint32_t actual = crc32_of(d.data(), d.size() - kChecksumBytes);
+  if (stored != actual) {
+    char buf[80];
+    std::snprintf(buf, sizeof buf, "CRC-32 %08x (stored %08x): the file is corrupt", actual, stored);
+    throw CheckpointError(path, "a matching checksum", buf);
+  }
+
+  Checkpoint c;
+  c.config.grid = static_cast<int32_t>(in.u32());
+  const uint32_t pooling = in.u32();
+  c.config.width = in.f64();
+  if (pooling > 2) throw CheckpointError(path, "pooling 0, 1 or 2", std::to_string(pooling));
+  c.config.pooling = pooling == 0 ? Pooling::Spp : pooling == 1 ? Pooling::Single : Pooling::Multi;
+  try {
+    c.config.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path, "a valid model configuration", e.what());
+  }
+  const uint32_t floats = in.u32(), stat_floats = in.u32();
+  const ParameterLayout layout(c.config);
+  if (floats != layout.floats || stat_floats != layout.stat_floats) {
+    throw CheckpointError(path,
+                          std::to_string(layout.floats) + " parameters and " + std::to_string(layout.stat_floats) +
+                              " statistics (the layout of " + describe_config(c.config) + ")",
+                          std::to_string(floats) + " and " + std::to_string(stat_floats));
+  }
+  const uint64_t want = kHeaderBytes + (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
+  if (size != want) {
+    throw CheckpointError(path, std::to_string(want) + " bytes for " + describe_config(c.config),
+                          std::to_string(size));
+  }
+  c.epoch = in.u32();
+  c.step = in.u32();
+  c.seed = in.u64();
+  c.lr = in.f32();
+  in.u32();  // reserved
+  c.state.params = in.floats(floats);
+  c.state.adam_m = in.floats(floats);
+  c.state.adam_v = in.floats(floats);
+  c.state.running_mean = in.floats(stat_floats);
+  c.state.running_var = in.floats(stat_floats);
+  return c;
+}
+
+void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path) {
+  if (c.config.grid != expected.grid || c.config.width != expected.width || c.config.pooling != expected.pooling) {
+    throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
+  }
+}
+
+}  // namespace sppnet::net

@@ -1,0 +1,59 @@
+#pragma once
+// A training checkpoint (WS/models/*.sppc): the model's configuration, where training stands and every array
+// needed to continue exactly (NetworkState). Framing as the workspace files (synth/io/checked_file.h), but net/
+// never links synth, so it has its own small reader and writer. Layout, all little-endian:
+//
+//   offset 0   4 bytes   magic "SPPC"
+//          4   uint32    format version (kCheckpointVersion)
+//          8   uint64    size of the whole file in bytes, checksum included (tells truncation from corruption)
+//         16   int32     grid
+//         20   uint32    pooling (0 spp, 1 single, 2 multi)
+//         24   float64   width
+//         32   uint32    parameter floats P (ParameterLayout::floats)
+//         36   uint32    statistics floats S (ParameterLayout::stat_floats)
+//         40   uint32    epoch (completed epochs)
+//         44   uint32    step (completed optimizer steps)
+//         48   uint64    seed
+//         56   float32   base learning rate
+//         60   uint32    0 (reserved)
+//         64   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
+//   size − 4   uint32    CRC-32 (zlib) of every byte before it
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "net/model_config.h"
+#include "net/network.h"
+
+namespace sppnet::net {
+
+inline constexpr uint32_t kCheckpointVersion = 1;
+
+// Bad checkpoint files; the message names the file, what was expected and what was found.
+class CheckpointError : public std::runtime_error {
+ public:
+  CheckpointError(const std::string& path, const std::string& expected, const std::string& found);
+};
+
+struct Checkpoint {
+  ModelConfig config;
+  uint32_t epoch = 0;
+  uint32_t step = 0;
+  uint64_t seed = 1;
+  float lr = 1e-3f;
+  NetworkState state;
+};
+
+// Atomic: written to a temporary file in the same folder, then renamed over `path`. Throws CheckpointError when
+// the arrays do not fit the configuration or the file cannot be written.
+void write_checkpoint(const std::string& path, const Checkpoint& c);
+
+// Checks magic, version, size, checksum, configuration and array sizes, in that order.
+Checkpoint read_checkpoint(const std::string& path);
+
+// Refuses (CheckpointError naming `path`) a checkpoint whose configuration is not `expected`.
+void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path);
+
+std::string describe_config(const ModelConfig& c);  // "grid 16, width 1, pooling spp"
+
+}  // namespace sppnet::net

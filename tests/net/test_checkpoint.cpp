@@ -1,0 +1,168 @@
+// Checkpoints: a round trip gives every float back bit for bit; each kind of damage (foreign file, unknown
+// version, truncation, a flipped byte, arrays of another layout) is refused with a message naming the file.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <zlib.h>
+
+#include "net/checkpoint.h"
+#include "net/parameters.h"
+#include "tests/support/random.h"
+#include "tests/synth/temp_dir.h"
+
+namespace sppnet::test {
+namespace {
+
+net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
+  const net::ParameterLayout layout(config);
+  net::Checkpoint c;
+  c.config = config;
+  c.epoch = 7;
+  c.step = 1234;
+  c.seed = 0xDEADBEEFCAFEull;
+  c.lr = 3e-4f;
+  c.state.params = random_vector<float>(layout.floats, seed);
+  c.state.adam_m = random_vector<float>(layout.floats, seed + 1);
+  c.state.adam_v = random_vector<float>(layout.floats, seed + 2, 0.f, 1.f);
+  c.state.running_mean = random_vector<float>(layout.stat_floats, seed + 3);
+  c.state.running_var = random_vector<float>(layout.stat_floats, seed + 4, 0.f, 2.f);
+  return c;
+}
+
+net::ModelConfig tiny_config() {
+  net::ModelConfig m;
+  m.grid = 16;
+  m.width = 1.0 / 16;
+  m.pooling = net::Pooling::Multi;
+  return m;
+}
+
+std::vector<unsigned char> bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void put(const std::string& path, const std::vector<unsigned char>& d) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(d.data()), std::streamsize(d.size()));
+}
+
+// Rewrites the trailing CRC-32 so a deliberate edit reaches the checks after the checksum.
+void reseal(std::vector<unsigned char>& d) {
+  const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), d.data(), uInt(d.size() - 4)));
+  for (int i = 0; i < 4; ++i) d[d.size() - 4 + i] = static_cast<unsigned char>(crc >> (8 * i));
+}
+
+// The message of the CheckpointError `f` throws (a failure when it throws nothing or something else).
+template <typename F>
+std::string refusal(F&& f) {
+  try {
+    f();
+  } catch (const net::CheckpointError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "expected a CheckpointError, got: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "expected a CheckpointError, nothing was thrown";
+  return {};
+}
+
+class CheckpointTest : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string path = dir.file("model.sppc");
+  void SetUp() override { net::write_checkpoint(path, sample(tiny_config(), 11)); }
+  void expect_refused(const std::string& what) {
+    const std::string msg = refusal([&] { net::read_checkpoint(path); });
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << msg;
+  }
+};
+
+TEST_F(CheckpointTest, RoundTripIsBitExact) {
+  const net::Checkpoint a = sample(tiny_config(), 11), b = net::read_checkpoint(path);
+  EXPECT_EQ(b.config.grid, a.config.grid);
+  EXPECT_EQ(b.config.width, a.config.width);
+  EXPECT_EQ(b.config.pooling, a.config.pooling);
+  EXPECT_EQ(b.epoch, a.epoch);
+  EXPECT_EQ(b.step, a.step);
+  EXPECT_EQ(b.seed, a.seed);
+  EXPECT_EQ(std::memcmp(&b.lr, &a.lr, 4), 0);
+  auto same_bits = [](const std::vector<float>& x, const std::vector<float>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
+  };
+  EXPECT_TRUE(same_bits(b.state.params, a.state.params));
+  EXPECT_TRUE(same_bits(b.state.adam_m, a.state.adam_m));
+  EXPECT_TRUE(same_bits(b.state.adam_v, a.state.adam_v));
+  EXPECT_TRUE(same_bits(b.state.running_mean, a.state.running_mean));
+  EXPECT_TRUE(same_bits(b.state.running_var, a.state.running_var));
+  // Written atomically: nothing but the checkpoint is left in the folder.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+}
+
+TEST_F(CheckpointTest, ForeignFileIsRefused) {
+  dir.write("model.sppc", "SPPV\x01\x00\x00\x00 not a checkpoint at all, a view store");
+  expect_refused("magic SPPC");
+}
+
+TEST_F(CheckpointTest, UnknownVersionIsRefused) {
+  auto d = bytes_of(path);
+  d[4] = 99;
+  reseal(d);
+  put(path, d);
+  expect_refused("version 99");
+}
+
+TEST_F(CheckpointTest, TruncatedFileIsRefused) {
+  auto d = bytes_of(path);
+  d.resize(d.size() / 2);
+  put(path, d);
+  expect_refused("truncated");
+  d.resize(10);
+  put(path, d);
+  expect_refused("truncated");
+}
+
+TEST_F(CheckpointTest, FlippedByteIsRefusedByTheChecksum) {
+  auto d = bytes_of(path);
+  d[d.size() / 2] ^= 0x10;
+  put(path, d);
+  expect_refused("checksum");
+}
+
+TEST_F(CheckpointTest, ArraysOfAnotherLayoutAreRefused) {
+  // A configuration edited to width 0.25 with the checksum made to match: the arrays are the wrong size for it.
+  auto d = bytes_of(path);
+  const double width = 0.25;
+  std::memcpy(&d[24], &width, 8);
+  reseal(d);
+  put(path, d);
+  expect_refused("parameters");
+  // Writing arrays that do not fit the configuration is refused too.
+  net::Checkpoint c = sample(tiny_config(), 3);
+  c.state.adam_v.pop_back();
+  const std::string msg = refusal([&] { net::write_checkpoint(dir.file("bad.sppc"), c); });
+  EXPECT_NE(msg.find("adam_v"), std::string::npos) << msg;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.sppc")));
+}
+
+TEST_F(CheckpointTest, ACheckpointOfAnotherConfigurationIsRefused) {
+  const net::Checkpoint c = net::read_checkpoint(path);
+  EXPECT_NO_THROW(net::require_config(c, tiny_config(), path));
+  net::ModelConfig other = tiny_config();
+  other.pooling = net::Pooling::Spp;
+  const std::string msg = refusal([&] { net::require_config(c, other, path); });
+  EXPECT_NE(msg.find("pooling spp"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  other = tiny_config();
+  other.grid = 32;
+  EXPECT_NE(refusal([&] { net::require_config(c, other, path); }).find("grid 32"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sppnet::test
