@@ -7,8 +7,12 @@ target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::n
 add_library(sppnet_import STATIC import.cpp import_pipeline.cpp)
 target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
 
+# Training reads workspaces (sppnet_synth): `sppnet` only.
+add_library(sppnet_train STATIC train.cpp)
+target_link_libraries(sppnet_train PUBLIC sppnet_net sppnet_synth CLI11::CLI11)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import)
+target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

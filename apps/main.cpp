@@ -4,6 +4,7 @@
 #include "apps/cli_common.h"
 #include "apps/import.h"
 #include "apps/selfcheck.h"
+#include "apps/train.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"sppnet — SPP-Net pose regression on Vulkan (see README.md)"};
@@ -14,5 +15,6 @@ int main(int argc, char** argv) {
   sppnet::apps::add_bench_commands(app);
   sppnet::apps::add_import_commands(app);
   sppnet::apps::add_info_command(app);
+  sppnet::apps::add_train_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }

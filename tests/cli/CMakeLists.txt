@@ -15,3 +15,9 @@ sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../synth/colma
   LIBS sppnet_synth_features SQLite::SQLite3)
 target_compile_definitions(test_cli_import PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import sppnet)
+
+# Train: a gtest that imports the tiny dataset and trains on it.
+sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features)
+target_compile_definitions(test_cli_train PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_train sppnet)

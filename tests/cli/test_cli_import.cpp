@@ -1,7 +1,5 @@
 // `sppnet import` and `sppnet info` run as a user runs them, on a tiny dataset written here: summaries, the
 // workspace they leave, and bad input of each kind ending in one `error:` line, status 2 and no workspace.
-#include <sys/wait.h>
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -13,33 +11,13 @@
 #include "../synth/colmap_db_writer.h"
 #include "../synth/temp_dir.h"
 #include "synth/workspace.h"
+#include "run_sppnet.h"
 #include "tiny_dataset.h"
 
 namespace sppnet::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct RunResult {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-RunResult sppnet(const std::string& args) {
-  const std::string cmd = std::string(SPPNET_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) r.output.append(buf.data(), n);
-  const int raw = pclose(p);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-bool has_line(const std::string& output, const std::string& line) {
-  return output.find("\n" + line + "\n") != std::string::npos || output.rfind(line + "\n", 0) == 0;
-}
 
 // Bad input: status 2 and one error line naming `where`.
 void expect_bad_input_at(const RunResult& r, const std::string& where) {
