@@ -1,5 +1,6 @@
 #include "net/trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>

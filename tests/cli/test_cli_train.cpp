@@ -1,5 +1,6 @@
 // `sppnet train` as a user runs it: import a tiny workspace, train two epochs, resume for a third; the parameter
 // count comes first, one line per epoch, the model and the CSV land in the workspace; bad resumes are refused.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
