@@ -57,8 +57,10 @@ std::string find_peer(const std::string& given) {
   return {};
 }
 
-// Runs the PyTorch peer; returns its JSON line, or a JSON object with "error".
-nlohmann::json run_peer(const BenchTrainOptions& o) {
+// Runs the PyTorch peer; returns its JSON line, or a JSON object with "error". For inference alone its training
+// part runs at a tiny batch, one step (its latency figure does not depend on them).
+nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
+  if (infer_only) o.batch = 2, o.steps = 1;
   std::string script = find_peer(o.peer);
   if (script.empty()) return {{"error", "peer script shared/peer/sppnet_torch.py not found (give --peer PATH)"}};
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
@@ -139,7 +141,7 @@ int bench_train(const BenchTrainOptions& o) {
   r["loss"] = net.download_loss().loss;
   if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
   if (!o.no_peer) {
-    nlohmann::json peer = run_peer(o);
+    nlohmann::json peer = run_peer(o, false);
     r["peer"] = peer;
     if (peer.contains("samples_per_s")) r["ratio"] = sps / peer["samples_per_s"].get<double>();
   }
@@ -181,7 +183,7 @@ int bench_infer(const BenchTrainOptions& o) {
   nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"infer_ms_per_image", ms}};
   if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
   if (!o.no_peer) {
-    nlohmann::json peer = run_peer(o);
+    nlohmann::json peer = run_peer(o, true);
     r["peer"] = peer;
     if (peer.contains("infer_ms_per_image")) r["ratio"] = peer["infer_ms_per_image"].get<double>() / ms;
   }
