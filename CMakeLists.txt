@@ -17,7 +17,7 @@ if(SPPNET_NATIVE)
 else()
   add_compile_options(-march=x86-64-v2)
 endif()
-add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-maybe-uninitialized)
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-maybe-uninitialized -Wno-restrict)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

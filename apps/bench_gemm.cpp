@@ -1,5 +1,7 @@
 #include "apps/bench_gemm.h"
 
+#include "apps/bench_timing.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,21 +19,6 @@
 
 namespace sppnet::apps {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-template <class F>
-double median_seconds(int reps, F&& f) {
-  f();  // warm-up (pipeline compilation, caches, page faults)
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 std::vector<float> random_floats(size_t n, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -116,17 +103,6 @@ class DeviceProduct {
   std::vector<Piece> pieces_;
 };
 
-double max_relative_error(const std::vector<float>& got, const std::vector<float>& want, const net::GemmDims& d) {
-  double num = 0, den = 0;
-  for (uint32_t r = 0; r < d.m; ++r)
-    for (uint32_t c = 0; c < d.n; ++c) {
-      size_t i = size_t(r) * d.ldc + c;
-      num = std::max(num, double(std::fabs(got[i] - want[i])));
-      den = std::max(den, double(std::fabs(want[i])));
-    }
-  return den > 0 ? num / den : num;
-}
-
 }  // namespace
 
 int bench_gemm(const BenchGemmOptions& o) {
@@ -162,7 +138,7 @@ int bench_gemm(const BenchGemmOptions& o) {
     double eigen_s = median_seconds(o.reps, [&] {
       net::reference::gemm<float>(g.op, d, a.data(), b.data(), c.data(), nullptr, {});
     });
-    double err = max_relative_error(dev.result(g), c, d);
+    double err = net::gemm_relative_error(dev.result(g).data(), c.data(), d);
     double f = d.flops();
     double vk_gf = f / vk_s * 1e-9, eigen_gf = f / eigen_s * 1e-9;
     vk_time += vk_s * g.count;

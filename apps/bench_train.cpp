@@ -1,5 +1,7 @@
 #include "apps/bench_train.h"
 
+#include "apps/bench_timing.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,8 +17,6 @@
 
 namespace sppnet::apps {
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // A batch of random encoded views with the given fraction of filled cells.
 struct RandomBatch {
@@ -37,18 +37,6 @@ struct RandomBatch {
     }
   }
 };
-
-template <class F>
-double median_seconds(int reps, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < reps; ++i) {
-    auto t0 = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 std::string find_peer(const std::string& given) {
   if (!given.empty()) return given;
@@ -125,8 +113,7 @@ int bench_train(const BenchTrainOptions& o) {
     net.set_step(step++, 1e-3f);
     rec.run();
   };
-  run();  // warm-up: pipeline compilation, first touch of memory
-  double step_s = median_seconds(o.steps, run);
+  double step_s = median_seconds(o.steps, run);  // after a warm-up step: compilation, first touch of memory
   double sps = o.batch / step_s;
 
   nlohmann::json r;
@@ -178,7 +165,6 @@ int bench_infer(const BenchTrainOptions& o) {
     rec.run();
     net.download_poses(t, q);
   };
-  run();
   double ms = median_seconds(std::max(20, o.steps), run) * 1e3;
   nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"infer_ms_per_image", ms}};
   if (ctx.profiling()) r["layer_ms"] = layer_times(rec);

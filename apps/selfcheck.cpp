@@ -18,18 +18,6 @@ struct Case {
   net::GemmEpilogue e;
 };
 
-// Largest |got − want| over the largest |want|, over the m×n valid part of C.
-double relative_error(const std::vector<float>& got, const std::vector<float>& want, const net::GemmDims& d) {
-  double num = 0, den = 0;
-  for (uint32_t r = 0; r < d.m; ++r)
-    for (uint32_t c = 0; c < d.n; ++c) {
-      size_t i = size_t(r) * d.ldc + c;
-      num = std::max(num, double(std::fabs(got[i] - want[i])));
-      den = std::max(den, double(std::fabs(want[i])));
-    }
-  return den > 0 ? num / den : num;
-}
-
 }  // namespace
 
 void add_selfcheck_command(CLI::App& app) {
@@ -68,7 +56,7 @@ void add_selfcheck_command(CLI::App& app) {
       gemm.record(rec, c.op, d, A, B, C, c.e.bias ? &Bias : nullptr, c.e);
       rec.run();
       C.download(std::span<float>(out));
-      double err = relative_error(out, want, d);
+      double err = net::gemm_relative_error(out.data(), want.data(), d);
       bool ok = err <= 1e-5;
       failures += !ok;
       std::printf("  gemm %s %5u x %4u x %4u%s%s%s  rel.err %.1e  %s\n", net::gemm_op_name(c.op), c.m, c.n, c.k,

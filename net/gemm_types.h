@@ -30,4 +30,7 @@ struct GemmEpilogue {
   bool relu = false;        // C = max(C, 0), applied last
 };
 
+// Largest |got − want| over the largest |want| on the m×n part of C (both laid out as C: c_off, ldc).
+double gemm_relative_error(const float* got, const float* want, const GemmDims& d);
+
 }  // namespace sppnet::net
