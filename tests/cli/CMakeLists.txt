@@ -21,3 +21,9 @@ sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../synth/colmap_
   LIBS sppnet_synth_features)
 target_compile_definitions(test_cli_train PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_train sppnet)
+
+# COLMAP itself (the Debian package, CPU only) builds a model of rendered images; both of its layouts and its
+# database are imported. Skipped when `colmap` is not on PATH.
+sppnet_gtest(test_cli_colmap_real test_cli_colmap_real.cpp LIBS Eigen3::Eigen ${OpenCV_LIBS} TIMEOUT 600)
+target_compile_definitions(test_cli_colmap_real PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_colmap_real sppnet)
