@@ -13,6 +13,7 @@
 #include "synth/io/colmap_model.h"
 #include "synth/io/image_list.h"
 #include "synth/io/nvm.h"
+#include "synth/io/seven_scenes.h"
 
 namespace sppnet::apps {
 
@@ -21,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct SourceArgs {
-  std::string source, images, test_list, database;
+  std::string source, images, test_list, database, model;
   ImportOptions options;
 };
 
@@ -120,6 +121,20 @@ void import_cambridge(const SourceArgs& a) {
              a.options);
 }
 
+// 7-Scenes: SCENE/TrainSplit.txt, TestSplit.txt, seq-XX/frame-XXXXXX.{color.png,pose.txt}; the map and the
+// intrinsics from a COLMAP model (--model) whose image names are seq-XX/frame-XXXXXX.color.png.
+void import_seven_scenes(const SourceArgs& a) {
+  if (a.model.empty()) throw std::invalid_argument("import 7scenes: --model DIR is required");
+  synth::Map map = synth::io::read_colmap(a.model);
+  const synth::io::SevenScenesReport report = synth::io::apply_seven_scenes(map, a.source, a.model);
+  if (report.unused > 0) {
+    std::fprintf(stderr, "note: %zu images of the model are in sequences of neither split\n", report.unused);
+  }
+  import_map(std::move(map),
+             {scene_name(a.source), "7scenes " + a.source, synth::SceneKind::indoor, images_in(a.source)},
+             a.options);
+}
+
 }  // namespace
 
 void add_import_commands(CLI::App& app) {
@@ -146,6 +161,13 @@ void add_import_commands(CLI::App& app) {
                                 "a Cambridge Landmarks scene: reconstruction.nvm, dataset_train/test.txt, seq*/ frames",
                                 *cambridge, "the scene folder");
   k->callback(as_bad_input([cambridge] { import_cambridge(*cambridge); }));
+
+  auto* seven = new SourceArgs;
+  CLI::App* s = add_import_verb(import, "7scenes",
+                                "a 7-Scenes scene: TrainSplit/TestSplit.txt, seq-XX/ frames and pose files, a COLMAP model",
+                                *seven, "the scene folder");
+  s->add_option("--model", seven->model, "COLMAP model folder (text or binary): the map and the intrinsics")->required();
+  s->callback(as_bad_input([seven] { import_seven_scenes(*seven); }));
 }
 
 void add_info_command(CLI::App& app) {

@@ -13,6 +13,7 @@ add_library(sppnet_synth STATIC
   io/colmap_binary.cpp
   io/colmap_model.cpp
   io/image_list.cpp
+  io/seven_scenes.cpp
   io/colmap_database.cpp
   view_store.cpp
   map_store.cpp

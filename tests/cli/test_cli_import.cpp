@@ -127,8 +127,40 @@ TEST_F(CliImport, CambridgeScene) {
   EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
 }
 
+TEST_F(CliImport, SevenScenesScene) {
+  data.write_seven_scenes(dir.file("model"));
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws") + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "train views: 2")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "points: 12")) << r.output;
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  EXPECT_EQ(ws.scene.kind, synth::SceneKind::indoor);
+  EXPECT_EQ(ws.scene.grid, 16);
+  ASSERT_EQ(ws.test.size(), 1u);
+  EXPECT_EQ(ws.test[0].name, "seq-02/frame-000000.color.png");
+  EXPECT_LT(synth::position_error(ws.test[0].pose, data.poses[2]), 1e-9);
+  EXPECT_LT(synth::rotation_error_deg(ws.test[0].pose, data.poses[2]), 1e-6);
+}
+
+TEST_F(CliImport, SevenScenesBadPoseFile) {
+  data.write_seven_scenes(dir.file("model"));
+  dir.write("seq-01/frame-000001.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n");
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws"));
+  expect_bad_input_at(r, dir.file("seq-01/frame-000001.pose.txt") + ":4: ");
+  expect_no_workspace(dir);
+}
+
+TEST_F(CliImport, SevenScenesBadSplitFile) {
+  data.write_seven_scenes(dir.file("model"));
+  dir.write("TestSplit.txt", "sequence2\nseq3\n");
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws"));
+  expect_bad_input_at(r, dir.file("TestSplit.txt") + ":2: ");
+  expect_no_workspace(dir);
+}
+
 TEST_F(CliImport, EveryVerbHasHelp) {
-  for (const char* verb : {"import nvm", "import colmap", "import cambridge", "info"}) {
+  for (const char* verb : {"import nvm", "import colmap", "import cambridge", "import 7scenes", "info"}) {
     const RunResult r = sppnet(std::string(verb) + " --help");
     EXPECT_EQ(r.status, 0) << verb;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << verb;

@@ -21,7 +21,7 @@ std::string fmt(double v) {
 constexpr double kFocal = 300;
 }  // namespace
 
-TinyDataset::TinyDataset(const std::string& dir) {
+TinyDataset::TinyDataset(const std::string& dir) : root(dir) {
   std::filesystem::create_directories(std::filesystem::path(dir) / "seq1");
   for (int i = 0; i < kImages; ++i) {
     names.push_back("seq1/frame0000" + std::to_string(i + 1) + ".png");
@@ -33,7 +33,12 @@ TinyDataset::TinyDataset(const std::string& dir) {
   }
 }
 
-void TinyDataset::write_colmap_text(const std::string& model_dir) const {
+namespace {
+void write_colmap_model(const TinyDataset& d, const std::vector<std::string>& names, const std::string& model_dir) {
+  constexpr int kWidth = TinyDataset::kWidth, kHeight = TinyDataset::kHeight, kImages = TinyDataset::kImages;
+  constexpr int kPoints = TinyDataset::kPoints;
+  const auto& poses = d.poses;
+  auto measurement = [&](int i, int j) { return d.measurement(i, j); };
   std::filesystem::create_directories(model_dir);
   synth::io::ColmapModel m;
   m.cameras.push_back({1, "PINHOLE", kWidth, kHeight, {kFocal, kFocal, kWidth / 2.0, kHeight / 2.0}, ""});
@@ -55,6 +60,32 @@ void TinyDataset::write_colmap_text(const std::string& model_dir) const {
     m.points.push_back(p);
   }
   test::write_colmap_text(m, model_dir);
+}
+}  // namespace
+
+void TinyDataset::write_colmap_text(const std::string& model_dir) const { write_colmap_model(*this, names, model_dir); }
+
+std::string TinyDataset::seven_scenes_name(int image) {
+  return image < 2 ? "seq-01/frame-00000" + std::to_string(image) + ".color.png" : "seq-02/frame-000000.color.png";
+}
+
+void TinyDataset::write_seven_scenes(const std::string& model_dir) const {
+  namespace fs = std::filesystem;
+  const fs::path dir(root);
+  std::ofstream(dir / "TrainSplit.txt") << "sequence1\n";
+  std::ofstream(dir / "TestSplit.txt") << "sequence2\n";
+  fs::create_directories(dir / "seq-01");
+  fs::create_directories(dir / "seq-02");
+  std::vector<std::string> seven;
+  for (int i = 0; i < kImages; ++i) {
+    seven.push_back(seven_scenes_name(i));
+    fs::copy_file(dir / names[i], dir / seven.back(), fs::copy_options::overwrite_existing);
+    const std::string pose = seven.back().substr(0, seven.back().size() - 10) + ".pose.txt";
+    std::ofstream out(dir / pose);
+    const Eigen::Matrix4d T = poses[i].camera_to_world();
+    for (int r = 0; r < 4; ++r) out << fmt(T(r, 0)) << "\t" << fmt(T(r, 1)) << "\t" << fmt(T(r, 2)) << "\t" << fmt(T(r, 3)) << "\t\n";
+  }
+  write_colmap_model(*this, seven, model_dir);
 }
 
 void TinyDataset::write_nvm(const std::string& path, const std::string& extension) const {
