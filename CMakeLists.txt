@@ -19,6 +19,27 @@ else()
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers -Wno-maybe-uninitialized -Wno-restrict)
 
+# libFuzzer targets for the text parsers (tests/fuzz, tests/README.md): clang++ only, never part of ctest.
+option(SPPNET_FUZZ "build the libFuzzer targets of tests/fuzz (needs clang++ and -fsanitize=fuzzer)" OFF)
+if(SPPNET_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPPNET_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS "-fsanitize=fuzzer")
+  check_cxx_source_compiles("
+    #include <cstddef>
+    #include <cstdint>
+    extern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, std::size_t) { return 0; }" SPPNET_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(NOT SPPNET_HAVE_LIBFUZZER)
+    message(FATAL_ERROR "SPPNET_FUZZ: ${CMAKE_CXX_COMPILER} cannot link -fsanitize=fuzzer")
+  endif()
+  # Everything the targets link is instrumented for coverage and checked by ASan and UBSan.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

@@ -1,0 +1,16 @@
+# libFuzzer targets for the text parsers (SPPNET_FUZZ=ON with clang++); not part of ctest. See tests/README.md.
+function(sppnet_fuzz name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE sppnet_synth)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+
+sppnet_fuzz(fuzz_nvm fuzz_nvm.cpp)
+sppnet_fuzz(fuzz_cambridge_list fuzz_cambridge_list.cpp)
+sppnet_fuzz(fuzz_image_list fuzz_image_list.cpp)
+sppnet_fuzz(fuzz_seven_scenes fuzz_seven_scenes.cpp)
+foreach(file cameras images points3D)
+  sppnet_fuzz(fuzz_colmap_${file} fuzz_colmap_text.cpp)
+  target_compile_definitions(fuzz_colmap_${file} PRIVATE SPPNET_FUZZ_FILE="${file}.txt")
+endforeach()
