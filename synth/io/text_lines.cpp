@@ -85,19 +85,11 @@ void Tokens::expect_end(const std::string& what) {
   if (!empty()) fail("end of line after " + what, found_from(next_, remaining()));
 }
 
-bool parse_finite_double(std::string_view token, double& out) {
-  if (token.empty()) return false;
-  // from_chars rejects a leading '+', which C's printf never writes but hand-edited files may hold.
-  if (token.front() == '+') {
-    token.remove_prefix(1);
-    if (token.empty() || token.front() == '-' || token.front() == '+') return false;
-  }
-  const char* end = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), end, out);
-  return ec == std::errc() && ptr == end && std::isfinite(out);
-}
-
-bool parse_int64(std::string_view token, int64_t& out) {
+namespace {
+// The whole token as one number. from_chars rejects a leading '+', which C's printf never writes but hand-edited
+// files may hold, so it is accepted here (once, and not before a sign).
+template <class T>
+bool parse_whole(std::string_view token, T& out) {
   if (token.empty()) return false;
   if (token.front() == '+') {
     token.remove_prefix(1);
@@ -107,6 +99,11 @@ bool parse_int64(std::string_view token, int64_t& out) {
   const auto [ptr, ec] = std::from_chars(token.data(), end, out);
   return ec == std::errc() && ptr == end;
 }
+}  // namespace
+
+bool parse_finite_double(std::string_view token, double& out) { return parse_whole(token, out) && std::isfinite(out); }
+
+bool parse_int64(std::string_view token, int64_t& out) { return parse_whole(token, out); }
 
 std::vector<std::string_view> split_whitespace(std::string_view line) {
   std::vector<std::string_view> out;
