@@ -13,11 +13,7 @@
 namespace sppnet::test {
 
 namespace {
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+std::string fmt(double v) { return exact_text(v); }
 constexpr double kFocal = 300;
 }  // namespace
 

@@ -6,13 +6,15 @@
 
 namespace sppnet::test {
 
-namespace {
-
-std::string fmt(double v) {
+std::string exact_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
+
+namespace {
+
+std::string fmt(double v) { return exact_text(v); }
 
 int32_t model_id(const std::string& name) {
   for (int32_t id = 0; id < 16; ++id) {

@@ -7,6 +7,9 @@
 
 namespace sppnet::test {
 
+// A double as text that reads back exactly (%.17g), as the test datasets write numbers.
+std::string exact_text(double v);
+
 void write_colmap_text(const synth::io::ColmapModel& m, const std::string& dir);
 void write_colmap_binary(const synth::io::ColmapModel& m, const std::string& dir);
 
