@@ -32,7 +32,10 @@ struct RandomBatch {
     for (uint32_t v = 0; v < views; ++v) {
       for (int i = 0; i < 3; ++i) t.push_back(4.f * u(rng) - 2.f);
       float qv[4], n = 0;
-      for (float& x : qv) n += (x = u(rng) - 0.5f) * x;
+      for (float& x : qv) {
+        x = u(rng) - 0.5f;
+        n += x * x;
+      }
       for (float x : qv) q.push_back(x / std::sqrt(n));
     }
   }
@@ -90,11 +93,61 @@ void print_layer_times(const nlohmann::json& j) {
   for (auto& [ms, name] : rows) std::printf("  %-20s %9.2f ms  %5.1f %%\n", name.c_str(), ms, 100 * ms / total);
 }
 
-net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch) {
+net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch, bool skip_empty_cells) {
   net::NetworkOptions n;
   n.config.grid = o.grid;
   n.config.width = o.width;
   n.batch = batch;
+  n.skip_empty_cells = skip_empty_cells;
+  return n;
+}
+
+struct Timed {
+  double seconds = 0;  // median per replay
+  nlohmann::json layer_ms;
+  std::vector<uint32_t> plan;
+  float loss = 0;
+};
+
+// Median time of one training step over the random batch (its recording made before the clock starts).
+Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBatch& batch, bool skip_empty_cells) {
+  net::Network net(ctx, network_options(o, uint32_t(o.batch), skip_empty_cells));
+  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  rt::Recording& rec = net.recording(net::Network::Pass::TrainStep);
+  uint32_t step = 1;
+  auto run = [&] {
+    net.set_step(step++, 1e-3f);
+    rec.run();
+  };
+  Timed t;
+  t.seconds = median_seconds(o.steps, run);  // after a warm-up step: compilation, first touch of memory
+  if (ctx.profiling()) t.layer_ms = layer_times(rec);
+  t.plan = net.row_plan();
+  t.loss = net.download_loss().loss;
+  return t;
+}
+
+// Median latency of one view: upload, forward pass, download of the pose.
+Timed time_inference(rt::Context& ctx, const BenchTrainOptions& o, const RandomBatch& batch, bool skip_empty_cells) {
+  net::Network net(ctx, network_options(o, 1, skip_empty_cells));
+  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  rt::Recording& rec = net.recording(net::Network::Pass::Infer);
+  std::vector<float> t, q;
+  auto run = [&] {
+    net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());  // a real query uploads its view
+    rec.run();
+    net.download_poses(t, q);
+  };
+  Timed r;
+  r.seconds = median_seconds(std::max(20, o.steps), run);
+  if (ctx.profiling()) r.layer_ms = layer_times(rec);
+  r.plan = net.row_plan();
+  return r;
+}
+
+uint64_t total_rows(const std::vector<uint32_t>& plan) {
+  uint64_t n = 0;
+  for (uint32_t r : plan) n += r;
   return n;
 }
 
@@ -102,19 +155,9 @@ net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch) 
 
 int bench_train(const BenchTrainOptions& o) {
   rt::Context ctx;
-  net::Network net(ctx, network_options(o, uint32_t(o.batch)));
   RandomBatch batch(o.batch, o.grid, o.fill, 1);
-  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
-  rt::Recording rec(ctx);
-  net.record_train_step(rec);
-  rec.finish();
-  uint32_t step = 1;
-  auto run = [&] {
-    net.set_step(step++, 1e-3f);
-    rec.run();
-  };
-  double step_s = median_seconds(o.steps, run);  // after a warm-up step: compilation, first touch of memory
-  double sps = o.batch / step_s;
+  const Timed skip = time_training(ctx, o, batch, true);
+  const double sps = o.batch / skip.seconds;
 
   nlohmann::json r;
   r["device"] = ctx.info().name;
@@ -122,11 +165,18 @@ int bench_train(const BenchTrainOptions& o) {
   r["batch"] = o.batch;
   r["fill"] = o.fill;
   r["width"] = o.width;
-  r["params"] = net::parameter_count(net.options().config);
-  r["step_ms"] = step_s * 1e3;
+  r["params"] = net::parameter_count(network_options(o, 1, true).config);
+  r["step_ms"] = skip.seconds * 1e3;
   r["samples_per_s"] = sps;
-  r["loss"] = net.download_loss().loss;
-  if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
+  r["rows_computed"] = total_rows(skip.plan);
+  r["cells"] = uint64_t(o.batch) * o.grid * o.grid;
+  r["loss"] = skip.loss;
+  if (ctx.profiling()) r["layer_ms"] = skip.layer_ms;
+  if (o.fill < 1.0) {  // the gain of skipping empty cells, measured against computing them in the same run
+    const Timed dense = time_training(ctx, o, batch, false);
+    r["dense_samples_per_s"] = o.batch / dense.seconds;
+    r["skip_speedup"] = dense.seconds / skip.seconds;
+  }
   if (!o.no_peer) {
     nlohmann::json peer = run_peer(o, false);
     r["peer"] = peer;
@@ -138,7 +188,12 @@ int bench_train(const BenchTrainOptions& o) {
   }
   std::printf("device: %s\nSPP-Net grid %d, width %g, %lld parameters, batch %d, fill %.2f\n", ctx.info().name.c_str(),
               o.grid, o.width, (long long)r["params"].get<int64_t>(), o.batch, o.fill);
-  std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s\n", step_s * 1e3, sps);
+  std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s (%llu of %llu cell rows computed)\n",
+              skip.seconds * 1e3, sps, (unsigned long long)r["rows_computed"].get<uint64_t>(),
+              (unsigned long long)r["cells"].get<uint64_t>());
+  if (r.contains("skip_speedup"))
+    std::printf("every cell computed: %.2f samples/s  →  skipping empty cells is %.2f× faster\n",
+                r["dense_samples_per_s"].get<double>(), r["skip_speedup"].get<double>());
   if (r.contains("peer")) {
     if (r["peer"].contains("error"))
       std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
@@ -153,21 +208,17 @@ int bench_train(const BenchTrainOptions& o) {
 
 int bench_infer(const BenchTrainOptions& o) {
   rt::Context ctx;
-  net::Network net(ctx, network_options(o, 1));
   RandomBatch batch(1, o.grid, o.fill, 2);
-  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
-  rt::Recording rec(ctx);
-  net.record_forward(rec, false);
-  rec.finish();
-  std::vector<float> t, q;
-  auto run = [&] {
-    net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());  // a real query uploads its view
-    rec.run();
-    net.download_poses(t, q);
-  };
-  double ms = median_seconds(std::max(20, o.steps), run) * 1e3;
-  nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"infer_ms_per_image", ms}};
-  if (ctx.profiling()) r["layer_ms"] = layer_times(rec);
+  const Timed skip = time_inference(ctx, o, batch, true);
+  const double ms = skip.seconds * 1e3;
+  nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"fill", o.fill}, {"infer_ms_per_image", ms},
+                   {"rows_computed", total_rows(skip.plan)}};
+  if (ctx.profiling()) r["layer_ms"] = skip.layer_ms;
+  if (o.fill < 1.0) {
+    const Timed dense = time_inference(ctx, o, batch, false);
+    r["dense_infer_ms_per_image"] = dense.seconds * 1e3;
+    r["skip_speedup"] = dense.seconds / skip.seconds;
+  }
   if (!o.no_peer) {
     nlohmann::json peer = run_peer(o, true);
     r["peer"] = peer;
@@ -177,8 +228,11 @@ int bench_infer(const BenchTrainOptions& o) {
     std::cout << r.dump(2) << "\n";
     return 0;
   }
-  std::printf("device: %s\nsppnet (Vulkan): %.3f ms per view (grid %d, upload + forward + download)\n",
-              ctx.info().name.c_str(), ms, o.grid);
+  std::printf("device: %s\nsppnet (Vulkan): %.3f ms per view (grid %d, fill %.2f, upload + forward + download)\n",
+              ctx.info().name.c_str(), ms, o.grid, o.fill);
+  if (r.contains("skip_speedup"))
+    std::printf("every cell computed: %.3f ms  →  skipping empty cells is %.2f× faster\n",
+                r["dense_infer_ms_per_image"].get<double>(), r["skip_speedup"].get<double>());
   if (r.contains("peer")) {
     if (r["peer"].contains("error"))
       std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());

@@ -8,7 +8,7 @@ namespace {
 
 constexpr uint32_t kChunk = 256;  // rows per partial reduction (CHUNK in the shader)
 constexpr uint32_t kBindings = 13;
-constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 10);  // x and dy are read as vec4 texels
+constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
 
 const char* shader_name(int v) {
   static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",

@@ -10,12 +10,23 @@
 namespace sppnet::net {
 
 struct Network::Part {
-  uint32_t first_view = 0, views = 0, rows = 0;
+  uint32_t first_view = 0, views = 0;
+  uint32_t cells = 0;     // views · G²
+  uint32_t capacity = 0;  // rows allocated (every cell, plus the shared empty row when skipping)
+  uint32_t rows = 0;      // rows the uploaded batch computes (its row plan)
   std::unique_ptr<rt::Buffer> x;                      // rows × kInputStride
   std::vector<std::unique_ptr<rt::Buffer>> a, y;      // per per-cell layer: ReLU output, batch-norm output
   std::unique_ptr<rt::Buffer> g0, g1;                 // gradient ping-pong, rows × widest layer
   std::vector<std::unique_ptr<rt::Buffer>> argmax;    // per branch: winners of its pyramid level
-  std::unique_ptr<rt::Buffer> contributions;          // rows int32: units won per cell
+  std::unique_ptr<rt::Buffer> contributions;          // cells int32: units won per cell
+  std::unique_ptr<rt::Buffer> cell_row, weight;       // skipping empty cells: row of each cell, weight of each row
+};
+
+struct Network::CachedRecording {
+  Pass pass;
+  std::vector<uint32_t> plan;
+  uint64_t last_use = 0;
+  std::unique_ptr<rt::Recording> rec;
 };
 
 namespace {
@@ -49,6 +60,8 @@ void Network::allocate() {
   const uint64_t view_bytes = uint64_t(cells) * widest * 4;
   uint32_t per_part = uint32_t(std::min<uint64_t>(batch, ctx_.info().max_storage_buffer_range / view_bytes));
   if (opt_.max_part_views) per_part = std::min(per_part, opt_.max_part_views);
+  auto part_rows = [&](uint32_t views) { return opt_.skip_empty_cells ? row_capacity(views * cells) : views * cells; };
+  while (per_part > 0 && uint64_t(part_rows(per_part)) * widest * 4 > ctx_.info().max_storage_buffer_range) --per_part;
   if (per_part == 0) throw std::length_error("network: one view's activations exceed maxStorageBufferRange");
 
   const auto branches = model_branches(opt_.config);
@@ -56,16 +69,23 @@ void Network::allocate() {
     auto p = std::make_unique<Part>();
     p->first_view = first;
     p->views = std::min(per_part, batch - first);
-    p->rows = p->views * cells;
-    p->x = make(ctx_, uint64_t(p->rows) * kInputStride, "input");
+    p->cells = p->views * cells;
+    p->capacity = part_rows(p->views);
+    p->rows = p->capacity;
+    const uint64_t rows = p->capacity;
+    p->x = make(ctx_, rows * kInputStride, "input");
     for (const LayerParams& l : layout_.layers) {
       if (!l.shape.per_cell) continue;
-      p->a.push_back(make(ctx_, uint64_t(p->rows) * l.ld_out, l.shape.name + " relu"));
-      p->y.push_back(make(ctx_, uint64_t(p->rows) * l.ld_out, l.shape.name + " bn"));
+      p->a.push_back(make(ctx_, rows * l.ld_out, l.shape.name + " relu"));
+      p->y.push_back(make(ctx_, rows * l.ld_out, l.shape.name + " bn"));
     }
-    p->g0 = make(ctx_, uint64_t(p->rows) * widest, "grad0");
-    p->g1 = make(ctx_, uint64_t(p->rows) * widest, "grad1");
-    p->contributions = make(ctx_, p->rows, "contributions");
+    p->g0 = make(ctx_, rows * widest, "grad0");
+    p->g1 = make(ctx_, rows * widest, "grad1");
+    p->contributions = make(ctx_, p->cells, "contributions");
+    if (opt_.skip_empty_cells) {
+      p->cell_row = make(ctx_, p->cells, "cell rows");
+      p->weight = make(ctx_, rows, "row weights");
+    }
     for (const BranchShape& b : branches)  // views · bins · channels winners
       p->argmax.push_back(make(ctx_, uint64_t(p->views) * (1u << (2 * b.level)) * b.channels, "argmax"));
     parts_.push_back(std::move(p));
@@ -81,10 +101,10 @@ void Network::allocate() {
   run_mean_ = make(ctx_, layout_.stat_floats, "bn running mean");
   run_var_ = make(ctx_, layout_.stat_floats, "bn running var");
   uint64_t chunks = 0;
-  for (auto& p : parts_) chunks += (p->rows + 255) / 256;
+  for (auto& p : parts_) chunks += (p->capacity + 255) / 256;
   bn_scratch_ = make(ctx_, 3 * chunks * widest, "bn scratch");
   state_ = make(ctx_, sizeof(StepState) / 4, "step state");
-  uint32_t ones_rows = std::max(parts_[0]->rows, batch);
+  uint32_t ones_rows = std::max(parts_[0]->capacity, batch);
   ones_ = make(ctx_, uint64_t(ones_rows) * 4, "ones");
 
   const LayerParams& fc6 = layout_.layer("fc6");
@@ -119,6 +139,8 @@ void Network::allocate() {
   rt::Recording init(ctx_);
   for (auto& p : parts_) {
     for (rt::Buffer* b : {p->x.get(), p->g0.get(), p->g1.get()}) init.fill(*b, 0);
+    for (rt::Buffer* b : {p->cell_row.get(), p->weight.get()})
+      if (b) init.fill(*b, 0);
     for (auto& b : p->a) init.fill(*b, 0);
     for (auto& b : p->y) init.fill(*b, 0);
   }
@@ -146,9 +168,61 @@ BatchNormLayer Network::bn_layer(const LayerParams& l) const {
   return b;
 }
 
+float Network::bn_total() const { return float(uint64_t(opt_.batch) * cells_per_view()); }
+
+SppLevelShape Network::level_shape(const Part& p, size_t branch, uint32_t column) const {
+  const BranchShape br = model_branches(opt_.config)[branch];
+  const LayerParams& last = layout_.layers[4 * branch + 3];
+  return {p.views,      uint32_t(opt_.config.grid), uint32_t(last.shape.out), last.ld_out, uint32_t(br.level), features_ld_,
+          column,       p.first_view,     p.rows};
+}
+
+std::vector<uint32_t> Network::row_plan() const {
+  std::vector<uint32_t> plan;
+  for (const auto& p : parts_) plan.push_back(p->rows);
+  return plan;
+}
+
+rt::Recording& Network::recording(Pass pass) {
+  const std::vector<uint32_t> plan = row_plan();
+  ++recording_uses_;
+  for (CachedRecording& c : recordings_)
+    if (c.pass == pass && c.plan == plan) {
+      c.last_use = recording_uses_;
+      return *c.rec;
+    }
+  constexpr size_t kKept = 8;  // command buffers and descriptor sets of a few plans; the least recently used goes
+  if (recordings_.size() >= kKept)
+    recordings_.erase(std::min_element(recordings_.begin(), recordings_.end(),
+                                       [](auto& a, auto& b) { return a.last_use < b.last_use; }));
+  auto rec = std::make_unique<rt::Recording>(ctx_);
+  switch (pass) {
+    case Pass::TrainStep: record_train_step(*rec); break;
+    case Pass::Infer: record_forward(*rec, false); break;
+    case Pass::InferWithContributions:
+      record_forward(*rec, false);
+      record_contributions(*rec);
+      break;
+  }
+  rec->finish();
+  recordings_.push_back({pass, plan, recording_uses_, std::move(rec)});
+  return *recordings_.back().rec;
+}
+
 void Network::upload_batch(const float* cells, const float* t_gt, const float* q_gt) {
   const uint64_t row_floats = uint64_t(cells_per_view()) * kInputStride;
-  for (auto& p : parts_) p->x->upload(cells + p->first_view * row_floats, p->views * row_floats * 4);
+  for (auto& p : parts_) {
+    const float* part_cells = cells + p->first_view * row_floats;
+    if (!opt_.skip_empty_cells) {
+      p->x->upload(part_cells, p->views * row_floats * 4);
+      continue;
+    }
+    compact_cells(part_cells, p->cells, kInputStride, compacted_);
+    p->rows = compacted_.rows;
+    p->x->upload(compacted_.x.data(), size_t(p->rows) * kInputStride * 4);
+    p->cell_row->upload(std::span<const int32_t>(compacted_.cell_row));
+    p->weight->upload(std::span<const float>(compacted_.weight));
+  }
   std::vector<float> t4(size_t(opt_.batch) * 4, 0.f);
   for (uint32_t b = 0; b < opt_.batch; ++b)
     for (int i = 0; i < 3; ++i) t4[b * 4 + i] = t_gt[b * 3 + i];
@@ -254,7 +328,6 @@ void Network::record_linear_backward(rt::Recording& rec, const LayerParams& l, c
 
 void Network::record_forward(rt::Recording& rec, bool train) {
   const auto branches = model_branches(opt_.config);
-  const uint32_t grid = opt_.config.grid;
   uint32_t column = 0;  // this branch's first column in the pooled features
   for (size_t k = 0; k < branches.size(); ++k) {
     for (uint32_t depth = 0; depth < 4; ++depth) {
@@ -264,19 +337,16 @@ void Network::record_forward(rt::Recording& rec, bool train) {
         record_linear_forward(rec, l, depth == 0 ? *p->x : *p->y[li - 1], *p->a[li], p->rows, true);
       rec.barrier();
       std::vector<BatchNormPart> bn_parts;
-      for (auto& p : parts_) bn_parts.push_back({p->rows, p->a[li].get(), p->y[li].get(), nullptr, nullptr, nullptr});
+      for (auto& p : parts_)
+        bn_parts.push_back({p->rows, p->a[li].get(), p->y[li].get(), nullptr, nullptr, p->weight.get()});
       if (train)
-        bn_.forward_train(rec, bn_layer(l), bn_parts, *bn_scratch_);
+        bn_.forward_train(rec, bn_layer(l), bn_parts, *bn_scratch_, bn_total());
       else
         bn_.forward_infer(rec, bn_layer(l), bn_parts);
       rec.barrier();
     }
-    const LayerParams& last = layout_.layers[4 * k + 3];
     for (auto& p : parts_)
-      pool_.forward(rec,
-                    {p->views, grid, uint32_t(last.shape.out), last.ld_out, uint32_t(branches[k].level), features_ld_,
-                     column, p->first_view},
-                    *p->y[4 * k + 3], *features_, *p->argmax[k]);
+      pool_.forward(rec, level_shape(*p, k, column), *p->y[4 * k + 3], *features_, *p->argmax[k], p->cell_row.get());
     column += (1u << (2 * branches[k].level)) * branches[k].channels;
   }
   rec.barrier();
@@ -340,15 +410,10 @@ void Network::record_backward(rt::Recording& rec) {
   rec.barrier();
 
   const auto branches = model_branches(opt_.config);
-  const uint32_t grid = opt_.config.grid;
   uint32_t column = 0;
   for (size_t k = 0; k < branches.size(); ++k) {
-    const LayerParams& last = layout_.layers[4 * k + 3];
     for (auto& p : parts_)
-      pool_.backward(rec,
-                     {p->views, grid, uint32_t(last.shape.out), last.ld_out, uint32_t(branches[k].level),
-                      features_ld_, column, p->first_view},
-                     *d_features_, *p->argmax[k], *p->g0);
+      pool_.backward(rec, level_shape(*p, k, column), *d_features_, *p->argmax[k], *p->g0, p->cell_row.get());
     column += (1u << (2 * branches[k].level)) * branches[k].channels;
     rec.barrier();
     // g0 holds ∂L/∂y of the current layer; batch-norm backward writes ∂L/∂z (through the ReLU: a = relu(z)) into
@@ -357,8 +422,9 @@ void Network::record_backward(rt::Recording& rec) {
       const uint32_t li = uint32_t(4 * k + depth);
       const LayerParams& l = layout_.layers[li];
       std::vector<BatchNormPart> bn_parts;
-      for (auto& p : parts_) bn_parts.push_back({p->rows, p->a[li].get(), nullptr, p->g0.get(), p->g1.get(), nullptr});
-      bn_.backward(rec, bn_layer(l), bn_parts, *bn_scratch_, 0, /*relu_mask=*/true);  // a = ReLU output
+      for (auto& p : parts_)
+        bn_parts.push_back({p->rows, p->a[li].get(), nullptr, p->g0.get(), p->g1.get(), p->weight.get()});
+      bn_.backward(rec, bn_layer(l), bn_parts, *bn_scratch_, bn_total(), /*relu_mask=*/true);  // a = ReLU output
       rec.barrier();
       for (size_t pi = 0; pi < parts_.size(); ++pi) {
         Part& p = *parts_[pi];
@@ -371,16 +437,10 @@ void Network::record_backward(rt::Recording& rec) {
 }
 
 void Network::record_contributions(rt::Recording& rec) {
-  const auto branches = model_branches(opt_.config);
+  const size_t branches = model_branches(opt_.config).size();
   for (auto& p : parts_) {
     rec.fill(*p->contributions, 0);
-    for (size_t k = 0; k < branches.size(); ++k) {
-      const LayerParams& last = layout_.layers[4 * k + 3];
-      pool_.contributions(rec,
-                          {p->views, opt_.config.grid, uint32_t(last.shape.out), last.ld_out,
-                           uint32_t(branches[k].level), 0, 0, 0},
-                          *p->argmax[k], *p->contributions);
-    }
+    for (size_t k = 0; k < branches; ++k) pool_.contributions(rec, level_shape(*p, k, 0), *p->argmax[k], *p->contributions);
   }
   rec.barrier();
 }
@@ -388,7 +448,7 @@ void Network::record_contributions(rt::Recording& rec) {
 std::vector<int32_t> Network::download_contributions() const {
   std::vector<int32_t> counts(size_t(opt_.batch) * cells_per_view());
   for (const auto& p : parts_)
-    p->contributions->download(counts.data() + size_t(p->first_view) * cells_per_view(), size_t(p->rows) * 4);
+    p->contributions->download(counts.data() + size_t(p->first_view) * cells_per_view(), size_t(p->cells) * 4);
   return counts;
 }
 

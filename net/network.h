@@ -4,12 +4,17 @@
 // pyramid max pooling, fc6/fc7 with ReLU and dropout, 40-D heads with ReLU, linear pose outputs).
 // The batch is split into parts of whole views wherever a per-cell tensor would exceed maxStorageBufferRange;
 // batch-norm statistics combine all parts, so results do not depend on the split.
+// Empty cells are skipped (net/empty_cells.h): each part computes its filled cells and one shared empty row, whose
+// multiplicity weights the batch-norm statistics and which pooling reads for every empty cell; results equal the
+// dense computation within float32 rounding. The rows computed change with the batch, so recordings depend on the
+// uploaded batch's row plan: recording() keeps one per plan.
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "net/batchnorm.h"
 #include "net/elementwise.h"
+#include "net/empty_cells.h"
 #include "net/gemm.h"
 #include "net/grid_encoder.h"
 #include "net/model_config.h"
@@ -31,6 +36,7 @@ struct NetworkOptions {
   LossNorm norm = LossNorm::L2;
   AdamSettings adam;
   uint32_t max_part_views = 0;  // 0: as many views per part as fit a buffer (tests force small parts)
+  bool skip_empty_cells = true;  // false: compute every cell (the reference the skipping is tested against)
 };
 
 // Everything a checkpoint needs to continue training exactly: parameters, Adam moments, batch-norm running
@@ -64,7 +70,16 @@ class Network {
   LossValues download_loss() const;
   void download_poses(std::vector<float>& t, std::vector<float>& q) const;  // batch × 3, batch × 4
 
-  // Recordings (each appends dispatches and the barriers between them).
+  // Rows each part computes for the uploaded batch (all its cells when not skipping empty ones).
+  std::vector<uint32_t> row_plan() const;
+
+  // The recording of a pass for the uploaded batch's row plan, made on first use and replayed for every later batch
+  // with the same plan (a few plans are kept: real batches differ a little in fill).
+  enum class Pass { TrainStep, Infer, InferWithContributions };
+  rt::Recording& recording(Pass pass);
+
+  // Recordings (each appends dispatches and the barriers between them); valid for batches of the current
+  // row_plan() only.
   void record_forward(rt::Recording& rec, bool train);  // train: batch statistics, dropout, loss
   void record_backward(rt::Recording& rec);             // after record_forward(rec, true)
   void record_update(rt::Recording& rec);               // Adam on every parameter
@@ -84,6 +99,8 @@ class Network {
   void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, const rt::Buffer& x,
                               uint32_t rows, const rt::Buffer* dx, bool accumulate_dx, bool accumulate_dw);
   BatchNormLayer bn_layer(const LayerParams& l) const;
+  float bn_total() const;  // rows the batch statistics cover: every cell of the batch
+  SppLevelShape level_shape(const Part& p, size_t branch, uint32_t column) const;
 
   rt::Context& ctx_;
   NetworkOptions opt_;
@@ -97,6 +114,10 @@ class Network {
   std::unique_ptr<rt::Buffer> params_, grads_, adam_m_, adam_v_, bn_mean_, bn_invstd_, run_mean_, run_var_,
       bn_scratch_, state_, ones_;
   std::vector<std::unique_ptr<Part>> parts_;
+  struct CachedRecording;
+  std::vector<CachedRecording> recordings_;
+  uint64_t recording_uses_ = 0;
+  CompactedCells compacted_;  // host staging of one part's compacted upload
   // Batch-level tensors: pooled features, fc activations and their gradients, heads, targets, loss.
   std::unique_ptr<rt::Buffer> features_, d_features_, h6_, d6_, h7_, d7_, ht_, hq_, t_, q_, t_gt_, q_gt_, dh6_, dd6_,
       dh7_, dd7_, dht_, dhq_, dt_, dq_, loss_values_;

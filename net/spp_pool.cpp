@@ -20,12 +20,17 @@ void require(const rt::Buffer& b, uint64_t elems, const char* what) {
                                 std::to_string(elems) + " elements");
 }
 
+rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t texels, bool indexed) {
+  return {shader, buffers, texels, sizeof(SppPush), {{0, uint32_t(indexed)}}};
+}
+
 }  // namespace
 
 SppLevelShape SppLevelShape::resolved() const {
   SppLevelShape s = *this;
   if (!s.ld) s.ld = (ch + 3) / 4 * 4;
   if (!s.y_ld) s.y_ld = bins() * ch;
+  if (!s.map_rows) s.map_rows = cells();
   if (s.grid == 0 || (s.grid >> s.level) << s.level != s.grid || (s.grid >> s.level) == 0)
     throw std::invalid_argument("spp_pool: grid " + std::to_string(grid) + " does not split into 2^" +
                                 std::to_string(level) + " bins per side");
@@ -35,37 +40,46 @@ SppLevelShape SppLevelShape::resolved() const {
 }
 
 SppPool::SppPool(rt::Context& ctx)
-    : forward_(ctx, {"spp_pool_forward", 3, 0b001, sizeof(SppPush), {}}),
-      backward_(ctx, {"spp_pool_backward", 3, 0, sizeof(SppPush), {}}),
-      contributions_(ctx, {"spp_contributions", 2, 0, sizeof(SppPush), {}}) {}
+    : dummy_(ctx, 16, "spp-unused"),
+      forward_{{ctx, desc("spp_pool_forward", 4, 0b0001, false)}, {ctx, desc("spp_pool_forward", 4, 0b0001, true)}},
+      backward_{{ctx, desc("spp_pool_backward", 4, 0, false)}, {ctx, desc("spp_pool_backward", 4, 0, true)}},
+      shared_grad_(ctx, desc("spp_shared_grad", 4, 0, true)),
+      contributions_(ctx, desc("spp_contributions", 2, 0, false)) {}
 
 void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& x, const rt::Buffer& y,
-                      const rt::Buffer& argmax) {
+                      const rt::Buffer& argmax, const rt::Buffer* cell_row) {
   SppLevelShape s = shape.resolved();
-  require(x, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input");
+  require(x, uint64_t(s.map_rows) * s.ld, "input");
   require(y, uint64_t(s.view_base + s.batch) * s.y_ld, "output");
   require(argmax, s.units(), "argmax");
-  rec.dispatch(forward_, {&x, &y, &argmax}, push_of(s),
+  if (cell_row) require(*cell_row, s.cells(), "cell-row");
+  rec.dispatch(forward_[cell_row != nullptr], {&x, &y, &argmax, cell_row ? cell_row : &dummy_}, push_of(s),
                rt::groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4), 64),
                "spp_pool_forward L" + std::to_string(s.level));
 }
 
 void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& dy, const rt::Buffer& argmax,
-                       const rt::Buffer& dx) {
+                       const rt::Buffer& dx, const rt::Buffer* cell_row) {
   SppLevelShape s = shape.resolved();
-  require(dx, uint64_t(s.batch) * s.grid * s.grid * s.ld, "input-gradient");
+  require(dx, uint64_t(s.map_rows) * s.ld, "input-gradient");
   require(dy, uint64_t(s.view_base + s.batch) * s.y_ld, "output-gradient");
   require(argmax, s.units(), "argmax");
+  if (cell_row) require(*cell_row, s.cells(), "cell-row");
   rec.fill(dx, 0);
-  rec.dispatch(backward_, {&dy, &argmax, &dx}, push_of(s), rt::groups_for(s.units(), 64),
+  const rt::Buffer* row = cell_row ? cell_row : &dummy_;
+  rec.dispatch(backward_[cell_row != nullptr], {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.units(), 64),
                "spp_pool_backward L" + std::to_string(s.level));
+  // The shared row's sum writes only row 0, which the scatter above leaves alone: no barrier between them.
+  if (cell_row)
+    rec.dispatch(shared_grad_, {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.ch, 64),
+                 "spp_pool_backward shared L" + std::to_string(s.level));
 }
 
 void SppPool::contributions(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& argmax,
                             const rt::Buffer& counts) {
   SppLevelShape s = shape.resolved();
   require(argmax, s.units(), "argmax");
-  require(counts, uint64_t(s.batch) * s.grid * s.grid, "counts");
+  require(counts, s.cells(), "counts");
   rec.dispatch(contributions_, {&argmax, &counts}, push_of(s), rt::groups_for(s.units(), 64), "spp_contributions");
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Records one pyramid level's max pooling (shaders/spp_pool.comp): forward into the concatenated fc6 input,
-// backward into the branch's map, and the per-feature contribution counts.
+// backward into the branch's map, and the per-feature contribution counts. With a cell_row buffer the map is
+// compacted (empty-cell skipping): grid cell i reads map row cell_row[i] (int32, batch·grid² entries), and row 0
+// is the one row several cells may share (see shaders/spp_pool.comp).
 #include <cstdint>
 
 #include "runtime/buffer.h"
@@ -16,9 +18,11 @@ struct SppLevelShape {
   uint32_t level = 0;         // bins per side: 2^level
   uint32_t y_ld = 0, y_off = 0;  // row stride and first column of this level in the pooled features (0: tight)
   uint32_t view_base = 0;        // row of this part's first view in the pooled features (batch split in parts)
+  uint32_t map_rows = 0;         // rows of the map (0: batch·grid², uncompacted)
 
   uint32_t bins() const { return 1u << (2 * level); }
   uint32_t units() const { return batch * bins() * ch; }  // max-pool units = argmax entries
+  uint32_t cells() const { return batch * grid * grid; }
   SppLevelShape resolved() const;
 };
 
@@ -26,17 +30,19 @@ class SppPool {
  public:
   explicit SppPool(rt::Context& ctx);
 
-  // y[view, y_off + (bin·ch + c)] = max over the bin; argmax (units() int32) = the winning rows.
+  // y[view, y_off + (bin·ch + c)] = max over the bin; argmax (units() int32) = the winning cells.
   void forward(rt::Recording& rec, const SppLevelShape& s, const rt::Buffer& x, const rt::Buffer& y,
-               const rt::Buffer& argmax);
-  // dx = 0 except dy routed to each unit's winner. Fills dx with zeros first (the whole buffer).
+               const rt::Buffer& argmax, const rt::Buffer* cell_row = nullptr);
+  // dx = 0 except dy routed to each unit's winner (summed into the shared row 0 when compacted). Fills dx with
+  // zeros first (the whole buffer).
   void backward(rt::Recording& rec, const SppLevelShape& s, const rt::Buffer& dy, const rt::Buffer& argmax,
-                const rt::Buffer& dx);
-  // counts[row] += number of units the row wins (int32 per row; the caller zeroes, levels accumulate).
+                const rt::Buffer& dx, const rt::Buffer* cell_row = nullptr);
+  // counts[cell] += number of units the cell wins (int32 per grid cell; the caller zeroes, levels accumulate).
   void contributions(rt::Recording& rec, const SppLevelShape& s, const rt::Buffer& argmax, const rt::Buffer& counts);
 
  private:
-  rt::Kernel forward_, backward_, contributions_;
+  rt::Buffer dummy_;  // bound as cell_row when the map is not compacted
+  rt::Kernel forward_[2], backward_[2], shared_grad_, contributions_;  // [indexed]
 };
 
 }  // namespace sppnet::net

@@ -73,8 +73,6 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const std::vecto
   no.dropout = opt_.dropout;
   net_ = std::make_unique<Network>(ctx_, no);
   if (opt_.resume) net_->upload_state(resumed.state);
-  step_ = std::make_unique<rt::Recording>(ctx_);
-  net_->record_train_step(*step_);
 
   const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
   cells_.resize(size_t(opt_.batch) * grid * grid * Network::kInputStride);
@@ -123,7 +121,7 @@ EpochLog Trainer::run_epoch(uint32_t epoch, const BatchFn& on_batch) {
     encode_batch(std::span<const synth::View* const>(batch_views), grid, seeds, cells_.data(), nullptr);
     net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
     net_->set_step(++step_count_, e.lr);
-    step_->run();
+    net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
     const LossValues l = net_->download_loss();
     if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {
       throw DivergedError(epoch + 1, step_count_, l.loss);

@@ -1,5 +1,6 @@
 #pragma once
-// The training loop: one training step recorded once and replayed for every batch (DESIGN.md, kernel style).
+// The training loop: the training step recorded once (per row plan: Network skips empty cells) and replayed for
+// every batch (DESIGN.md, kernel style).
 // Per epoch the views are shuffled (seeded), each batch is grid-encoded with a new encoder seed per (epoch, view),
 // uploaded and stepped; the last partial batch is dropped because the recording has a fixed batch. After each
 // epoch a checkpoint is written (atomically), a CSV line appended and the caller told.
@@ -81,7 +82,6 @@ class Trainer {
   const std::vector<synth::View>& views_;
   std::vector<float> t_gt_, q_gt_;  // per view, in the network's layout
   std::unique_ptr<Network> net_;
-  std::unique_ptr<rt::Recording> step_;
   uint32_t batches_ = 0, start_epoch_ = 0, step_count_ = 0;
   std::vector<float> cells_, batch_t_, batch_q_;
 };

@@ -29,11 +29,11 @@ layout(push_constant) uniform Push {
 } p;
 
 // Binding plan shared by all variants (unused ones are simply not declared by a variant):
-// 0 x (texels) | 1 weight | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var
+// 0 x (texels) | 1 weight (texels) | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var
 // 8 partial sums (three arrays of chunks × ld/4 vec4, back to back) | 9 out (y or dx) | 10 dy (texels)
 // 11 dgamma | 12 dbeta
 layout(binding = 0) uniform samplerBuffer x4;
-layout(std430, binding = 1) readonly buffer Weight { float weight[]; };
+layout(binding = 1) uniform samplerBuffer weight4;  // row weights, four per texel (a gather, not a lane loop)
 layout(std430, binding = 2) readonly buffer Gamma { float gamma[]; };
 layout(std430, binding = 3) readonly buffer Beta { float beta[]; };
 layout(std430, binding = 4) buffer Mean { float mean_[]; };
@@ -49,7 +49,7 @@ layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
 #define part_b(i) part[p.total_chunks * (p.ld / 4) + (i)]
 #define part_c(i) part[2 * p.total_chunks * (p.ld / 4) + (i)]
 
-float row_weight(uint r) { return WEIGHTED ? weight[r] : 1.0; }
+float row_weight(uint r) { return WEIGHTED ? texelFetch(weight4, int(r / 4))[r % 4] : 1.0; }
 vec4 load4(uint r, uint g) { return texelFetch(x4, int(r * (p.ld / 4) + g)); }
 vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch: unused lanes of the vec4)
   vec4 v;

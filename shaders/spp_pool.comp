@@ -3,13 +3,19 @@
 // 2^level × 2^level bins per view, written straight into its columns of the concatenated fc6 input (row stride
 // y_ld, first column y_off), with the winning input row of every unit kept for the backward pass and the
 // per-feature contribution maps. CPU twin: net/reference/spp_pool.h.
-//   SPP_FORWARD       one invocation per (view, bin, 4 channels): scan the bin's rows in ascending order, strict >
-//   SPP_BACKWARD      one invocation per unit: dx[winner, c] = dy[unit] (dx zeroed before; a level's winners of one
-//                     channel are distinct rows, so no two units write the same element)
+// INDEXED (empty-cell skipping): the map is compacted, grid cell i reads map row cell_row[i]; row 0 is the one
+// row several cells may share (the batch's empty cells), every other row belongs to one cell. Winners are cells.
+//   SPP_FORWARD       one invocation per (view, bin, 4 channels): scan the bin's cells in ascending order, strict >
+//   SPP_BACKWARD      one invocation per unit: dx[row of winner, c] = dy[unit] (dx zeroed before; a level's winners
+//                     of one channel are distinct cells, so no two units write the same element; INDEXED: units
+//                     won by the shared row 0 are left to SPP_SHARED_GRAD)
+//   SPP_SHARED_GRAD   INDEXED only, one invocation per channel: dx[0, c] = Σ dy of the units row 0 wins, summed in
+//                     a fixed order (no float atomics: a seed reproduces a run)
 //   SPP_CONTRIBUTIONS one invocation per unit: counts[winner] += 1
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 64) in;
+layout(constant_id = 0) const bool INDEXED = false;
 
 layout(push_constant) uniform Push {
   uint batch, grid, ch, ld;  // input map
@@ -17,6 +23,11 @@ layout(push_constant) uniform Push {
   uint y_ld, y_off;          // pooled output (or its gradient) inside the concatenated features
   uint view_base;            // first view of this part of the batch: its row in the features
 } p;
+
+#if !defined(SPP_CONTRIBUTIONS)
+layout(std430, binding = 3) readonly buffer CellRow { int cell_row[]; };  // INDEXED: map row of each grid cell
+uint row_of(uint cell) { return INDEXED ? uint(cell_row[cell]) : cell; }
+#endif
 
 #if defined(SPP_FORWARD)
 layout(binding = 0) uniform samplerBuffer x4;  // the map as vec4 texels (ld % 4 == 0)
@@ -30,15 +41,15 @@ void main() {
   const uint g = id % groups, bin = (id / groups) % (b * b), view = id / (groups * b * b);
   const uint by = bin / b, bx = bin % b;
   const uint first = view * p.grid * p.grid + by * cell * p.grid + bx * cell;
-  vec4 best = texelFetch(x4, int((first * p.ld) / 4 + g));
+  vec4 best = texelFetch(x4, int((row_of(first) * p.ld) / 4 + g));
   uvec4 arg = uvec4(first);
   for (uint cy = 0; cy < cell; ++cy)
     for (uint cx = 0; cx < cell; ++cx) {
-      uint row = first + cy * p.grid + cx;
-      vec4 v = texelFetch(x4, int((row * p.ld) / 4 + g));
+      uint at = first + cy * p.grid + cx;
+      vec4 v = texelFetch(x4, int((row_of(at) * p.ld) / 4 + g));
       bvec4 better = greaterThan(v, best);
       best = mix(best, v, better);
-      arg = mix(arg, uvec4(row), better);
+      arg = mix(arg, uvec4(at), better);
     }
   for (uint k = 0; k < 4; ++k) {
     uint c = 4 * g + k;
@@ -47,17 +58,32 @@ void main() {
     argmax[(view * b * b + bin) * p.ch + c] = int(arg[k]);
   }
 }
-#elif defined(SPP_BACKWARD)
+#elif defined(SPP_BACKWARD) || defined(SPP_SHARED_GRAD)
 layout(std430, binding = 0) readonly buffer DY { float dy[]; };
 layout(std430, binding = 1) readonly buffer Arg { int argmax[]; };
 layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
 
+#if defined(SPP_BACKWARD)
 void main() {
   const uint b = 1u << p.level, unit = flat_invocation();
   if (unit >= p.batch * b * b * p.ch) return;
   const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
-  dx[uint(argmax[unit]) * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + within];
+  const uint row = row_of(uint(argmax[unit]));
+  if (INDEXED && row == 0) return;
+  dx[row * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + within];
 }
+#else
+void main() {
+  const uint bins = 1u << (2 * p.level), c = flat_invocation();
+  if (c >= p.ch) return;
+  float sum = 0.0;
+  for (uint view = 0; view < p.batch; ++view)
+    for (uint bin = 0; bin < bins; ++bin)
+      if (cell_row[argmax[(view * bins + bin) * p.ch + c]] == 0)
+        sum += dy[(p.view_base + view) * p.y_ld + p.y_off + bin * p.ch + c];
+  dx[c] = sum;
+}
+#endif
 #elif defined(SPP_CONTRIBUTIONS)
 layout(std430, binding = 0) readonly buffer Arg { int argmax[]; };
 layout(std430, binding = 1) buffer Counts { int counts[]; };

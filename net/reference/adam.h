@@ -1,5 +1,5 @@
 #pragma once
-// CPU twin of shaders/adam.comp (to be written): one torch.optim.Adam step with L2 weight decay (weight_decay
+// CPU twin of shaders/adam.comp: one torch.optim.Adam step with L2 weight decay (weight_decay
 // added to the gradient, not decoupled as in AdamW). Defaults are the SPP-Net training settings of the peer.
 #include <cmath>
 #include <cstddef>

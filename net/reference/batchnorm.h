@@ -1,5 +1,5 @@
 #pragma once
-// CPU twin of shaders/batchnorm.comp (to be written): BatchNorm1d over the rows of a channels-last (rows × ch)
+// CPU twin of shaders/batchnorm.comp: BatchNorm1d over the rows of a channels-last (rows × ch)
 // matrix, PyTorch semantics. The weighted forms let one row stand for several identical rows (empty grid cells).
 #include <cmath>
 #include <cstddef>

@@ -1,5 +1,5 @@
 #pragma once
-// CPU twin of shaders/dropout.comp (to be written). The mask is a pure function of (seed, step, index), so the
+// CPU twin of shaders/dropout.comp. The mask is a pure function of (seed, step, index), so the
 // shader recomputes it bit-exactly in the backward pass instead of storing it, and a run reproduces from its seed.
 #include <cstddef>
 #include <cstdint>

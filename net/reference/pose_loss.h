@@ -1,5 +1,5 @@
 #pragma once
-// CPU twin of shaders/pose_loss.comp (to be written): Kendall's learned-uncertainty pose loss (SPP-Net eq. 1, as
+// CPU twin of shaders/pose_loss.comp: Kendall's learned-uncertainty pose loss (SPP-Net eq. 1, as
 // the PyTorch peer computes it), loss = e^{-s_t}·mean‖t_gt − t‖ + s_t + e^{-s_q}·mean‖q_gt − q/‖q‖‖ + s_q.
 #include <cmath>
 #include <cstddef>

@@ -1,6 +1,6 @@
 #pragma once
 // CPU twin of the ReLU parts of shaders/gemm.comp (forward, fused into the GEMM epilogue) and of the ReLU
-// backward kernel (to be written). The backward reads the ReLU output, so the input need not be kept.
+// backward kernel. The backward reads the ReLU output, so the input need not be kept.
 #include <cstddef>
 
 namespace sppnet::net::reference {

@@ -1,6 +1,10 @@
 #pragma once
-// CPU twin of shaders/spp_pool.comp (to be written): one level of the spatial pyramid, max pooling of a
-// channels-last (batch·grid·grid × ch) map into 2^level × 2^level bins per view, as max_pool2d(y, grid >> level).
+// CPU twin of shaders/spp_pool.comp: one level of the spatial pyramid, max pooling of a channels-last
+// (batch·grid·grid × ch) map into 2^level × 2^level bins per view, as max_pool2d(y, grid >> level).
+//
+// Compacted maps (empty-cell skipping): with `cell_row` (batch·grid·grid entries; null = identity) grid cell i
+// reads map row cell_row[i], so the empty cells of a batch can all share one row. Winners are always grid cells,
+// and the backward pass sums the gradients of every cell that shares a row into it.
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
@@ -11,9 +15,11 @@ namespace sppnet::net::reference {
 // row (view·G·G + cy·G + cx) of the winner; on ties the lowest row wins, so kernels must scan in the same order or
 // break ties by row.
 template <class T>
-void spp_pool_forward(size_t batch, size_t grid, size_t ch, int level, const T* x, T* y, int32_t* argmax) {
+void spp_pool_forward(size_t batch, size_t grid, size_t ch, int level, const T* x, T* y, int32_t* argmax,
+                      const int32_t* cell_row = nullptr) {
   const size_t b = size_t(1) << level, cell = grid / b;
   assert(cell * b == grid && "the grid must split evenly into the level's bins");
+  auto at = [&](size_t c_row, size_t c) { return x[(cell_row ? size_t(cell_row[c_row]) : c_row) * ch + c]; };
   for (size_t v = 0; v < batch; ++v)
     for (size_t by = 0; by < b; ++by)
       for (size_t bx = 0; bx < b; ++bx)
@@ -24,20 +30,24 @@ void spp_pool_forward(size_t batch, size_t grid, size_t ch, int level, const T* 
           for (size_t cy = by * cell; cy < (by + 1) * cell; ++cy)
             for (size_t cx = bx * cell; cx < (bx + 1) * cell; ++cx) {
               const size_t row = v * grid * grid + cy * grid + cx;
-              if (x[row * ch + c] > x[best * ch + c]) best = row;
+              if (at(row, c) > at(best, c)) best = row;
             }
-          y[out] = x[best * ch + c];
+          y[out] = at(best, c);
           argmax[out] = int32_t(best);
         }
 }
 
-// dx (batch·grid·grid × ch) is overwritten: zero except dy routed to each unit's winning row.
+// dx (map_rows × ch; 0: batch·grid·grid rows) is overwritten: zero except dy routed to each unit's winning cell's
+// row (summed where cells share a row).
 template <class T>
 void spp_pool_backward(size_t batch, size_t grid, size_t ch, int level, const T* dy, const int32_t* argmax,
-                       T* dx) {
+                       T* dx, const int32_t* cell_row = nullptr, size_t map_rows = 0) {
   const size_t b = size_t(1) << level, units = batch * b * b * ch;
-  for (size_t i = 0; i < batch * grid * grid * ch; ++i) dx[i] = T(0);
-  for (size_t i = 0; i < units; ++i) dx[size_t(argmax[i]) * ch + i % ch] += dy[i];
+  for (size_t i = 0; i < (map_rows ? map_rows : batch * grid * grid) * ch; ++i) dx[i] = T(0);
+  for (size_t i = 0; i < units; ++i) {
+    const size_t row = cell_row ? size_t(cell_row[argmax[i]]) : size_t(argmax[i]);
+    dx[row * ch + i % ch] += dy[i];
+  }
 }
 
 // counts[row] += the number of units (bin, channel) that row wins at this level. Accumulates across levels; the

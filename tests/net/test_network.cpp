@@ -17,14 +17,16 @@ struct Batch {
   std::vector<float> cells, t, q;
 };
 
-// Random encoded views: ~60 % of cells filled (133 channels in [0, 1]), the rest empty (zero), as real grids are.
-Batch random_batch(uint32_t views, uint32_t grid, uint32_t seed) {
+// Random encoded views: by default ~60 % of cells filled (133 channels in [0, 1]), the rest empty (zero), as real
+// grids are; `fill` gives each view its own fraction.
+Batch random_batch(uint32_t views, uint32_t grid, uint32_t seed, std::vector<float> fill = {}) {
   Batch b;
   const uint32_t rows = views * grid * grid;
+  if (fill.empty()) fill.assign(views, 0.6f);
   b.cells.assign(size_t(rows) * net::Network::kInputStride, 0.f);
   auto u = random_vector<float>(size_t(rows) * 134, seed, 0.f, 1.f);
   for (uint32_t r = 0; r < rows; ++r) {
-    if (u[size_t(r) * 134 + 133] < 0.4f) continue;
+    if (u[size_t(r) * 134 + 133] < 1.f - fill[r / (grid * grid)]) continue;
     for (int c = 0; c < 133; ++c) b.cells[size_t(r) * net::Network::kInputStride + c] = u[size_t(r) * 134 + c];
   }
   b.t = random_vector<float>(views * 3, seed + 1, -2.f, 2.f);
@@ -109,6 +111,96 @@ TEST_F(NetworkTest, SplittingTheBatchIntoPartsChangesNothing) {
     den = std::max(den, double(std::fabs(g[0][i])));
   }
   EXPECT_LE(num / den, 1e-4);
+}
+
+double max_relative_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  double num = 0, den = 1e-30;
+  for (size_t i = 0; i < a.size(); ++i) {
+    num = std::max(num, double(std::fabs(a[i] - b[i])));
+    den = std::max(den, double(std::fabs(b[i])));
+  }
+  return num / den;
+}
+
+// Max |a − b| over [from, from + n), relative to the largest |b| there.
+double group_difference(const std::vector<float>& a, const std::vector<float>& b, uint32_t from, uint32_t n) {
+  double num = 0, den = 1e-30;
+  for (uint32_t i = from; i < from + n; ++i) {
+    num = std::max(num, double(std::fabs(a[i] - b[i])));
+    den = std::max(den, double(std::fabs(b[i])));
+  }
+  return num / den;
+}
+
+// Empty-cell skipping against the dense computation: a training step (loss, every parameter's gradient, running
+// statistics) and inference (poses, contribution counts) from the same state, over batches of different fill —
+// all-empty and all-filled views and a nearly empty batch included — so that each batch has its own row plan and
+// recording, with the batch split in parts.
+//
+// Weights, γ and the fc layers agree to 5e-4 (relative to each group's largest gradient). Per-cell biases and β
+// are ill-conditioned: a bias before batch norm gets Σ over rows of gradients that nearly cancel, and β's gradient
+// is that sum through the next weights. Where most cells are empty, the shared row holds the sum of thousands of
+// cells' gradients in one float and the cancellation costs more bits than the dense computation's per-row sums.
+// Their tolerance is 5e-4 at realistic fill and 2e-2 for the nearly empty batch — for biases at least 5× the
+// dense computation's own noise when the batch split (hence the summation order of the bias gradient) changes.
+TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
+  net::NetworkOptions skip = tiny(5), dense = tiny(5), reordered = tiny(5);
+  skip.max_part_views = dense.max_part_views = 2;  // parts of 2, 2 and 1 views
+  reordered.max_part_views = 1;
+  dense.skip_empty_cells = reordered.skip_empty_cells = false;
+  net::Network a(ctx, skip), b(ctx, dense), c(ctx, reordered);
+  const std::vector<std::vector<float>> fills = {
+      {0.6f, 0.4f, 0.5f, 0.7f, 0.3f}, {0.f, 1.f, 0.2f, 0.9f, 0.5f}, {1.f, 1.f, 1.f, 1.f, 1.f}, {0.f, 0.f, 0.f, 0.f, 0.1f}};
+  const double ill_conditioned_tolerance[] = {5e-4, 5e-4, 5e-4, 2e-2};
+  const net::ParameterLayout& L = b.layout();
+  std::vector<std::vector<uint32_t>> plans;
+  for (size_t i = 0; i < fills.size(); ++i) {
+    SCOPED_TRACE("batch " + std::to_string(i));
+    Batch batch = random_batch(5, 16, 40 + uint32_t(i), fills[i]);
+    const net::NetworkState start = b.download_state();
+    for (net::Network* n : {&a, &b, &c}) {
+      n->upload_state(start);
+      n->upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+      n->set_step(uint32_t(i) + 1, 1e-3f);
+      n->recording(net::Network::Pass::TrainStep).run();
+    }
+    plans.push_back(a.row_plan());
+    EXPECT_EQ(b.row_plan(), (std::vector<uint32_t>{512, 512, 256}));
+    EXPECT_NEAR(a.download_loss().loss, b.download_loss().loss, 1e-5 * std::fabs(b.download_loss().loss));
+    const auto ga = a.download_gradients(), gb = b.download_gradients(), gc = c.download_gradients();
+    for (const net::LayerParams& l : L.layers) {
+      SCOPED_TRACE(l.shape.name);
+      EXPECT_LE(group_difference(ga, gb, l.weight, uint32_t(l.shape.out) * l.ld_in), 5e-4) << "W";
+      if (!l.shape.per_cell) {
+        EXPECT_LE(group_difference(ga, gb, l.bias, uint32_t(l.shape.out)), 5e-4) << "b";
+        continue;
+      }
+      EXPECT_LE(group_difference(ga, gb, l.gamma, uint32_t(l.shape.out)), 5e-4) << "γ";
+      for (auto [name, at] : {std::pair{"b", l.bias}, std::pair{"β", l.beta}}) {
+        const double noise = group_difference(gc, gb, at, uint32_t(l.shape.out));
+        EXPECT_LE(group_difference(ga, gb, at, uint32_t(l.shape.out)), std::max(ill_conditioned_tolerance[i], 5 * noise))
+            << name;
+      }
+    }
+    EXPECT_LE(group_difference(ga, gb, L.log_vars, 2), 1e-5) << "s_T, s_q";
+    const net::NetworkState sa = a.download_state(), sb = b.download_state();
+    EXPECT_LE(max_relative_difference(sa.running_mean, sb.running_mean), 1e-5);
+    EXPECT_LE(max_relative_difference(sa.running_var, sb.running_var), 1e-5);
+
+    std::vector<float> ta, qa, tb, qb;
+    a.upload_state(sb);
+    for (net::Network* n : {&a, &b}) n->recording(net::Network::Pass::InferWithContributions).run();
+    a.download_poses(ta, qa);
+    b.download_poses(tb, qb);
+    EXPECT_LE(max_relative_difference(ta, tb), 1e-5);
+    EXPECT_LE(max_relative_difference(qa, qb), 1e-5);
+    EXPECT_EQ(a.download_contributions(), b.download_contributions());
+  }
+  // The plans really differ (fewer rows than cells where cells are empty): each batch took its own recording.
+  EXPECT_LT(plans[0][0], 512u);
+  EXPECT_LT(plans[3][0], 64u);
+  EXPECT_NE(plans[0], plans[1]);
+  EXPECT_NE(plans[1], plans[3]);
 }
 
 TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {

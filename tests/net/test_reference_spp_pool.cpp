@@ -7,6 +7,7 @@
 #include <random>
 
 #include "net/reference/spp_pool.h"
+#include "tests/support/compacted_map.h"
 #include "tests/support/gradcheck.h"
 #include "tests/support/random.h"
 
@@ -100,6 +101,29 @@ TEST(ReferenceSppPool, BackwardMatchesFiniteDifferences) {
     for (size_t i = 0; i < dx.size(); ++i) dx[i] += part[i];
   }
   expect_gradient_near(dx, numeric_gradient(x, objective), "dx");
+}
+
+// A compacted map (empty cells sharing row 0) pools exactly as its dense expansion, ties included, and its
+// backward gives every row the sum of the dense gradients of the cells that read it.
+TEST(ReferenceSppPool, CompactedMapEqualsItsDenseExpansion) {
+  const size_t batch = 3, grid = 8, ch = 5, cells = batch * grid * grid;
+  for (int level = 0; level < 3; ++level) {
+    auto m = compacted_map<double>(cells, ch, 0.5, 3, 40 + level, /*values=*/4);
+    const size_t units = batch * (size_t(1) << (2 * level)) * ch;
+    std::vector<double> y_dense(units), y(units), dy = random_vector<double>(units, 50 + level);
+    std::vector<int32_t> a_dense(units), a(units);
+    ref::spp_pool_forward(batch, grid, ch, level, m.dense.data(), y_dense.data(), a_dense.data());
+    ref::spp_pool_forward(batch, grid, ch, level, m.compact.data(), y.data(), a.data(), m.cell_row.data());
+    EXPECT_EQ(y, y_dense) << "level " << level;
+    EXPECT_EQ(a, a_dense) << "level " << level;
+
+    std::vector<double> dx_dense(cells * ch), dx(m.rows * ch, 7.0), want(m.rows * ch, 0.0);
+    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a_dense.data(), dx_dense.data());
+    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a.data(), dx.data(), m.cell_row.data(), m.rows);
+    for (size_t i = 0; i < cells; ++i)
+      for (size_t c = 0; c < ch; ++c) want[m.cell_row[i] * ch + c] += dx_dense[i * ch + c];
+    for (size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(dx[i], want[i], 1e-12) << "level " << level << " at " << i;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "net/reference/spp_pool.h"
 #include "net/spp_pool.h"
+#include "tests/support/compacted_map.h"
 #include "tests/support/random.h"
 #include "tests/support/vulkan_test.h"
 
@@ -79,6 +80,56 @@ TEST_F(SppPoolKernels, EveryLevelMatchesTwin) {
 
 TEST_F(SppPoolKernels, TiesGoToTheLowestRowLikeTheTwin) {
   for (uint32_t level : {0u, 1u, 2u}) check_level(ctx, 2, 8, 5, level, true, 30 + level);
+}
+
+// A compacted map (empty-cell skipping): forward values and winners exactly as the twin, the scattered rows
+// exactly, the shared row's sum in the twin's order.
+void check_compacted(rt::Context& ctx, uint32_t batch, uint32_t grid, uint32_t ch, uint32_t level, double empty,
+                     uint32_t seed) {
+  const uint32_t ld = (ch + 3) / 4 * 4, cells = batch * grid * grid, b2 = 1u << (2 * level);
+  auto m = compacted_map<float>(cells, ch, empty, 5, seed, /*values=*/5);
+  const uint32_t units = batch * b2 * ch;
+  std::vector<float> want_y(units), dy = random_vector<float>(units, seed + 1);
+  std::vector<int32_t> want_arg(units);
+  net::reference::spp_pool_forward<float>(batch, grid, ch, level, m.compact.data(), want_y.data(), want_arg.data(),
+                                          m.cell_row.data());
+  std::vector<float> want_dx(m.rows * ch);
+  net::reference::spp_pool_backward<float>(batch, grid, ch, level, dy.data(), want_arg.data(), want_dx.data(),
+                                           m.cell_row.data(), m.rows);
+
+  net::SppLevelShape s{batch, grid, ch, ld, level, 0, 0, 0, uint32_t(m.rows)};
+  auto xp = padded(m.compact, m.rows, ch, ld);
+  rt::Buffer X(ctx, xp.size() * 4, "x"), Y(ctx, units * 4, "y"), Arg(ctx, units * 4, "arg"), DY(ctx, units * 4, "dy"),
+      DX(ctx, xp.size() * 4, "dx"), Rows(ctx, cells * 4, "cell rows");
+  X.upload(std::span<const float>(xp));
+  DY.upload(std::span<const float>(dy));
+  Rows.upload(std::span<const int32_t>(m.cell_row));
+  DX.upload(std::span<const float>(random_vector<float>(xp.size(), seed + 2)));  // stale data: must be cleared
+  net::SppPool pool(ctx);
+  rt::Recording rec(ctx);
+  pool.forward(rec, s, X, Y, Arg, &Rows);
+  rec.barrier();
+  pool.backward(rec, s, DY, Arg, DX, &Rows);
+  rec.run();
+
+  std::vector<float> y(units), dx(xp.size());
+  std::vector<int32_t> arg(units);
+  Y.download(std::span<float>(y));
+  Arg.download(std::span<int32_t>(arg));
+  DX.download(std::span<float>(dx));
+  EXPECT_EQ(y, want_y);
+  EXPECT_EQ(arg, want_arg);
+  for (uint32_t c = 0; c < ch; ++c) ASSERT_NEAR(dx[c], want_dx[c], 1e-5f * (1 + std::fabs(want_dx[c]))) << c;
+  for (size_t r = 1; r < m.rows; ++r)
+    for (uint32_t c = 0; c < ch; ++c) ASSERT_EQ(dx[r * ld + c], want_dx[r * ch + c]) << r << " " << c;
+}
+
+TEST_F(SppPoolKernels, CompactedMapMatchesTwin) {
+  for (uint32_t level : {0u, 1u, 2u}) {
+    check_compacted(ctx, 3, 8, 12, level, 0.5, 60 + level);
+    check_compacted(ctx, 2, 16, 7, level, 0.9, 70 + level);  // mostly empty: the shared row wins often
+    check_compacted(ctx, 2, 8, 4, level, 0.0, 80 + level);   // nothing empty: row 0 is read by no cell
+  }
 }
 
 TEST_F(SppPoolKernels, RejectsShapesThatDoNotSplit) {
