@@ -1,0 +1,99 @@
+#include "net/predictor.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "net/grid_encoder.h"
+
+namespace sppnet::net {
+
+uint64_t prediction_seed(uint64_t seed, const std::string& view_name) {
+  uint64_t h = 0xCBF29CE484222325ull;  // FNV-1a of the name, then mixed with the seed
+  for (unsigned char ch : view_name) h = (h ^ ch) * 0x100000001B3ull;
+  SplitMix64 g{seed ^ h};
+  return g.next();
+}
+
+Predictor::Predictor(rt::Context& ctx, const ModelConfig& config, const NetworkState& state,
+                     const PredictOptions& options)
+    : opt_(options), config_(config) {
+  config_.validate();
+  if (opt_.batch == 0) throw std::invalid_argument("predict: batch must be at least 1 view");
+  NetworkOptions no;
+  no.config = config_;
+  no.batch = opt_.batch;
+  net_ = std::make_unique<Network>(ctx, no);
+  NetworkState s = state;
+  if (s.adam_m.empty()) s.adam_m.assign(s.params.size(), 0.f);  // inference never reads the optimizer state
+  if (s.adam_v.empty()) s.adam_v.assign(s.params.size(), 0.f);
+  net_->upload_state(s);
+  const size_t cells = size_t(opt_.batch) * config_.grid * config_.grid;
+  cells_.resize(cells * Network::kInputStride);
+  chosen_.resize(cells);
+  t_zero_.assign(size_t(opt_.batch) * 3, 0.f);
+  q_zero_.assign(size_t(opt_.batch) * 4, 0.f);
+}
+
+Predictor::~Predictor() = default;
+
+int64_t Predictor::units_per_view() const {
+  int64_t units = 0;
+  for (const BranchShape& b : model_branches(config_)) units += (int64_t(1) << (2 * b.level)) * b.channels;
+  return units;
+}
+
+std::vector<Prediction> Predictor::predict(std::span<const synth::View* const> views) {
+  const uint32_t grid = uint32_t(config_.grid), cells = grid * grid, B = opt_.batch;
+  std::vector<Prediction> out;
+  out.reserve(views.size());
+  std::vector<GridInput> inputs(B);
+  std::vector<uint64_t> seeds(B, 0);
+  static const std::vector<synth::Keypoint> kNone;
+  for (size_t first = 0; first < views.size(); first += B) {
+    const size_t n = std::min<size_t>(B, views.size() - first);
+    for (size_t i = 0; i < B; ++i) {
+      if (i < n) {
+        const synth::View& v = *views[first + i];
+        inputs[i] = {&v.keypoints, v.intrinsics.width, v.intrinsics.height};
+        seeds[i] = prediction_seed(opt_.seed, v.name);
+      } else {
+        inputs[i] = {&kNone, 1, 1};  // padding: an empty view
+      }
+    }
+    encode_batch(inputs, grid, seeds, cells_.data(), chosen_.data());
+    net_->upload_batch(cells_.data(), t_zero_.data(), q_zero_.data());
+    net_->recording(opt_.contributions ? Network::Pass::InferWithContributions : Network::Pass::Infer).run();
+    net_->download_poses(t_, q_);
+    std::vector<int32_t> counts;
+    if (opt_.contributions) counts = net_->download_contributions();
+    for (size_t i = 0; i < n; ++i) {
+      const synth::View& v = *views[first + i];
+      Prediction p;
+      Eigen::Quaterniond q(q_[i * 4], q_[i * 4 + 1], q_[i * 4 + 2], q_[i * 4 + 3]);
+      if (q.w() < 0) q.coeffs() = -q.coeffs();
+      p.pose.q = q.norm() > 0 ? q.normalized() : Eigen::Quaterniond::Identity();
+      p.pose.c = Eigen::Vector3d(t_[i * 3], t_[i * 3 + 1], t_[i * 3 + 2]);
+      const int32_t* chosen = &chosen_[i * cells];
+      for (uint32_t c = 0; c < cells; ++c) p.filled_cells += chosen[c] >= 0;
+      if (opt_.contributions) {
+        p.keypoint_units.assign(v.keypoints.size(), 0);
+        for (uint32_t c = 0; c < cells; ++c) {
+          const int32_t units = counts[i * cells + c];
+          if (chosen[c] >= 0)
+            p.keypoint_units[size_t(chosen[c])] = units;
+          else
+            p.empty_cell_units += units;
+        }
+      }
+      out.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+Prediction Predictor::predict(const synth::View& view) {
+  const synth::View* one[] = {&view};
+  return std::move(predict(std::span<const synth::View* const>(one)).front());
+}
+
+}  // namespace sppnet::net
