@@ -119,9 +119,10 @@ TEST_F(PredictorTest, EveryUnitIsCreditedToOneKeypointOrToTheEmptyCells) {
     std::vector<bool> kept(views[i].keypoints.size(), false);
     for (int32_t k : e.keypoint)
       if (k >= 0) kept[size_t(k)] = true;
-    for (size_t k = 0; k < kept.size(); ++k) {
-      if (!kept[k]) EXPECT_EQ(p.keypoint_units[k], 0) << k;
-    }
+    for (size_t k = 0; k < kept.size(); ++k)
+      if (!kept[k]) {
+        EXPECT_EQ(p.keypoint_units[k], 0) << k;
+      }
     EXPECT_EQ(p.filled_cells, e.filled);
   }
   EXPECT_EQ(preds[2].filled_cells, 0u);
