@@ -65,7 +65,7 @@ void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt:
   require(dy, uint64_t(s.view_base + s.batch) * s.y_ld, "output-gradient");
   require(argmax, s.units(), "argmax");
   if (cell_row) require(*cell_row, s.cells(), "cell-row");
-  rec.fill(dx, 0);
+  rec.fill(dx, 0, uint64_t(s.map_rows) * s.ld * 4);  // the map's rows only: a part may compute fewer than it holds
   const rt::Buffer* row = cell_row ? cell_row : &dummy_;
   rec.dispatch(backward_[cell_row != nullptr], {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.units(), 64),
                "spp_pool_backward L" + std::to_string(s.level));

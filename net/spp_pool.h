@@ -34,7 +34,7 @@ class SppPool {
   void forward(rt::Recording& rec, const SppLevelShape& s, const rt::Buffer& x, const rt::Buffer& y,
                const rt::Buffer& argmax, const rt::Buffer* cell_row = nullptr);
   // dx = 0 except dy routed to each unit's winner (summed into the shared row 0 when compacted). Fills dx with
-  // zeros first (the whole buffer).
+  // zeros first (its first map_rows rows).
   void backward(rt::Recording& rec, const SppLevelShape& s, const rt::Buffer& dy, const rt::Buffer& argmax,
                 const rt::Buffer& dx, const rt::Buffer* cell_row = nullptr);
   // counts[cell] += number of units the cell wins (int32 per grid cell; the caller zeroes, levels accumulate).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "runtime/buffer.h"
 #include "runtime/context.h"
@@ -153,9 +154,14 @@ void Recording::barrier() {
                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
 }
 
-void Recording::fill(const Buffer& buffer, uint32_t value) {
+void Recording::fill(const Buffer& buffer, uint32_t value) { fill(buffer, value, buffer.bytes()); }
+
+void Recording::fill(const Buffer& buffer, uint32_t value, uint64_t bytes) {
   if (finished_) throw std::logic_error("Recording::fill after finish()");
-  vkCmdFillBuffer(cmd_, buffer.handle(), 0, VK_WHOLE_SIZE, value);
+  if (bytes % 4 || bytes > buffer.bytes())
+    throw std::invalid_argument("Recording::fill: " + std::to_string(bytes) + " bytes of buffer '" + buffer.name() +
+                                "' (" + std::to_string(buffer.bytes()) + " bytes; a multiple of 4 is needed)");
+  if (bytes) vkCmdFillBuffer(cmd_, buffer.handle(), 0, bytes == buffer.bytes() ? VK_WHOLE_SIZE : bytes, value);
   barrier();
 }
 

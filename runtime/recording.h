@@ -53,6 +53,7 @@ class Recording {
 
   void barrier();                              // later dispatches see all earlier shader and transfer writes
   void fill(const Buffer& buffer, uint32_t value);  // whole buffer = value (0 for zeros), then a barrier
+  void fill(const Buffer& buffer, uint32_t value, uint64_t bytes);  // its first `bytes` (a multiple of 4) only
   void finish();                               // ends recording (run() calls it if needed)
   void run();                                  // submit and wait; may be called any number of times
 

@@ -129,6 +129,21 @@ TEST_F(Runtime, RecordingReplaysAndBarriersOrderDispatches) {
   EXPECT_THROW(rec.barrier(), std::logic_error);  // finished recordings are immutable
 }
 
+TEST_F(Runtime, PartialFillLeavesTheRestAlone) {
+  const uint32_t n = 64;
+  rt::Buffer Y(ctx, n * 4, "y");
+  std::vector<float> ones(n, 1.f);
+  Y.upload(std::span<const float>(ones));
+  rt::Recording rec(ctx);
+  rec.fill(Y, 0, 40 * 4);
+  EXPECT_THROW(rec.fill(Y, 0, 6), std::invalid_argument);            // not a multiple of 4
+  EXPECT_THROW(rec.fill(Y, 0, (n + 4) * 4), std::invalid_argument);  // past the end
+  rec.run();
+  std::vector<float> out(n);
+  Y.download(std::span<float>(out));
+  for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(out[i], i < 40 ? 0.f : 1.f) << i;
+}
+
 TEST_F(Runtime, MisuseOfKernelsIsReported) {
   rt::Buffer X(ctx, 64, "x");
   rt::Kernel k(ctx, add_kernel());
