@@ -152,6 +152,13 @@ void Network::allocate() {
   init.fill(*run_var_, std::bit_cast<uint32_t>(1.0f));
   init.fill(*ones_, std::bit_cast<uint32_t>(1.0f));
   init.run();
+  // Until a batch is uploaded, every part holds an all-empty batch: the zeroed cell rows point at the zero row 0.
+  if (opt_.skip_empty_cells)
+    for (auto& p : parts_) {
+      p->rows = std::min(p->capacity, row_quantum(p->cells));
+      const float empty = float(p->cells);
+      p->weight->upload(&empty, sizeof empty);
+    }
 }
 
 BatchNormLayer Network::bn_layer(const LayerParams& l) const {

@@ -74,7 +74,8 @@ class Network {
   std::vector<uint32_t> row_plan() const;
 
   // The recording of a pass for the uploaded batch's row plan, made on first use and replayed for every later batch
-  // with the same plan (a few plans are kept: real batches differ a little in fill).
+  // with the same plan. Eight are kept (real batches differ a little in fill; re-recording costs about a
+  // millisecond, the pipelines being shared); a reference stays valid until later calls evict it.
   enum class Pass { TrainStep, Infer, InferWithContributions };
   rt::Recording& recording(Pass pass);
 
