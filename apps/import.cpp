@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "apps/bad_input.h"
 #include "apps/import_pipeline.h"
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
@@ -25,18 +26,6 @@ struct SourceArgs {
   std::string source, images, test_list, database, model;
   ImportOptions options;
 };
-
-// Bad input files become std::invalid_argument, which run_cli reports as "error: …" with status 2.
-template <typename F>
-auto as_bad_input(F&& f) {
-  return [f = std::forward<F>(f)] {
-    try {
-      f();
-    } catch (const synth::FormatError& e) {
-      throw std::invalid_argument(e.what());
-    }
-  };
-}
 
 CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, SourceArgs& a,
                           const char* source_help) {
@@ -146,7 +135,7 @@ void add_import_commands(CLI::App& app) {
                                 "the .nvm file");
   n->add_option("--images", nvm->images, "folder the NVM image names are relative to")->required();
   n->add_option("--test-list", nvm->test_list, "file naming the test images, one per line (default: none)");
-  n->callback(as_bad_input([nvm] { import_nvm(*nvm); }));
+  n->callback(as_bad_input<synth::FormatError>([nvm] { import_nvm(*nvm); }));
 
   auto* colmap = new SourceArgs;
   CLI::App* c = add_import_verb(import, "colmap", "a COLMAP sparse model (text or binary) and its images", *colmap,
@@ -154,27 +143,27 @@ void add_import_commands(CLI::App& app) {
   c->add_option("--images", colmap->images, "folder the COLMAP image names are relative to")->required();
   c->add_option("--test-list", colmap->test_list, "file naming the test images, one per line (default: none)");
   c->add_option("--database", colmap->database, "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction)");
-  c->callback(as_bad_input([colmap] { import_colmap(*colmap); }));
+  c->callback(as_bad_input<synth::FormatError>([colmap] { import_colmap(*colmap); }));
 
   auto* cambridge = new SourceArgs;
   CLI::App* k = add_import_verb(import, "cambridge",
                                 "a Cambridge Landmarks scene: reconstruction.nvm, dataset_train/test.txt, seq*/ frames",
                                 *cambridge, "the scene folder");
-  k->callback(as_bad_input([cambridge] { import_cambridge(*cambridge); }));
+  k->callback(as_bad_input<synth::FormatError>([cambridge] { import_cambridge(*cambridge); }));
 
   auto* seven = new SourceArgs;
   CLI::App* s = add_import_verb(import, "7scenes",
                                 "a 7-Scenes scene: TrainSplit/TestSplit.txt, seq-XX/ frames and pose files, a COLMAP model",
                                 *seven, "the scene folder");
   s->add_option("--model", seven->model, "COLMAP model folder (text or binary): the map and the intrinsics")->required();
-  s->callback(as_bad_input([seven] { import_seven_scenes(*seven); }));
+  s->callback(as_bad_input<synth::FormatError>([seven] { import_seven_scenes(*seven); }));
 }
 
 void add_info_command(CLI::App& app) {
   auto* dir = new std::string;
   CLI::App* cmd = app.add_subcommand("info", "what a workspace holds, one count per line");
   cmd->add_option("workspace", *dir, "the workspace folder")->required();
-  cmd->callback(as_bad_input([dir] {
+  cmd->callback(as_bad_input<synth::FormatError>([dir] {
     for (const std::string& line : synth::describe_workspace(synth::read_workspace(*dir))) {
       std::printf("%s\n", line.c_str());
     }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "apps/bad_input.h"
 #include "net/checkpoint.h"
 #include "net/model_config.h"
 #include "net/trainer.h"
@@ -117,18 +118,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--seed", a->train.seed, "seed of parameters, dropout, shuffling and encoding");
   cmd->add_flag("--resume", a->train.resume, "continue from the model file (same configuration)");
   cmd->add_option("-o,--output", a->model, "model file (default: WS/models/model.sppc)");
-  cmd->callback([a] {
-    // Bad workspaces, checkpoints and a diverging run end as "error: …" with status 2.
-    try {
-      train(*a);
-    } catch (const synth::FormatError& e) {
-      throw std::invalid_argument(e.what());
-    } catch (const net::CheckpointError& e) {
-      throw std::invalid_argument(e.what());
-    } catch (const net::DivergedError& e) {
-      throw std::invalid_argument(e.what());
-    }
-  });
+  // Bad workspaces, checkpoints and a diverging run end as "error: …" with status 2.
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a] { train(*a); }));
 }
 
 }  // namespace sppnet::apps
