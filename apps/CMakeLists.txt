@@ -11,8 +11,8 @@ target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
 add_library(sppnet_train STATIC train.cpp)
 target_link_libraries(sppnet_train PUBLIC sppnet_net sppnet_synth CLI11::CLI11)
 
-# Evaluation reports: the statistics are plain C++ (unit-tested on their own).
-add_library(sppnet_report STATIC pose_metrics.cpp)
+# Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own).
+add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 
 add_executable(sppnet main.cpp)
 target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train)

@@ -1,2 +1,2 @@
 # The evaluation report's pure parts: statistics and the SVG plot (no Vulkan, no files).
-sppnet_gtest(test_report test_pose_metrics.cpp LIBS sppnet_report)
+sppnet_gtest(test_report test_pose_metrics.cpp test_svg_plot.cpp LIBS sppnet_report)
