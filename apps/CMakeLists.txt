@@ -11,11 +11,14 @@ target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
 add_library(sppnet_train STATIC train.cpp)
 target_link_libraries(sppnet_train PUBLIC sppnet_net sppnet_synth CLI11::CLI11)
 
-# Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own).
+# Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own); the verb reads workspaces.
 add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
+add_library(sppnet_eval STATIC eval.cpp)
+target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_net sppnet_synth CLI11::CLI11
+  PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train)
+target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

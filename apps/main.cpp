@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/cli_common.h"
+#include "apps/eval.h"
 #include "apps/import.h"
 #include "apps/selfcheck.h"
 #include "apps/train.h"
@@ -16,5 +17,6 @@ int main(int argc, char** argv) {
   sppnet::apps::add_import_commands(app);
   sppnet::apps::add_info_command(app);
   sppnet::apps::add_train_command(app);
+  sppnet::apps::add_eval_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }
