@@ -16,10 +16,7 @@ uint32_t row_quantum(uint32_t dense_rows) {
   return std::max(step, (per_32 + step - 1) / step * step);
 }
 
-uint32_t row_capacity(uint32_t dense_rows) {
-  const uint32_t q = row_quantum(dense_rows);
-  return (dense_rows + 1 + q - 1) / q * q;
-}
+uint32_t row_capacity(uint32_t dense_rows) { return dense_rows + 1; }
 
 void compact_cells(const float* cells, uint32_t n, uint32_t stride, CompactedCells& out) {
   const uint32_t capacity = row_capacity(n);

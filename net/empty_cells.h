@@ -5,8 +5,9 @@
 //   row 0            the shared empty row (zero input), weight = number of empty cells
 //   rows 1..filled   the non-empty cells in their order, weight 1
 //   rows to `rows`   zero padding, weight 0 (finite activations that nothing reads and no gradient reaches)
-// and cell_row maps every grid cell to its row (0 for empty cells). `rows` is 1 + filled rounded up to a quantum,
-// so batches whose fill differs a little share one recorded command buffer.
+// and cell_row maps every grid cell to its row (0 for empty cells). `rows` is 1 + filled rounded up to a quantum
+// (at most every cell and the shared row), so batches whose fill differs a little share one recorded command
+// buffer, and a full grid costs one row more than the dense computation.
 #include <cstdint>
 #include <vector>
 
@@ -17,7 +18,7 @@ bool is_empty_cell(const float* row, uint32_t stride);
 
 // Row granularity of a part of `dense_rows` cells: a thirty-second of it (at most ~3 % of padding), in steps of 32.
 uint32_t row_quantum(uint32_t dense_rows);
-// Rows to allocate so that any fill fits: the dense rows, the shared row, rounded up to the quantum.
+// Rows to allocate so that any fill fits: the dense rows and the shared row.
 uint32_t row_capacity(uint32_t dense_rows);
 
 struct CompactedCells {

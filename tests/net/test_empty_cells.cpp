@@ -28,8 +28,7 @@ TEST(EmptyCells, QuantumBoundsThePadding) {
     const uint32_t q = net::row_quantum(n), cap = net::row_capacity(n);
     EXPECT_EQ(q % 32, 0u);
     EXPECT_LE(q, std::max(32u, n / 32 + 32));
-    EXPECT_GE(cap, n + 1) << n;
-    EXPECT_EQ(cap % q, 0u);
+    EXPECT_EQ(cap, n + 1) << n;
   }
 }
 
@@ -53,7 +52,9 @@ TEST(EmptyCells, CompactionKeepsFilledRowsInOrderBehindTheSharedRow) {
     for (uint32_t c = 0; c < stride; ++c) EXPECT_EQ(out.x[(k + 1) * stride + c], cells[filled[k] * stride + c]);
   }
   for (uint32_t i = 0; i < n; ++i)
-    if (std::find(filled.begin(), filled.end(), i) == filled.end()) EXPECT_EQ(out.cell_row[i], 0) << i;
+    if (std::find(filled.begin(), filled.end(), i) == filled.end()) {
+      EXPECT_EQ(out.cell_row[i], 0) << i;
+    }
   for (uint32_t r = uint32_t(filled.size()) + 1; r < out.rows; ++r) EXPECT_EQ(out.weight[r], 0.f);
   for (uint32_t c = 0; c < stride; ++c) EXPECT_EQ(out.x[c], 0.f);  // the shared row: a zero input
   for (size_t i = (filled.size() + 1) * stride; i < size_t(out.rows) * stride; ++i) ASSERT_EQ(out.x[i], 0.f) << i;
@@ -63,8 +64,7 @@ TEST(EmptyCells, CompactionKeepsFilledRowsInOrderBehindTheSharedRow) {
   net::compact_cells(full.data(), n, stride, out);
   EXPECT_EQ(out.filled, n);
   EXPECT_EQ(out.weight[0], 0.f);
-  EXPECT_LE(out.rows, net::row_capacity(n));
-  EXPECT_GE(out.rows, n + 1);
+  EXPECT_EQ(out.rows, n + 1);  // one row more than the dense computation, no padding
 }
 
 }  // namespace
