@@ -11,8 +11,8 @@ constexpr uint32_t kBindings = 13;
 constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
 
 const char* shader_name(int v) {
-  static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",
-                                "bn_grad_partial",  "bn_grad_final",  "bn_grad_apply"};
+  static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",       "bn_grad_partial",
+                                "bn_grad_final",    "bn_grad_apply",  "bn_infer_affine"};
   return names[v];
 }
 
@@ -119,6 +119,17 @@ void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::
                                              l.running_var, nullptr, p.y},
              row_blocks(p.rows) * (l.stride() / 4));
   }
+}
+
+void BatchNorm::infer_affine(rt::Recording& rec, const BatchNormLayer& l, const rt::Buffer& affine,
+                             uint32_t shift_base) {
+  require(l.params, uint64_t(std::max(l.gamma_off, l.beta_off)) + l.ch, "parameter");
+  for (const rt::Buffer* b : {l.running_mean, l.running_var}) require(b, uint64_t(l.stat_off) + l.ch, "statistics");
+  require(&affine, uint64_t(shift_base) + l.stat_off + l.ch, "affine");
+  Push push{shift_base, l.ch, l.stride(), 0, 0, 0, l.eps, l.momentum, 0, l.gamma_off, l.beta_off, 0, 0, l.stat_off};
+  dispatch(rec, InferAffine, false, false, push,
+           {nullptr, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean, l.running_var, nullptr, &affine},
+           l.ch);
 }
 
 void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,

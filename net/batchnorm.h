@@ -57,9 +57,12 @@ class BatchNorm {
   void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
   void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
                 const rt::Buffer& scratch, float total = 0, bool relu_mask = false);
+  // The inference map of the layer as per-channel scale and shift (net/reference: batchnorm_infer_affine):
+  // affine[stat_off + c] = scale, affine[shift_base + stat_off + c] = shift. No barrier after it.
+  void infer_affine(rt::Recording& rec, const BatchNormLayer& layer, const rt::Buffer& affine, uint32_t shift_base);
 
  private:
-  enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, Variants };
+  enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, Variants };
   struct Push;
   const rt::Kernel& kernel(Variant v, bool weighted, bool flag);
   // flag: INFER for Apply, RELU_MASK for GradApply

@@ -7,7 +7,7 @@ namespace sppnet::net {
 namespace {
 
 struct GemmPush {
-  uint32_t m, n, k, lda, ldb, ldc, a_off, b_off, c_off, bias_off;
+  uint32_t m, n, k, lda, ldb, ldc, a_off, b_off, c_off, bias_off, scale_off, shift_off;
 };
 
 void require_multiple_of_4(uint32_t v, const char* what) {
@@ -43,29 +43,30 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp, const GemmDims&
 
 const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
   std::string key = std::string(gemm_op_name(op)) + (e.bias ? "b" : "") + (e.accumulate ? "a" : "") +
-                    (e.relu ? "r" : "") + t.str();
+                    (e.relu ? "r" : "") + (e.affine ? "f" : "") + t.str();
   auto& slot = kernels_[key];
   if (!slot) {
     rt::KernelDesc desc;
     desc.shader = op == GemmOp::NN ? "gemm_nn" : op == GemmOp::NT ? "gemm_nt" : "gemm_tn";
-    desc.buffers = 4;
+    desc.buffers = 5;
     desc.texel_bindings = 0b0011;  // A, B
     desc.push_bytes = sizeof(GemmPush);
-    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}};
+    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine}};
     slot = std::make_unique<rt::Kernel>(ctx_, desc);
   }
   return *slot;
 }
 
 void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
-                  const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, std::string label) {
+                  const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, std::string label,
+                  const rt::Buffer* affine) {
   GemmDims d = dims.resolved(op, 4);
-  record(rec, op, d, a, b, c, bias, epilogue, default_gemm_tile(ctx_.info(), op, d), std::move(label));
+  record(rec, op, d, a, b, c, bias, epilogue, default_gemm_tile(ctx_.info(), op, d), std::move(label), affine);
 }
 
 void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
                   const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, const GemmTile& tile,
-                  std::string label) {
+                  std::string label, const rt::Buffer* affine) {
   GemmDims d = dims.resolved(op, 4);
   if (d.m == 0 || d.n == 0 || d.k == 0) throw std::invalid_argument("gemm: empty product");
   require_multiple_of_4(d.lda, "lda");
@@ -80,12 +81,14 @@ void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt:
   require_fits(d.c_extent(), c, "C");
   if (epilogue.bias != (bias != nullptr)) throw std::invalid_argument("gemm: bias buffer given iff epilogue.bias");
   if (bias) require_fits(uint64_t(d.bias_off) + d.n, *bias, "bias");
+  if (epilogue.affine != (affine != nullptr)) throw std::invalid_argument("gemm: affine buffer given iff epilogue.affine");
+  if (affine) require_fits(uint64_t(std::max(d.scale_off, d.shift_off)) + d.n, *affine, "affine");
 
-  GemmPush push{d.m, d.n, d.k, d.lda, d.ldb, d.ldc, d.a_off, d.b_off, d.c_off, d.bias_off};
+  GemmPush push{d.m, d.n, d.k, d.lda, d.ldb, d.ldc, d.a_off, d.b_off, d.c_off, d.bias_off, d.scale_off, d.shift_off};
   uint32_t cols = tile.lx * 4 * tile.tn4, rows = tile.ly * tile.tm;
   std::array<uint32_t, 3> groups{(d.n + cols - 1) / cols, (d.m + rows - 1) / rows, 1};
-  const rt::Buffer& bias_or_dummy = bias ? *bias : a;  // the binding must exist even when unused
-  rec.dispatch(kernel(op, epilogue, tile), {&a, &b, &c, &bias_or_dummy}, push, groups,
+  // Bindings must exist even when unused: A stands in (read by nothing).
+  rec.dispatch(kernel(op, epilogue, tile), {&a, &b, &c, bias ? bias : &a, affine ? affine : &a}, push, groups,
                label.empty() ? std::string("gemm_") + gemm_op_name(op) : std::move(label));
 }
 

@@ -30,11 +30,11 @@ class Gemm {
   // leading dimensions get the tight value rounded up to 4). `bias` is required iff epilogue.bias.
   void record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
               const rt::Buffer& c, const rt::Buffer* bias = nullptr, GemmEpilogue epilogue = {},
-              std::string label = {});
+              std::string label = {}, const rt::Buffer* affine = nullptr);
   // Same with an explicit tile (benchmarks and tile sweeps).
   void record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
               const rt::Buffer& c, const rt::Buffer* bias, GemmEpilogue epilogue, const GemmTile& tile,
-              std::string label = {});
+              std::string label = {}, const rt::Buffer* affine = nullptr);
 
  private:
   const rt::Kernel& kernel(GemmOp op, GemmEpilogue e, const GemmTile& tile);

@@ -14,6 +14,7 @@ struct GemmDims {
   uint32_t m = 0, n = 0, k = 0;
   uint32_t lda = 0, ldb = 0, ldc = 0;  // 0: the tight value for the op (k or m for A, n or k for B, n for C)
   uint32_t a_off = 0, b_off = 0, c_off = 0, bias_off = 0;
+  uint32_t scale_off = 0, shift_off = 0;  // affine epilogue: per-column scale and shift in the affine buffer
 
   // Fills zero leading dimensions with their tight values (rounded up to `align`).
   GemmDims resolved(GemmOp op, uint32_t align = 1) const;
@@ -27,7 +28,8 @@ struct GemmDims {
 struct GemmEpilogue {
   bool bias = false;        // C += bias[n]
   bool accumulate = false;  // C += previous C (β = 1)
-  bool relu = false;        // C = max(C, 0), applied last
+  bool relu = false;        // C = max(C, 0), after bias and accumulate
+  bool affine = false;      // C = C·scale[n] + shift[n], applied last (batch norm at inference, folded)
 };
 
 // Largest |got − want| over the largest |want| on the m×n part of C (both laid out as C: c_off, ldc).

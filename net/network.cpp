@@ -103,6 +103,7 @@ void Network::allocate() {
   uint64_t chunks = 0;
   for (auto& p : parts_) chunks += (p->capacity + 255) / 256;
   bn_scratch_ = make(ctx_, 3 * chunks * widest, "bn scratch");
+  bn_affine_ = make(ctx_, 2 * uint64_t(layout_.stat_floats), "bn inference scale, shift");
   state_ = make(ctx_, sizeof(StepState) / 4, "step state");
   uint32_t ones_rows = std::max(parts_[0]->capacity, batch);
   ones_ = make(ctx_, uint64_t(ones_rows) * 4, "ones");
@@ -304,12 +305,14 @@ void Network::download_poses(std::vector<float>& t, std::vector<float>& q) const
 }
 
 void Network::record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x,
-                                    const rt::Buffer& y, uint32_t rows, bool relu) {
+                                    const rt::Buffer& y, uint32_t rows, bool relu, bool affine) {
   GemmDims d;
   d.m = rows, d.n = uint32_t(l.shape.out), d.k = uint32_t(l.shape.in);
   d.lda = l.ld_in, d.ldb = l.ld_in, d.ldc = l.ld_out;
   d.b_off = l.weight, d.bias_off = l.bias;
-  gemm_.record(rec, GemmOp::NT, d, x, *params_, y, params_.get(), {true, false, relu}, l.shape.name + " fwd");
+  d.scale_off = l.stat, d.shift_off = layout_.stat_floats + l.stat;
+  gemm_.record(rec, GemmOp::NT, d, x, *params_, y, params_.get(), {true, false, relu, affine}, l.shape.name + " fwd",
+               affine ? bn_affine_.get() : nullptr);
 }
 
 void Network::record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy,
@@ -335,11 +338,23 @@ void Network::record_linear_backward(rt::Recording& rec, const LayerParams& l, c
 
 void Network::record_forward(rt::Recording& rec, bool train) {
   const auto branches = model_branches(opt_.config);
+  const bool fused = !train && opt_.fuse_inference_batchnorm;
+  if (fused) {  // every per-cell batch norm as scale and shift, for the GEMM epilogues below
+    for (const LayerParams& l : layout_.layers)
+      if (l.shape.per_cell) bn_.infer_affine(rec, bn_layer(l), *bn_affine_, layout_.stat_floats);
+    rec.barrier();
+  }
   uint32_t column = 0;  // this branch's first column in the pooled features
   for (size_t k = 0; k < branches.size(); ++k) {
     for (uint32_t depth = 0; depth < 4; ++depth) {
       const uint32_t li = uint32_t(4 * k + depth);
       const LayerParams& l = layout_.layers[li];
+      if (fused) {  // linear → ReLU → batch norm in one pass, straight into the batch-norm output
+        for (auto& p : parts_)
+          record_linear_forward(rec, l, depth == 0 ? *p->x : *p->y[li - 1], *p->y[li], p->rows, true, true);
+        rec.barrier();
+        continue;
+      }
       for (auto& p : parts_)
         record_linear_forward(rec, l, depth == 0 ? *p->x : *p->y[li - 1], *p->a[li], p->rows, true);
       rec.barrier();

@@ -37,6 +37,9 @@ struct NetworkOptions {
   AdamSettings adam;
   uint32_t max_part_views = 0;  // 0: as many views per part as fit a buffer (tests force small parts)
   bool skip_empty_cells = true;  // false: compute every cell (the reference the skipping is tested against)
+  // Inference: each per-cell batch norm folded into its layer's GEMM epilogue as a per-channel scale and shift
+  // (false: separate batch-norm passes, the reference the fusion is tested against).
+  bool fuse_inference_batchnorm = true;
 };
 
 // Everything a checkpoint needs to continue training exactly: parameters, Adam moments, batch-norm running
@@ -94,8 +97,9 @@ class Network {
   struct Part;
   struct Branch;
   void allocate();
+  // With `affine` (inference), the layer's batch norm is applied in the epilogue (scale and shift in bn_affine_).
   void record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x, const rt::Buffer& y,
-                             uint32_t rows, bool relu);
+                             uint32_t rows, bool relu, bool affine = false);
   // dW (+)= dyᵀ·x, db (+)= Σ dy, and dx = dy·W when dx is given.
   void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, const rt::Buffer& x,
                               uint32_t rows, const rt::Buffer* dx, bool accumulate_dx, bool accumulate_dw);
@@ -113,7 +117,7 @@ class Network {
   PoseLossKernel loss_;
 
   std::unique_ptr<rt::Buffer> params_, grads_, adam_m_, adam_v_, bn_mean_, bn_invstd_, run_mean_, run_var_,
-      bn_scratch_, state_, ones_;
+      bn_scratch_, bn_affine_, state_, ones_;
   std::vector<std::unique_ptr<Part>> parts_;
   struct CachedRecording;
   std::vector<CachedRecording> recordings_;

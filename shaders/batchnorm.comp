@@ -9,6 +9,8 @@
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
 //   BN_GRAD_APPLY      per (32 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
+//   BN_INFER_AFFINE    per channel: the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
+//                      written to out at stat_off (scale) and rows + stat_off (shift), for the GEMM epilogue
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 64) in;
@@ -133,6 +135,13 @@ void main() {
   dbeta[p.dbeta_off + c] = db;
   dgamma[p.dgamma_off + c] = dg;
 #endif
+#elif defined(BN_INFER_AFFINE)
+  const uint c = flat_invocation();
+  if (c >= p.ch) return;
+  const uint at = p.stat_off + c, shift_at = p.rows + at;  // rows: where the shifts start in `out`
+  const float s = gamma[p.gamma_off + c] * inversesqrt(run_var[at] + p.eps);
+  out4[at / 4][at % 4] = s;
+  out4[shift_at / 4][shift_at % 4] = beta[p.beta_off + c] - run_mean[at] * s;
 #else  // BN_APPLY, BN_GRAD_APPLY
   // Per-channel values are storage-buffer loads (a loop over the lanes each on lavapipe): load them once and
   // apply them to a block of rows.

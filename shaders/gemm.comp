@@ -1,5 +1,5 @@
 #version 450
-// C = op(A)·op(B) [+ bias] [+ C] [ReLU], float32, row-major, one source for three layouts:
+// C = op(A)·op(B) [+ bias] [+ C] [ReLU] [· scale + shift], float32, row-major, one source for three layouts:
 //   OP_NN  A: M×K, B: K×N     (forward of x·W with W stored K×N; backward-data with W stored N×K)
 //   OP_NT  A: M×K, B: N×K     (forward of a layer whose weight is stored out×in)
 //   OP_TN  A: K×M, B: K×N     (backward-weights: reduction over the M cells of a batch)
@@ -21,6 +21,7 @@ layout(constant_id = 4) const bool BIAS = false;        // C += bias[n]
 layout(constant_id = 5) const bool ACCUMULATE = false;  // C += previous C (β = 1)
 layout(constant_id = 6) const bool RELU = false;        // C = max(C, 0) after bias/accumulate
 layout(constant_id = 7) const uint FIXED_K = 0;         // >0: K known at pipeline creation (loop fully unrolled)
+layout(constant_id = 8) const bool AFFINE = false;      // C = C·scale[n] + shift[n] last (batch norm at inference)
 
 // A and B are read as uniform texel buffers of vec4: llvmpipe turns texel fetches into plain vector gathers, while
 // every storage-buffer load becomes a branchy loop over the lanes (BENCHMARKS.md).
@@ -30,12 +31,14 @@ layout(binding = 1) uniform samplerBuffer texB;
 #define b4(i) texelFetch(texB, int(i))
 layout(std430, binding = 2) buffer BufC { float c[]; };
 layout(std430, binding = 3) readonly buffer BufBias { float bias[]; };
+layout(std430, binding = 4) readonly buffer BufAffine { float affine[]; };  // scale at scale_off, shift at shift_off
 
 layout(push_constant) uniform Push {
   uint m, n, k;              // C is m×n, reduction length k
   uint lda, ldb, ldc;        // leading dimensions in floats (multiples of 4)
   uint a_off, b_off, c_off;  // offsets in floats (multiples of 4)
   uint bias_off;
+  uint scale_off, shift_off;  // AFFINE
 } p;
 
 const uint TNC = 4 * TN4;
@@ -100,6 +103,13 @@ void main() {
       }
   }
 
+  float scale[TNC], shift[TNC];  // per column, loaded once per tile (storage loads are lane loops on lavapipe)
+  if (AFFINE)
+    [[unroll]] for (uint j = 0; j < TNC; ++j) {
+      uint col = min(col0 + j, p.n - 1);
+      scale[j] = affine[p.scale_off + col];
+      shift[j] = affine[p.shift_off + col];
+    }
   [[unroll]] for (uint i = 0; i < TM; ++i) {
     uint row = row0 + i;
     if (row >= p.m) break;
@@ -111,6 +121,7 @@ void main() {
       if (BIAS) v += bias[p.bias_off + col];
       if (ACCUMULATE) v += c[at];
       if (RELU) v = max(v, 0.0);
+      if (AFFINE) v = v * scale[j] + shift[j];
       c[at] = v;
     }
   }

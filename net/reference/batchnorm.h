@@ -114,6 +114,18 @@ void batchnorm_forward_infer(size_t rows, size_t ch, const T* x, const T* gamma,
   detail::batchnorm_apply(rows, ch, x, gamma, beta, running_mean, invstd.data(), y);
 }
 
+// Inference batch norm as one affine map per channel, y = x·scale + shift (what the GEMM epilogue applies when
+// the layer's linear + ReLU and its batch norm are fused at inference).
+template <class T>
+void batchnorm_infer_affine(size_t ch, const T* gamma, const T* beta, const T* running_mean, const T* running_var,
+                            T eps, T* scale, T* shift) {
+  for (size_t c = 0; c < ch; ++c) {
+    const double s = double(gamma[c]) / std::sqrt(double(running_var[c]) + double(eps));
+    scale[c] = T(s);
+    shift[c] = T(double(beta[c]) - double(running_mean[c]) * s);
+  }
+}
+
 // Backward of batchnorm_forward_train (the batch statistics depend on x, so dx has the full three terms).
 // dgamma[ch] and dbeta[ch] are overwritten, not accumulated.
 template <class T>

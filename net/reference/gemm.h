@@ -8,7 +8,8 @@
 namespace sppnet::net::reference {
 
 template <class T>
-void gemm(GemmOp op, const GemmDims& d, const T* a, const T* b, T* c, const T* bias, GemmEpilogue e) {
+void gemm(GemmOp op, const GemmDims& d, const T* a, const T* b, T* c, const T* bias, GemmEpilogue e,
+          const T* affine = nullptr) {
   using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using Stride = Eigen::OuterStride<>;
   using CMap = Eigen::Map<const Mat, 0, Stride>;
@@ -25,6 +26,11 @@ void gemm(GemmOp op, const GemmDims& d, const T* a, const T* b, T* c, const T* b
   }
   if (e.bias) C.rowwise() += Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>(bias + d.bias_off, d.n);
   if (e.relu) C = C.cwiseMax(T(0));
+  if (e.affine) {
+    using Row = Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>;
+    C = (C.array().rowwise() * Row(affine + d.scale_off, d.n).array()).matrix();
+    C.rowwise() += Row(affine + d.shift_off, d.n);
+  }
 }
 
 }  // namespace sppnet::net::reference

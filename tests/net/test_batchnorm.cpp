@@ -141,6 +141,10 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   rec.barrier();
   bn.forward_infer(rec, layer, infer_parts);
   bn.backward(rec, layer, parts, scratch, float(total));
+  const uint32_t shift_base = off + ch + 5;
+  rt::Buffer Affine(ctx, (shift_base + off + ch) * 4, "affine");
+  rec.barrier();  // the running statistics of forward_train
+  bn.infer_affine(rec, layer, Affine, shift_base);
   rec.run();
 
   auto gather = [&](auto member, const std::vector<net::BatchNormPart>& ps) {
@@ -164,6 +168,17 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   EXPECT_LE(rel_err(gather(&net::BatchNormPart::dx, parts), dx), 1e-5);
   EXPECT_LE(rel_err(at_off(GR, off + ld), dgamma), 1e-5);
   EXPECT_LE(rel_err(at_off(GR, off), dbeta), 1e-5);
+
+  // The inference map as scale and shift: against its twin, and applied to x it is forward_infer.
+  std::vector<double> scale(ch), shift(ch);
+  net::reference::batchnorm_infer_affine(ch, gd.data(), bd.data(), rm.data(), rv.data(), eps, scale.data(),
+                                         shift.data());
+  EXPECT_LE(rel_err(at_off(Affine, off), scale), 1e-5);
+  EXPECT_LE(rel_err(at_off(Affine, shift_base + off), shift), 1e-5);
+  auto ks = at_off(Affine, off), kt = at_off(Affine, shift_base + off);
+  std::vector<double> mapped(xd.size());
+  for (size_t i = 0; i < mapped.size(); ++i) mapped[i] = xd[i] * ks[i % ch] + kt[i % ch];
+  EXPECT_LE(rel_err(mapped, yi), 1e-5);
 }
 
 TEST_F(BatchNormKernels, DenseMatchesTwinAcrossChunks) {

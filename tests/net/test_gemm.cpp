@@ -40,15 +40,18 @@ double run_case(rt::Context& ctx, const GemmCase& c, GemmEpilogue e, const std::
   d = d.resolved(c.op, 4);
   d.lda += c.pad, d.ldb += c.pad, d.ldc += c.pad;
   d.a_off = d.b_off = d.c_off = d.bias_off = c.offset;
+  d.scale_off = c.offset + d.n + 3, d.shift_off = c.offset;  // shift before scale: any order works
   auto a = random_vector<float>(d.a_extent(c.op), seed), b = random_vector<float>(d.b_extent(c.op), seed + 1),
-       out = random_vector<float>(d.c_extent(), seed + 2), bias = random_vector<float>(c.offset + d.n, seed + 3);
+       out = random_vector<float>(d.c_extent(), seed + 2), bias = random_vector<float>(c.offset + d.n, seed + 3),
+       affine = random_vector<float>(d.scale_off + d.n, seed + 4);
 
   std::vector<double> ad(a.begin(), a.end()), bd(b.begin(), b.end()), want(out.begin(), out.end()),
-      biasd(bias.begin(), bias.end());
-  net::reference::gemm<double>(c.op, d, ad.data(), bd.data(), want.data(), biasd.data(), e);
+      biasd(bias.begin(), bias.end()), affined(affine.begin(), affine.end());
+  net::reference::gemm<double>(c.op, d, ad.data(), bd.data(), want.data(), biasd.data(), e, affined.data());
 
   rt::Buffer A(ctx, a.size() * 4, "A"), B(ctx, b.size() * 4, "B"), C(ctx, out.size() * 4, "C"),
-      Bias(ctx, bias.size() * 4, "bias");
+      Bias(ctx, bias.size() * 4, "bias"), Affine(ctx, affine.size() * 4, "affine");
+  Affine.upload(std::span<const float>(affine));
   A.upload(std::span<const float>(a));
   B.upload(std::span<const float>(b));
   C.upload(std::span<const float>(out));
@@ -56,9 +59,9 @@ double run_case(rt::Context& ctx, const GemmCase& c, GemmEpilogue e, const std::
   net::Gemm gemm(ctx);
   rt::Recording rec(ctx);
   if (tile)
-    gemm.record(rec, c.op, d, A, B, C, e.bias ? &Bias : nullptr, e, *tile);
+    gemm.record(rec, c.op, d, A, B, C, e.bias ? &Bias : nullptr, e, *tile, {}, e.affine ? &Affine : nullptr);
   else
-    gemm.record(rec, c.op, d, A, B, C, e.bias ? &Bias : nullptr, e);
+    gemm.record(rec, c.op, d, A, B, C, e.bias ? &Bias : nullptr, e, {}, e.affine ? &Affine : nullptr);
   rec.run();
   std::vector<float> got(out.size());
   C.download(std::span<float>(got));
@@ -84,9 +87,10 @@ TEST_P(GemmShapes, MatchesTwinForEveryEpilogue) {
   const GemmCase& c = GetParam();
   uint32_t seed = 11;
   for (GemmEpilogue e : {GemmEpilogue{}, GemmEpilogue{true, false, false}, GemmEpilogue{false, true, false},
-                         GemmEpilogue{true, true, true}}) {
+                         GemmEpilogue{true, true, true}, GemmEpilogue{true, false, true, true}}) {
     double err = run_case(ctx, c, e, std::nullopt, seed += 10);
-    EXPECT_LE(err, 1e-5) << "bias " << e.bias << " accumulate " << e.accumulate << " relu " << e.relu;
+    EXPECT_LE(err, 1e-5) << "bias " << e.bias << " accumulate " << e.accumulate << " relu " << e.relu << " affine "
+                         << e.affine;
   }
 }
 

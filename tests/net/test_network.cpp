@@ -203,6 +203,33 @@ TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
   EXPECT_NE(plans[1], plans[3]);
 }
 
+// Inference folds each per-cell batch norm into its GEMM epilogue; the separate batch-norm passes are the reference.
+TEST_F(NetworkTest, FusedInferenceEqualsSeparateBatchNormPasses) {
+  net::NetworkOptions fused = tiny(3), separate = tiny(3);
+  separate.fuse_inference_batchnorm = false;
+  net::Network a(ctx, fused), b(ctx, separate);
+  Batch batch = random_batch(3, 16, 6);
+  // Trained a little first, so that the running statistics are not their initial values.
+  b.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  for (uint32_t step = 1; step <= 2; ++step) {
+    b.set_step(step, 1e-3f);
+    b.recording(net::Network::Pass::TrainStep).run();
+  }
+  a.upload_state(b.download_state());
+  std::vector<float> t[2], q[2];
+  std::vector<int32_t> counts[2];
+  for (int i = 0; i < 2; ++i) {
+    net::Network& n = i ? b : a;
+    n.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+    n.recording(net::Network::Pass::InferWithContributions).run();
+    n.download_poses(t[i], q[i]);
+    counts[i] = n.download_contributions();
+  }
+  EXPECT_LE(max_relative_difference(t[0], t[1]), 1e-5);
+  EXPECT_LE(max_relative_difference(q[0], q[1]), 1e-5);
+  EXPECT_EQ(counts[0], counts[1]);
+}
+
 TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
   net::NetworkOptions o = tiny(2);
   net::Network net(ctx, o);
