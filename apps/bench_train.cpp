@@ -139,7 +139,7 @@ Timed time_inference(rt::Context& ctx, const BenchTrainOptions& o, const RandomB
     net.download_poses(t, q);
   };
   Timed r;
-  r.seconds = median_seconds(std::max(20, o.steps), run);
+  r.seconds = median_seconds(std::max(20, o.steps), run, /*warmup=*/20);  // the thread pool and caches settle
   if (ctx.profiling()) r.layer_ms = layer_times(rec);
   r.plan = net.row_plan();
   return r;
