@@ -121,15 +121,28 @@ void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::
   }
 }
 
-void BatchNorm::infer_affine(rt::Recording& rec, const BatchNormLayer& l, const rt::Buffer& affine,
-                             uint32_t shift_base) {
-  require(l.params, uint64_t(std::max(l.gamma_off, l.beta_off)) + l.ch, "parameter");
-  for (const rt::Buffer* b : {l.running_mean, l.running_var}) require(b, uint64_t(l.stat_off) + l.ch, "statistics");
-  require(&affine, uint64_t(shift_base) + l.stat_off + l.ch, "affine");
-  Push push{shift_base, l.ch, l.stride(), 0, 0, 0, l.eps, l.momentum, 0, l.gamma_off, l.beta_off, 0, 0, l.stat_off};
+std::vector<uint32_t> infer_affine_table(std::span<const BatchNormLayer> layers, uint32_t count) {
+  std::vector<uint32_t> table(2 * size_t(count), 0);
+  for (const BatchNormLayer& l : layers) {
+    if (uint64_t(l.stat_off) + l.ch > count) throw std::invalid_argument("batchnorm: a layer's statistics pass the table");
+    for (uint32_t c = 0; c < l.ch; ++c) {
+      table[2 * size_t(l.stat_off + c)] = l.gamma_off + c;
+      table[2 * size_t(l.stat_off + c) + 1] = l.beta_off + c;
+    }
+  }
+  return table;
+}
+
+void BatchNorm::infer_affine(rt::Recording& rec, const rt::Buffer& params, const rt::Buffer& running_mean,
+                             const rt::Buffer& running_var, const rt::Buffer& table, uint32_t count, float eps,
+                             const rt::Buffer& affine, uint32_t shift_base) {
+  if (!count) throw std::invalid_argument("batchnorm: no statistics to map");
+  for (const rt::Buffer* b : {&running_mean, &running_var}) require(b, count, "statistics");
+  require(&table, 2 * uint64_t(count), "table");
+  require(&affine, uint64_t(shift_base) + count, "affine");
+  Push push{count, 0, 0, 0, shift_base, 0, eps, 0, 0, 0, 0, 0, 0, 0};
   dispatch(rec, InferAffine, false, false, push,
-           {nullptr, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean, l.running_var, nullptr, &affine},
-           l.ch);
+           {nullptr, nullptr, &params, &params, nullptr, nullptr, &running_mean, &running_var, &table, &affine}, count);
 }
 
 void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,

@@ -43,6 +43,10 @@ struct BatchNormPart {
   const rt::Buffer* weight = nullptr;  // optional: row r stands for weight[r] rows
 };
 
+// The (γ, β) positions of every statistics entry of these layers (2 · count uint32; entries of no layer point at
+// position 0, harmless).
+std::vector<uint32_t> infer_affine_table(std::span<const BatchNormLayer> layers, uint32_t count);
+
 class BatchNorm {
  public:
   explicit BatchNorm(rt::Context& ctx);
@@ -57,9 +61,13 @@ class BatchNorm {
   void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
   void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
                 const rt::Buffer& scratch, float total = 0, bool relu_mask = false);
-  // The inference map of the layer as per-channel scale and shift (net/reference: batchnorm_infer_affine):
-  // affine[stat_off + c] = scale, affine[shift_base + stat_off + c] = shift. No barrier after it.
-  void infer_affine(rt::Recording& rec, const BatchNormLayer& layer, const rt::Buffer& affine, uint32_t shift_base);
+  // The inference maps of many layers in one dispatch, as per-channel scale and shift (net/reference:
+  // batchnorm_infer_affine): for every statistics entry i < count, with γ = params[table[2i]] and
+  // β = params[table[2i + 1]] (uint32 pairs; see infer_affine_table), affine[i] = scale and
+  // affine[shift_base + i] = shift. No barrier after it.
+  void infer_affine(rt::Recording& rec, const rt::Buffer& params, const rt::Buffer& running_mean,
+                    const rt::Buffer& running_var, const rt::Buffer& table, uint32_t count, float eps,
+                    const rt::Buffer& affine, uint32_t shift_base);
 
  private:
   enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, Variants };

@@ -104,6 +104,12 @@ void Network::allocate() {
   for (auto& p : parts_) chunks += (p->capacity + 255) / 256;
   bn_scratch_ = make(ctx_, 3 * chunks * widest, "bn scratch");
   bn_affine_ = make(ctx_, 2 * uint64_t(layout_.stat_floats), "bn inference scale, shift");
+  std::vector<BatchNormLayer> bn_layers;
+  for (const LayerParams& l : layout_.layers)
+    if (l.shape.per_cell) bn_layers.push_back(bn_layer(l));
+  const std::vector<uint32_t> table = infer_affine_table(bn_layers, layout_.stat_floats);
+  bn_affine_table_ = make(ctx_, table.size(), "bn inference table");
+  bn_affine_table_->upload(std::span<const uint32_t>(table));
   state_ = make(ctx_, sizeof(StepState) / 4, "step state");
   uint32_t ones_rows = std::max(parts_[0]->capacity, batch);
   ones_ = make(ctx_, uint64_t(ones_rows) * 4, "ones");
@@ -340,8 +346,8 @@ void Network::record_forward(rt::Recording& rec, bool train) {
   const auto branches = model_branches(opt_.config);
   const bool fused = !train && opt_.fuse_inference_batchnorm;
   if (fused) {  // every per-cell batch norm as scale and shift, for the GEMM epilogues below
-    for (const LayerParams& l : layout_.layers)
-      if (l.shape.per_cell) bn_.infer_affine(rec, bn_layer(l), *bn_affine_, layout_.stat_floats);
+    bn_.infer_affine(rec, *params_, *run_mean_, *run_var_, *bn_affine_table_, layout_.stat_floats,
+                     bn_layer(layout_.layers[0]).eps, *bn_affine_, layout_.stat_floats);
     rec.barrier();
   }
   uint32_t column = 0;  // this branch's first column in the pooled features

@@ -117,7 +117,7 @@ class Network {
   PoseLossKernel loss_;
 
   std::unique_ptr<rt::Buffer> params_, grads_, adam_m_, adam_v_, bn_mean_, bn_invstd_, run_mean_, run_var_,
-      bn_scratch_, bn_affine_, state_, ones_;
+      bn_scratch_, bn_affine_, bn_affine_table_, state_, ones_;
   std::vector<std::unique_ptr<Part>> parts_;
   struct CachedRecording;
   std::vector<CachedRecording> recordings_;

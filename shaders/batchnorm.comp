@@ -9,8 +9,9 @@
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
 //   BN_GRAD_APPLY      per (32 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
-//   BN_INFER_AFFINE    per channel: the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
-//                      written to out at stat_off (scale) and rows + stat_off (shift), for the GEMM epilogue
+//   BN_INFER_AFFINE    per statistics entry i < rows, of every layer at once (entry i's γ and β are
+//                      params[table[i]]): the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
+//                      written to out[i] and out[shift_base + i] (shift_base in chunk_base), for the GEMM epilogue
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 64) in;
@@ -42,7 +43,11 @@ layout(std430, binding = 4) buffer Mean { float mean_[]; };
 layout(std430, binding = 5) buffer Invstd { float invstd_[]; };
 layout(std430, binding = 6) buffer RunMean { float run_mean[]; };
 layout(std430, binding = 7) buffer RunVar { float run_var[]; };
+#if defined(BN_INFER_AFFINE)
+layout(std430, binding = 8) readonly buffer Table { uvec2 table[]; };  // (γ, β) positions in the parameters
+#else
 layout(std430, binding = 8) buffer Partial { vec4 part[]; };
+#endif
 layout(std430, binding = 9) writeonly buffer Out { vec4 out4[]; };
 layout(binding = 10) uniform samplerBuffer dy4;
 layout(std430, binding = 11) buffer DGamma { float dgamma[]; };
@@ -136,12 +141,13 @@ void main() {
   dgamma[p.dgamma_off + c] = dg;
 #endif
 #elif defined(BN_INFER_AFFINE)
-  const uint c = flat_invocation();
-  if (c >= p.ch) return;
-  const uint at = p.stat_off + c, shift_at = p.rows + at;  // rows: where the shifts start in `out`
-  const float s = gamma[p.gamma_off + c] * inversesqrt(run_var[at] + p.eps);
-  out4[at / 4][at % 4] = s;
-  out4[shift_at / 4][shift_at % 4] = beta[p.beta_off + c] - run_mean[at] * s;
+  const uint i = flat_invocation();
+  if (i >= p.rows) return;
+  const uvec2 at = table[i];
+  const float s = gamma[at.x] * inversesqrt(run_var[i] + p.eps);
+  const uint shift_at = p.chunk_base + i;
+  out4[i / 4][i % 4] = s;
+  out4[shift_at / 4][shift_at % 4] = beta[at.y] - run_mean[i] * s;
 #else  // BN_APPLY, BN_GRAD_APPLY
   // Per-channel values are storage-buffer loads (a loop over the lanes each on lavapipe): load them once and
   // apply them to a block of rows.

@@ -143,8 +143,11 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   bn.backward(rec, layer, parts, scratch, float(total));
   const uint32_t shift_base = off + ch + 5;
   rt::Buffer Affine(ctx, (shift_base + off + ch) * 4, "affine");
+  const std::vector<uint32_t> table = net::infer_affine_table(std::span(&layer, 1), off + ch);
+  rt::Buffer Table(ctx, table.size() * 4, "table");
+  Table.upload(std::span<const uint32_t>(table));
   rec.barrier();  // the running statistics of forward_train
-  bn.infer_affine(rec, layer, Affine, shift_base);
+  bn.infer_affine(rec, P, RM, RV, Table, off + ch, layer.eps, Affine, shift_base);
   rec.run();
 
   auto gather = [&](auto member, const std::vector<net::BatchNormPart>& ps) {
