@@ -26,7 +26,7 @@ std::string GemmTile::str() const {
   return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4);
 }
 
-GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp, const GemmDims& d) {
+GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDims& d) {
   if (!device.is_cpu()) return {16, 16, 4, 1};
   // lavapipe: 16 invocations (two 8-lane subgroups) of 16×16 register tiles won the sweep in BENCHMARKS.md; larger
   // tiles gain little and cost seconds of LLVM compile time per pipeline. Narrow products get narrower tiles.
@@ -35,6 +35,10 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp, const GemmDims&
     return ((d.n + cols - 1) / cols) * ((d.m + t.tm - 1) / t.tm);
   };
   GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, 4)};
+  // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
+  // FMAs); OP_TN loads A four rows at a time.
+  const uint32_t min_tm = op == GemmOp::TN ? 4 : 1;
+  while (t.tm / 2 >= std::max(d.m, min_tm)) t.tm /= 2;
   // Enough workgroups to keep every core busy: fewer rows first, then fewer columns per invocation.
   while (groups(t) < 8 && t.tm > 4) t.tm /= 2;
   while (groups(t) < 8 && t.tn4 > 1) t.tn4 /= 2;
