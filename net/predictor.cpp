@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "net/grid_encoder.h"
 
@@ -54,6 +55,10 @@ std::vector<Prediction> Predictor::predict(std::span<const synth::View* const> v
     for (size_t i = 0; i < B; ++i) {
       if (i < n) {
         const synth::View& v = *views[first + i];
+        if (v.intrinsics.width <= 0 || v.intrinsics.height <= 0)
+          throw std::invalid_argument("predict: view '" + v.name + "' has an image size of " +
+                                      std::to_string(v.intrinsics.width) + "x" + std::to_string(v.intrinsics.height) +
+                                      ", expected a positive width and height");
         inputs[i] = {&v.keypoints, v.intrinsics.width, v.intrinsics.height};
         seeds[i] = prediction_seed(opt_.seed, v.name);
       } else {

@@ -139,5 +139,18 @@ TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
   EXPECT_THROW(net::Predictor(ctx, tiny_config(), state, {0, 0, true}), std::invalid_argument);
 }
 
+TEST_F(PredictorTest, AViewWithoutImageSizeIsNamed) {
+  auto views = random_views(2, 11, 20);
+  const net::NetworkState state = trained_state(ctx, views);
+  net::Predictor predictor(ctx, tiny_config(), state);
+  views[1].intrinsics.width = 0;
+  try {
+    predictor.predict(views[1]);
+    FAIL() << "a view without image size was predicted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'view1'"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace sppnet::test
