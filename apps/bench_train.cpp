@@ -89,7 +89,7 @@ void print_layer_times(const nlohmann::json& j) {
   double total = 0;
   for (auto& [k, v] : j.items()) rows.push_back({v.get<double>(), k}), total += v.get<double>();
   std::sort(rows.rbegin(), rows.rend());
-  std::printf("\nGPU time per layer/kernel (timestamps, one step): total %.1f ms\n", total);
+  std::printf("\nGPU time per layer/kernel (timestamps, one separate profiled replay): total %.1f ms\n", total);
   for (auto& [ms, name] : rows) std::printf("  %-20s %9.2f ms  %5.1f %%\n", name.c_str(), ms, 100 * ms / total);
 }
 
@@ -145,6 +145,21 @@ Timed time_inference(rt::Context& ctx, const BenchTrainOptions& o, const RandomB
   return r;
 }
 
+// Per-layer GPU times of the skipping network. Timestamps around every dispatch serialize the dispatches, so the
+// timed replays run without them (unless --profile asked for them there too) and the breakdown comes from a
+// separate profiled context and network: one replay after a warm-up. Empty where the device has no timestamps.
+using TimeFn = Timed (*)(rt::Context&, const BenchTrainOptions&, const RandomBatch&, bool);
+nlohmann::json layer_breakdown(const rt::Context& ctx, const Timed& timed, TimeFn time, BenchTrainOptions o,
+                               const RandomBatch& batch) {
+  if (ctx.profiling()) return timed.layer_ms;
+  rt::ContextOptions profiled;
+  profiled.profile = true;
+  rt::Context pctx(profiled);
+  if (!pctx.profiling()) return {};
+  o.steps = 1;
+  return time(pctx, o, batch, true).layer_ms;
+}
+
 uint64_t total_rows(const std::vector<uint32_t>& plan) {
   uint64_t n = 0;
   for (uint32_t r : plan) n += r;
@@ -171,12 +186,13 @@ int bench_train(const BenchTrainOptions& o) {
   r["rows_computed"] = total_rows(skip.plan);
   r["cells"] = uint64_t(o.batch) * o.grid * o.grid;
   r["loss"] = skip.loss;
-  if (ctx.profiling()) r["layer_ms"] = skip.layer_ms;
   if (o.fill < 1.0) {  // the gain of skipping empty cells, measured against computing them in the same run
     const Timed dense = time_training(ctx, o, batch, false);
     r["dense_samples_per_s"] = o.batch / dense.seconds;
     r["skip_speedup"] = dense.seconds / skip.seconds;
   }
+  if (nlohmann::json layers = layer_breakdown(ctx, skip, time_training, o, batch); !layers.empty())
+    r["layer_ms"] = layers;
   if (!o.no_peer) {
     nlohmann::json peer = run_peer(o, false);
     r["peer"] = peer;
@@ -213,12 +229,13 @@ int bench_infer(const BenchTrainOptions& o) {
   const double ms = skip.seconds * 1e3;
   nlohmann::json r{{"device", ctx.info().name}, {"grid", o.grid}, {"fill", o.fill}, {"infer_ms_per_image", ms},
                    {"rows_computed", total_rows(skip.plan)}};
-  if (ctx.profiling()) r["layer_ms"] = skip.layer_ms;
   if (o.fill < 1.0) {
     const Timed dense = time_inference(ctx, o, batch, false);
     r["dense_infer_ms_per_image"] = dense.seconds * 1e3;
     r["skip_speedup"] = dense.seconds / skip.seconds;
   }
+  if (nlohmann::json layers = layer_breakdown(ctx, skip, time_inference, o, batch); !layers.empty())
+    r["layer_ms"] = layers;
   if (!o.no_peer) {
     nlohmann::json peer = run_peer(o, true);
     r["peer"] = peer;
