@@ -3,11 +3,21 @@ add_test(NAME cli_devices COMMAND sppnet devices)
 add_test(NAME cli_selfcheck COMMAND sppnet selfcheck)
 add_test(NAME cli_bench_gemm_json COMMAND sppnet bench gemm --json --batch 2 --reps 1 --only conv0/1)
 set_tests_properties(cli_bench_gemm_json PROPERTIES PASS_REGULAR_EXPRESSION "\"weighted_ratio\"")
+# A tiny network, half-empty grids: throughput, parameters, the dense reference's speed-up and per-layer times
+# (JSON keys come sorted).
+add_test(NAME cli_bench_train_json
+  COMMAND sppnet bench train --json --batch 2 --steps 1 --fill 0.5 --width 0.0625 --no-peer)
+set_tests_properties(cli_bench_train_json PROPERTIES PASS_REGULAR_EXPRESSION
+  "\"layer_ms\"[^~]*\"conv0/1\"[^~]*\"params\": 217737[^~]*\"samples_per_s\"[^~]*\"skip_speedup\"")
+add_test(NAME cli_bench_infer_json COMMAND sppnet bench infer --json --steps 1 --fill 0.5 --width 0.0625 --no-peer)
+set_tests_properties(cli_bench_infer_json PROPERTIES PASS_REGULAR_EXPRESSION
+  "\"infer_ms_per_image\"[^~]*\"layer_ms\"[^~]*\"fc6\"[^~]*\"skip_speedup\"")
 add_test(NAME cli_bad_flag COMMAND sppnet bench gemm --grid 17)
 set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_device COMMAND sppnet --device 99 selfcheck)
 set_tests_properties(cli_bad_device PROPERTIES PASS_REGULAR_EXPRESSION "error: device 99 does not exist")
-set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
+set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json cli_bench_train_json cli_bench_infer_json
+  PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
   FAIL_REGULAR_EXPRESSION "validation:")
 
 # Import and info: a gtest that writes a tiny dataset and runs the binary on it.
