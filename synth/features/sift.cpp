@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "synth/conventions.h"
+#include "synth/features/image_size.h"
 #include "synth/format_error.h"
 
 namespace sppnet::synth {
@@ -59,10 +60,28 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
   return extract_sift_for_views(views, in_folder, options, progress);
 }
 
-std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
-                                                          const ImagePathFn& image_path, const SiftOptions& options,
-                                                          const ProgressFn& progress) {
-  std::vector<std::vector<Keypoint>> out(views.size());
+namespace {
+
+// An image file to extract and the size it must have.
+struct ImageJob {
+  std::string path;
+  int width = 0, height = 0;
+};
+
+FormatError unreadable(const std::string& path) {
+  return FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
+}
+
+FormatError wrong_size(const ImageJob& job, int width, int height, const std::string& size_note) {
+  return FormatError::whole_file(
+      job.path, std::to_string(job.width) + "x" + std::to_string(job.height) + " pixels (" + size_note + ")",
+      std::to_string(width) + "x" + std::to_string(height));
+}
+
+// The workers both entry points share: several images at once, the first error rethrown once they stop.
+std::vector<std::vector<Keypoint>> extract_jobs(const std::vector<ImageJob>& jobs, const std::string& size_note,
+                                                const SiftOptions& options, const ProgressFn& progress) {
+  std::vector<std::vector<Keypoint>> out(jobs.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
   std::mutex mutex;  // guards `error`, `done` and progress calls
@@ -70,21 +89,16 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
   std::size_t done = 0;
 
   auto work = [&] {
-    for (std::size_t i; !failed && (i = next++) < views.size();) {
+    for (std::size_t i; !failed && (i = next++) < jobs.size();) {
       try {
-        const View& v = views[i];
-        const std::string path = image_path(v);
-        const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
-        if (gray.empty()) throw FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
-        if (gray.cols != v.intrinsics.width || gray.rows != v.intrinsics.height) {
-          throw FormatError::whole_file(
-              path, std::to_string(v.intrinsics.width) + "x" + std::to_string(v.intrinsics.height) +
-                        " pixels (the model's size)", std::to_string(gray.cols) + "x" + std::to_string(gray.rows));
-        }
+        const ImageJob& job = jobs[i];
+        const cv::Mat gray = cv::imread(job.path, cv::IMREAD_GRAYSCALE);
+        if (gray.empty()) throw unreadable(job.path);
+        if (gray.cols != job.width || gray.rows != job.height) throw wrong_size(job, gray.cols, gray.rows, size_note);
         out[i] = extract_sift(gray, options);
         std::lock_guard lock(mutex);
         ++done;
-        if (progress) progress(done, views.size());
+        if (progress) progress(done, jobs.size());
       } catch (...) {
         std::lock_guard lock(mutex);
         if (!error) error = std::current_exception();
@@ -94,13 +108,40 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
   };
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t threads =
-      std::min<std::size_t>(views.size(), options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware);
+      std::min<std::size_t>(jobs.size(), options.threads > 0 ? static_cast<std::size_t>(options.threads) : hardware);
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View>& views,
+                                                          const ImagePathFn& image_path, const SiftOptions& options,
+                                                          const ProgressFn& progress) {
+  std::vector<ImageJob> jobs;
+  jobs.reserve(views.size());
+  for (const View& v : views) jobs.push_back({image_path(v), v.intrinsics.width, v.intrinsics.height});
+  return extract_jobs(jobs, "the model's size", options, progress);
+}
+
+std::vector<std::vector<Keypoint>> extract_sift_for_images(const std::vector<std::string>& paths,
+                                                           const Intrinsics& camera, const SiftOptions& options,
+                                                           const ProgressFn& progress) {
+  const std::string note = "the camera's size; images are not rescaled";
+  std::vector<ImageJob> jobs;
+  jobs.reserve(paths.size());
+  for (const std::string& path : paths) {
+    const ImageJob job{path, camera.width, camera.height};
+    const auto size = read_image_size(path);
+    if (!size) throw unreadable(path);
+    if (*size != std::make_pair(camera.width, camera.height)) throw wrong_size(job, size->first, size->second, note);
+    jobs.push_back(job);
+  }
+  return extract_jobs(jobs, note, options, progress);
 }
 
 }  // namespace sppnet::synth

@@ -43,4 +43,13 @@ std::vector<std::vector<Keypoint>> extract_sift_for_views(const std::vector<View
                                                           const ImagePathFn& image_path, const SiftOptions& options,
                                                           const ProgressFn& progress = {});
 
+// Query images of one camera (`sppnet localize`): reads each file (grayscale) and extracts SIFT exactly as for a
+// workspace's views, several images at once. Images are never rescaled, as the network's input is normalised by
+// `camera`: one of another size is a FormatError naming the file and both sizes, as is a missing or undecodable
+// file. Every size is read from the files' headers before any extraction, so a bad image late in a long list fails
+// at once.
+std::vector<std::vector<Keypoint>> extract_sift_for_images(const std::vector<std::string>& paths,
+                                                           const Intrinsics& camera, const SiftOptions& options,
+                                                           const ProgressFn& progress = {});
+
 }  // namespace sppnet::synth

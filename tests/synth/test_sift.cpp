@@ -132,6 +132,38 @@ TEST(SynthSift, MissingAndMisSizedImagesAreNamed) {
   EXPECT_EQ(sized.found(), "320x240");
 }
 
+TEST(SynthSift, QueryImagesAsViewsAndCheckedFirst) {
+  TempDir dir;
+  const auto views = write_views(dir, 3);
+  std::vector<std::string> paths;
+  for (const View& v : views) paths.push_back(dir.file(v.name));
+  // The same keypoints as a workspace's views get, whatever the thread count.
+  EXPECT_EQ(extract_sift_for_images(paths, views[0].intrinsics, SiftOptions{0, 2}),
+            extract_sift_for_views(views, dir.path(), SiftOptions{0, 1}));
+  std::size_t calls = 0;
+  const auto kept = extract_sift_for_images(paths, views[0].intrinsics, SiftOptions{50, 1},
+                                            [&](std::size_t, std::size_t total) {
+                                              ++calls;
+                                              EXPECT_EQ(total, 3u);
+                                            });
+  EXPECT_EQ(calls, 3u);
+  EXPECT_EQ(kept, extract_sift_for_views(views, dir.path(), SiftOptions{50, 1})) << "--max-features as import's";
+
+  // A wrong size is named with both sizes, even as the last image; a missing or undecodable file is named.
+  cv::imwrite(dir.file("small.png"), test::synthetic_image(100, 50, 3));
+  paths.push_back(dir.file("small.png"));
+  const FormatError sized = expect_format_error([&] { extract_sift_for_images(paths, views[0].intrinsics, {}); });
+  EXPECT_EQ(sized.file(), dir.file("small.png"));
+  EXPECT_EQ(sized.expected(), "320x240 pixels (the camera's size; images are not rescaled)");
+  EXPECT_EQ(sized.found(), "100x50");
+  paths.back() = dir.file("none.png");
+  EXPECT_EQ(expect_format_error([&] { extract_sift_for_images(paths, views[0].intrinsics, {}); }).file(),
+            dir.file("none.png"));
+  paths.back() = dir.write("junk.png", "not an image");
+  EXPECT_EQ(expect_format_error([&] { extract_sift_for_images(paths, views[0].intrinsics, {}); }).file(),
+            dir.file("junk.png"));
+}
+
 TEST(SynthSift, ImageSizesFromHeaders) {
   TempDir dir;
   const cv::Mat img = test::synthetic_image(123, 45, 2);
