@@ -19,6 +19,7 @@ add_library(sppnet_synth STATIC
   map_store.cpp
   map_split.cpp
   workspace.cpp
+  view_lookup.cpp
 )
 target_link_libraries(sppnet_synth PUBLIC Eigen3::Eigen PRIVATE ZLIB::ZLIB SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_sources(sppnet_synth PRIVATE keypoint_association.cpp)
