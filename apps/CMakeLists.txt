@@ -3,19 +3,22 @@ find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks'
 add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp bench_train.cpp selfcheck.cpp)
 target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
+# What the verbs that read workspaces share: the trained model's file, CSV text and atomic report files.
+add_library(sppnet_verb_common STATIC model_file.cpp text_report.cpp)
+target_link_libraries(sppnet_verb_common PUBLIC sppnet_net sppnet_synth nlohmann_json::nlohmann_json)
+
 # Dataset import and workspaces need OpenCV (SIFT): linked into `sppnet` only, never into sppnet-bench.
 add_library(sppnet_import STATIC import.cpp import_pipeline.cpp)
 target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
 
 # Training reads workspaces (sppnet_synth): `sppnet` only.
 add_library(sppnet_train STATIC train.cpp)
-target_link_libraries(sppnet_train PUBLIC sppnet_net sppnet_synth CLI11::CLI11)
+target_link_libraries(sppnet_train PUBLIC sppnet_verb_common CLI11::CLI11)
 
 # Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own); the verb reads workspaces.
 add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 add_library(sppnet_eval STATIC eval.cpp)
-target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_net sppnet_synth CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_verb_common CLI11::CLI11)
 
 add_executable(sppnet main.cpp)
 target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval)

@@ -1,7 +1,6 @@
 #include "apps/eval.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -13,13 +12,14 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/bad_input.h"
+#include "apps/model_file.h"
 #include "apps/pose_metrics.h"
 #include "apps/svg_plot.h"
+#include "apps/text_report.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
 #include "synth/format_error.h"
-#include "synth/io/byte_writer.h"
 #include "synth/workspace.h"
 
 namespace sppnet::apps {
@@ -34,21 +34,6 @@ struct EvalArgs {
   uint64_t seed = 0;
   bool json = false;
 };
-
-// The shortest text that reads back as the same double ("0.1", not "0.10000000000000001").
-std::string exact(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-// RFC 4180: a field with a comma, quote or line break goes in quotes, its quotes doubled.
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 // One line per view: its name, true and predicted pose, both errors and the grid cells its keypoints filled.
 std::string frames_csv(const std::vector<synth::View>& views, const std::vector<net::Prediction>& predictions,
@@ -69,12 +54,6 @@ std::string frames_csv(const std::vector<synth::View>& views, const std::vector<
     s += "\n";
   }
   return s;
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  const fs::path dir = fs::path(path).parent_path();
-  if (!dir.empty()) fs::create_directories(dir);
-  synth::io::write_file_atomically(path, std::vector<unsigned char>(text.begin(), text.end()));
 }
 
 // Where the reports go: --csv, else WS/reports/eval.csv (eval_train.csv for the training views); the plot beside
@@ -112,7 +91,7 @@ nlohmann::json metrics_json(const EvalArgs& a, const net::Checkpoint& c, const P
                         {"fraction", acc.fraction}});
   }
   return {{"model", a.model},
-          {"config", {{"grid", c.config.grid}, {"width", c.config.width}, {"pooling", net::pooling_name(c.config.pooling)}}},
+          {"config", config_json(c.config)},
           {"epoch", c.epoch},
           {"view_set", a.views},
           {"seed", a.seed},
@@ -140,23 +119,13 @@ void eval(EvalArgs& a) {
                                         "--views train"
                                       : ""));
   }
-  if (a.model.empty()) a.model = (fs::path(a.workspace) / "models" / "model.sppc").string();
-  if (!fs::exists(a.model)) {
-    throw std::invalid_argument(a.model + ": expected a model file, found none (train one: sppnet train " +
-                                a.workspace + ", or name one with --model)");
-  }
-  const net::Checkpoint model = net::read_checkpoint(a.model);
+  const net::Checkpoint model = load_model(a.workspace, a.model);
   const uint32_t batch = uint32_t(std::min<size_t>(a.batch, views.size()));
   const auto [csv, svg] = report_paths(a);
 
   // The model's configuration rules; a grid other than the workspace's is allowed but said.
   FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
-  std::fprintf(notes, "model: %s (%s; trained %u epoch%s)\n", a.model.c_str(),
-               net::describe_config(model.config).c_str(), model.epoch, model.epoch == 1 ? "" : "s");
-  if (model.config.grid != ws.scene.grid) {
-    std::fprintf(notes, "note: the model's grid %d is used; the workspace's is %d\n", model.config.grid,
-                 ws.scene.grid);
-  }
+  print_model(notes, a.model, model, ws.scene.grid);
 
   rt::Context ctx;
   net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false});
@@ -180,11 +149,11 @@ void eval(EvalArgs& a) {
   }
   const PoseMetrics m = pose_metrics(position, rotation);
 
-  write_text(csv, frames_csv(views, predictions, position, rotation));
+  write_text_atomically(csv, frames_csv(views, predictions, position, rotation));
   const CdfPanel panels[] = {{"position error", "m", cdf_points(position), m.median_position_m},
                              {"rotation error", "deg", cdf_points(rotation), m.median_rotation_deg}};
-  write_text(svg, cdf_plot_svg(panels, ws.scene.name + ": " + std::to_string(m.views) + " " + a.views +
-                                           " views, " + fs::path(a.model).filename().string()));
+  write_text_atomically(svg, cdf_plot_svg(panels, ws.scene.name + ": " + std::to_string(m.views) + " " + a.views +
+                                                     " views, " + fs::path(a.model).filename().string()));
 
   if (a.json) {
     std::printf("%s\n", metrics_json(a, model, m, batch, seconds, ctx.info().name, csv, svg).dump(2).c_str());

@@ -7,6 +7,7 @@
 
 #include "apps/bad_input.h"
 #include "apps/import_pipeline.h"
+#include "apps/sift_options.h"
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
 #include "synth/io/cambridge.h"
@@ -35,10 +36,7 @@ CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, 
       ->required();
   cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
-  cmd->add_option("--max-features", a.options.sift.max_features, "SIFT features kept per image (0: all)")
-      ->check(CLI::Range(0, 1 << 20));
-  cmd->add_option("--threads", a.options.sift.threads, "images extracted at once (0: one per core)")
-      ->check(CLI::Range(0, 1024));
+  add_sift_options(cmd, a.options.sift, "SIFT features kept per image (0: all)");
   return cmd;
 }
 

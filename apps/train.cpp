@@ -8,6 +8,7 @@
 #include <string>
 
 #include "apps/bad_input.h"
+#include "apps/model_file.h"
 #include "net/checkpoint.h"
 #include "net/model_config.h"
 #include "net/trainer.h"
@@ -52,7 +53,7 @@ void train(TrainArgs& a) {
   o.config.pooling = net::parse_pooling(a.pooling);
   o.config.validate();
   const fs::path root(a.workspace);
-  o.checkpoint = a.model.empty() ? (root / "models" / "model.sppc").string() : a.model;
+  o.checkpoint = a.model.empty() ? default_model_path(a.workspace) : a.model;
   o.log_csv = (root / "reports" / "train.csv").string();
   if (views.size() < o.batch) {
     if (views.empty()) throw std::invalid_argument(a.workspace + ": expected training views, found none");

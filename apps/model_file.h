@@ -1,0 +1,28 @@
+#pragma once
+// The trained model the verbs that predict (`eval`, `localize`) read: where it is by default, reading it with the
+// errors a user sees, the line that says what it is, and its configuration as JSON.
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "net/checkpoint.h"
+#include "net/model_config.h"
+
+namespace sppnet::apps {
+
+// WS/models/model.sppc: where `train` writes a workspace's model unless told otherwise.
+std::string default_model_path(const std::string& workspace);
+
+// Reads the model `model` names, default_model_path(workspace) when empty (`model` is then set to it). No file is
+// std::invalid_argument advising `sppnet train` or --model; a bad file is net::CheckpointError naming it.
+net::Checkpoint load_model(const std::string& workspace, std::string& model);
+
+// "model: PATH (grid 16, width 1, pooling spp; trained 3 epochs)", and a note when the model's grid, which is the
+// one used, is not the workspace's.
+void print_model(FILE* out, const std::string& path, const net::Checkpoint& model, int workspace_grid);
+
+// {"grid", "width", "pooling"}.
+nlohmann::json config_json(const net::ModelConfig& config);
+
+}  // namespace sppnet::apps

@@ -1,0 +1,15 @@
+#pragma once
+// SIFT's command-line options, the same wherever images are read (`import`, `localize`): the defaults are
+// synth::SiftOptions', so a query image is extracted exactly as the workspace's images were.
+#include <CLI/CLI.hpp>
+
+#include "synth/features/sift.h"
+
+namespace sppnet::apps {
+
+inline void add_sift_options(CLI::App* cmd, synth::SiftOptions& sift, const std::string& max_features_help) {
+  cmd->add_option("--max-features", sift.max_features, max_features_help)->check(CLI::Range(0, 1 << 20));
+  cmd->add_option("--threads", sift.threads, "images extracted at once (0: one per core)")->check(CLI::Range(0, 1024));
+}
+
+}  // namespace sppnet::apps
