@@ -20,8 +20,12 @@ add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 add_library(sppnet_eval STATIC eval.cpp)
 target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_verb_common CLI11::CLI11)
 
+# Localization reads query images (SIFT, OpenCV): `sppnet` only.
+add_library(sppnet_localize STATIC localize.cpp)
+target_link_libraries(sppnet_localize PUBLIC sppnet_verb_common sppnet_synth_features CLI11::CLI11)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval)
+target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

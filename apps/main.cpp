@@ -4,6 +4,7 @@
 #include "apps/cli_common.h"
 #include "apps/eval.h"
 #include "apps/import.h"
+#include "apps/localize.h"
 #include "apps/selfcheck.h"
 #include "apps/train.h"
 
@@ -18,5 +19,6 @@ int main(int argc, char** argv) {
   sppnet::apps::add_info_command(app);
   sppnet::apps::add_train_command(app);
   sppnet::apps::add_eval_command(app);
+  sppnet::apps::add_localize_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }

@@ -43,3 +43,9 @@ sppnet_gtest(test_cli_eval test_cli_eval.cpp tiny_dataset.cpp ../synth/colmap_wr
   LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_eval PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_eval sppnet)
+
+# Localize: a gtest that imports the tiny dataset, trains one epoch and localizes its images.
+sppnet_gtest(test_cli_localize test_cli_localize.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_localize PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_localize sppnet)

@@ -1,0 +1,189 @@
+#include "apps/localize.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/bad_input.h"
+#include "apps/model_file.h"
+#include "apps/sift_options.h"
+#include "apps/text_report.h"
+#include "net/checkpoint.h"
+#include "net/predictor.h"
+#include "runtime/context.h"
+#include "synth/features/sift.h"
+#include "synth/format_error.h"
+#include "synth/view_lookup.h"
+#include "synth/workspace.h"
+
+namespace sppnet::apps {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct LocalizeArgs {
+  std::string workspace, model, csv;
+  std::vector<std::string> images;
+  uint32_t batch = 16;
+  uint64_t seed = 0;
+  bool json = false;
+  synth::SiftOptions sift;  // import's defaults
+};
+
+// One query image as the predictor takes it: the workspace's camera and the image's SIFT. Its name seeds the grid
+// encoder: the workspace's name for the image when it is one of its views (synth/view_lookup.h), so the pose is
+// the one `sppnet eval` predicts for that view; else its file name, so an image gives the same pose wherever it
+// lies. `workspace_view` says which.
+struct Query {
+  synth::View view;
+  bool workspace_view = false;
+};
+
+std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<std::string>& images,
+                                const synth::SiftOptions& sift) {
+  std::vector<std::vector<synth::Keypoint>> keypoints =
+      synth::extract_sift_for_images(images, ws.scene.intrinsics, sift);
+  const synth::ViewLookup lookup(ws);
+  std::vector<Query> out(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::optional<std::string> name = lookup.find(images[i]);
+    out[i].workspace_view = name.has_value();
+    out[i].view.name = name ? *name : fs::path(images[i]).filename().string();
+    out[i].view.intrinsics = ws.scene.intrinsics;
+    out[i].view.keypoints = std::move(keypoints[i]);
+  }
+  return out;
+}
+
+struct Timing {
+  double sift_s = 0, predict_s = 0;
+  double total() const { return std::max(sift_s + predict_s, 1e-9); }
+};
+
+// One line per image: its path as given, c, then q (w x y z).
+std::string poses_csv(const std::vector<std::string>& images, const std::vector<net::Prediction>& predictions) {
+  std::string s = "image,cx,cy,cz,qw,qx,qy,qz\n";
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const synth::Pose& p = predictions[i].pose;
+    s += csv_field(images[i]);
+    for (double v : {p.c.x(), p.c.y(), p.c.z(), p.q.w(), p.q.x(), p.q.y(), p.q.z()}) s += "," + exact(v);
+    s += "\n";
+  }
+  return s;
+}
+
+nlohmann::json image_json(const std::string& image, const Query& query, const net::Prediction& p) {
+  const Eigen::Matrix3d R = p.pose.rotation();
+  const Eigen::Vector3d t = p.pose.translation();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({R(r, 0), R(r, 1), R(r, 2)});
+  return {{"image", image},
+          {"name", query.view.name},
+          {"workspace_view", query.workspace_view},
+          {"c", {p.pose.c.x(), p.pose.c.y(), p.pose.c.z()}},
+          {"q", {p.pose.q.w(), p.pose.q.x(), p.pose.q.y(), p.pose.q.z()}},
+          {"R", rows},
+          {"t", {t.x(), t.y(), t.z()}},
+          {"keypoints", query.view.keypoints.size()},
+          {"filled_cells", p.filled_cells}};
+}
+
+void print_table(const LocalizeArgs& a, const std::vector<Query>& queries,
+                 const std::vector<net::Prediction>& predictions) {
+  std::printf("%11s %11s %11s %9s %9s %9s %9s %9s %6s  %s\n", "cx", "cy", "cz", "qw", "qx", "qy", "qz", "keypoints",
+              "cells", "image");
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    const synth::Pose& p = predictions[i].pose;
+    std::printf("%11.4f %11.4f %11.4f %9.6f %9.6f %9.6f %9.6f %9zu %6u  %s\n", p.c.x(), p.c.y(), p.c.z(), p.q.w(),
+                p.q.x(), p.q.y(), p.q.z(), queries[i].view.keypoints.size(), predictions[i].filled_cells,
+                a.images[i].c_str());
+  }
+}
+
+void localize(LocalizeArgs& a) {
+  if (a.images.empty()) throw std::invalid_argument("no images given: sppnet localize " + a.workspace + " IMAGE…");
+  const synth::Workspace ws = synth::read_workspace(a.workspace);
+  const net::Checkpoint model = load_model(a.workspace, a.model);
+  FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
+  print_model(notes, a.model, model, ws.scene.grid);
+  std::fflush(notes);
+
+  Timing time;
+  auto start = std::chrono::steady_clock::now();
+  auto lap = [&start] {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+  };
+  const std::vector<Query> queries = read_queries(ws, a.images, a.sift);
+  time.sift_s = lap();
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    if (queries[i].view.keypoints.empty()) {
+      std::fprintf(notes, "note: %s has no SIFT keypoints; its pose says nothing about the image\n",
+                   a.images[i].c_str());
+    }
+  }
+
+  const uint32_t batch = uint32_t(std::min<std::size_t>(a.batch, queries.size()));
+  rt::Context ctx;
+  net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false});
+  std::vector<const synth::View*> inputs;
+  for (const Query& q : queries) inputs.push_back(&q.view);
+  lap();  // device set-up is not the images' time
+  const std::vector<net::Prediction> predictions = predictor.predict(inputs);
+  time.predict_s = lap();
+
+  if (!a.csv.empty()) write_text_atomically(a.csv, poses_csv(a.images, predictions));
+  const double images_per_s = double(queries.size()) / time.total();
+  if (a.json) {
+    nlohmann::json images = nlohmann::json::array();
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      images.push_back(image_json(a.images[i], queries[i], predictions[i]));
+    }
+    nlohmann::json j = {{"model", a.model},
+                        {"config", config_json(model.config)},
+                        {"epoch", model.epoch},
+                        {"seed", a.seed},
+                        {"batch", batch},
+                        {"device", ctx.info().name},
+                        {"images", images},
+                        {"seconds", {{"sift", time.sift_s}, {"predict", time.predict_s}}},
+                        {"images_per_s", images_per_s}};
+    if (!a.csv.empty()) j["csv"] = a.csv;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    print_table(a, queries, predictions);
+    std::printf("%zu image%s in %.3f s: %.1f images/s (SIFT %.3f s, prediction %.3f s, batch %u on %s)\n",
+                queries.size(), queries.size() == 1 ? "" : "s", time.total(), images_per_s, time.sift_s,
+                time.predict_s, batch, ctx.info().name.c_str());
+    if (!a.csv.empty()) std::printf("poses: %s\n", a.csv.c_str());
+  }
+}
+
+}  // namespace
+
+void add_localize_command(CLI::App& app) {
+  auto* a = new LocalizeArgs;  // lives as long as the App (the process)
+  CLI::App* cmd = app.add_subcommand("localize", "camera pose of each image by a trained model");
+  cmd->add_option("workspace", a->workspace, "the workspace folder (its camera: the images' size)")->required();
+  cmd->add_option("images", a->images, "query images, taken with the workspace's camera");
+  cmd->add_option("--model", a->model, "model file (default: WS/models/model.sppc)");
+  cmd->add_option("--batch", a->batch, "images per prediction batch (lowered to the number of images)")
+      ->check(CLI::Range(1, 4096));
+  cmd->add_option("--seed", a->seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
+  cmd->add_flag("--json", a->json, "print one JSON document");
+  cmd->add_option("--csv", a->csv, "also write the poses to this CSV file (image, c, q)");
+  add_sift_options(cmd, a->sift, "SIFT features kept per image (0: all); keep the value the workspace was imported with");
+  // Bad workspaces, models, images and CSV paths end as "error: …" with status 2.
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a] { localize(*a); }));
+}
+
+}  // namespace sppnet::apps
