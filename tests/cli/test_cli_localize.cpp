@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,29 +12,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../synth/synthetic_image.h"
-#include "../synth/temp_dir.h"
-#include "run_sppnet.h"
-#include "tiny_dataset.h"
+#include "cli_workspace.h"
 
 namespace sppnet::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-using Table = std::vector<std::vector<std::string>>;
-
-// The tests' paths carry no commas or quotes, so a plain split reads the CSV.
-Table read_csv(const std::string& path) {
-  Table rows;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::istringstream s(line);
-    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
 
 // The JSON document of a --json run; stdout and stderr are merged here, the model line (stderr) comes first.
 nlohmann::json document(const RunResult& r) {
@@ -60,23 +42,10 @@ void expect_bad_input(const RunResult& r, const std::string& message) {
 
 Eigen::Vector3d vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 
-class CliLocalize : public ::testing::Test {
+class CliLocalize : public CliWorkspace {
  protected:
-  TempDir dir;
-  TinyDataset data{dir.path()};
-  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
-  std::string ws() const { return q("ws"); }
   // A training image of the workspace, where the dataset holds it.
   std::string train_image(int i) const { return dir.file(TinyDataset::seven_scenes_name(i)); }
-  void import_seven_scenes() {
-    data.write_seven_scenes(dir.file("model"));
-    const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + ws() + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.output;
-  }
-  void train() {
-    const RunResult r = sppnet("train " + ws() + " --width 0.0625 --batch 2 --epochs 1 --seed 5");
-    ASSERT_EQ(r.status, 0) << r.output;
-  }
 };
 
 TEST_F(CliLocalize, PosesAreWellFormedAndMatchEval) {
