@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "synth/view_lookup.h"
+#include "temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -28,10 +29,10 @@ TEST(SynthViewLookup, TheViewWhoseNameEndsThePath) {
   EXPECT_EQ(lookup.find("/frame-000000.color.png"), std::nullopt) << "too short for any name";
   EXPECT_EQ(lookup.find("/data/chess/seq-01/frame-000002.color.png"), std::nullopt);
   // Relative paths count from the working folder.
+  const test::TempDir dir;
   const fs::path cwd = fs::current_path();
-  const fs::path tmp = fs::temp_directory_path() / "seq-02";
-  fs::create_directories(tmp);
-  fs::current_path(tmp);
+  fs::create_directories(dir.file("seq-02"));
+  fs::current_path(dir.file("seq-02"));
   EXPECT_EQ(lookup.find("frame-000000.color.png"), "seq-02/frame-000000.color.png");
   fs::current_path(cwd);
 }
