@@ -35,6 +35,7 @@ struct LocalizeArgs {
   uint64_t seed = 0;
   bool json = false;
   synth::SiftOptions sift;  // import's defaults
+  bool max_features_given = false;  // else the workspace's (scene.json records what import kept)
 };
 
 // One query image as the predictor takes it: the workspace's camera and the image's SIFT. Its name seeds the grid
@@ -113,6 +114,11 @@ void localize(LocalizeArgs& a) {
   const net::Checkpoint model = load_model(a.workspace, a.model);
   FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
   print_model(notes, a.model, model, ws.scene.grid);
+  if (!a.max_features_given && ws.scene.features == synth::kFeaturesSift) a.sift.max_features = ws.scene.max_features;
+  if (ws.scene.features == synth::kFeaturesColmapDatabase)
+    std::fprintf(notes,
+                 "note: the workspace's keypoints are COLMAP's (its database.db); query images get OpenCV SIFT, whose "
+                 "keypoints and descriptors differ a little\n");
   std::fflush(notes);
 
   Timing time;
@@ -181,9 +187,13 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
   cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", a->csv, "also write the poses to this CSV file (image, c, q)");
-  add_sift_options(cmd, a->sift, "SIFT features kept per image (0: all); keep the value the workspace was imported with");
+  CLI::Option* max_features =
+      add_sift_options(cmd, a->sift, "SIFT features kept per image (0: all; default: what the workspace's import kept)");
   // Bad workspaces, models, images and CSV paths end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a] { localize(*a); }));
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a, max_features] {
+    a->max_features_given = max_features->count() > 0;
+    localize(*a);
+  }));
 }
 
 }  // namespace sppnet::apps

@@ -45,6 +45,7 @@ json scene_json(const Workspace& ws) {
           {"grid", ws.scene.grid},
           {"intrinsics", intrinsics_json(ws.scene.intrinsics)},
           {"source", ws.scene.source},
+          {"features", {{"extractor", ws.scene.features}, {"max_features", ws.scene.max_features}}},
           {"files", {{"map", kMapFile}, {"train", kTrainViewsFile}, {"test", kTestViewsFile}}},
           // Informative only; the stores are the truth.
           {"counts", {{"points", n.points}, {"observations", n.observations}, {"train_views", n.train_views},
@@ -85,6 +86,16 @@ SceneInfo parse_scene_json(const std::string& path) {
     K.k1 = k.at("k1").get<double>();
     K.k2 = k.at("k2").get<double>();
     s.source = j.value("source", "");
+    if (j.contains("features")) {
+      const json& f = j.at("features");
+      s.features = f.at("extractor").get<std::string>();
+      s.max_features = f.at("max_features").get<int>();
+      if (s.features != kFeaturesSift && s.features != kFeaturesColmapDatabase)
+        throw FormatError::whole_file(path, std::string("features extractor \"") + kFeaturesSift + "\" or \"" +
+                                                kFeaturesColmapDatabase + "\"",
+                                      f.at("extractor").dump());
+      if (s.max_features < 0) throw FormatError::whole_file(path, "max_features ≥ 0", std::to_string(s.max_features));
+    }
   } catch (const json::exception& e) {
     throw FormatError::whole_file(path, "the scene fields (name, kind, grid, intrinsics)", e.what());
   } catch (const std::invalid_argument& e) {

@@ -22,6 +22,9 @@ int default_grid(SceneKind kind);
 const char* scene_kind_name(SceneKind kind);
 SceneKind parse_scene_kind(const std::string& name);  // std::invalid_argument unless indoor|outdoor
 
+inline constexpr const char* kFeaturesSift = "sift";
+inline constexpr const char* kFeaturesColmapDatabase = "colmap-database";
+
 struct SceneInfo {
   std::string name;
   SceneKind kind = SceneKind::outdoor;
@@ -29,6 +32,12 @@ struct SceneInfo {
   // The camera the network's input is normalised by: the first training view's (datasets use one camera).
   Intrinsics intrinsics;
   std::string source;  // what it was imported from, e.g. "nvm reconstruction.nvm"
+  // Where the views' keypoints came from, so that query images (`localize`) are extracted the same way:
+  // kFeaturesSift (sppnet's OpenCV SIFT, keeping the max_features strongest; 0: all) or kFeaturesColmapDatabase
+  // (COLMAP's own SIFT, read from its database.db). Workspaces written before this was recorded read as SIFT with
+  // the default 8192.
+  std::string features = kFeaturesSift;
+  int max_features = 8192;
 };
 
 struct Workspace {

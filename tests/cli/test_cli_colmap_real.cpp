@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <string>
 #include <utility>
@@ -188,6 +189,11 @@ TEST_F(CliColmapRealData, ImportsBinaryWithDatabaseAndText) {
   EXPECT_EQ(count_of(bin.output, "cameras"), 1) << bin.output;
   EXPECT_EQ(count_of(bin.output, "views with descriptors"), views) << bin.output;
   EXPECT_EQ(count_of(bin.output, "points removed \\(seen in fewer than 2 training views\\)"), 0) << bin.output;
+  {  // scene.json says the keypoints are COLMAP's, so `localize` can tell that its own SIFT differs
+    std::ifstream scene(dir.file("ws_bin/scene.json"));
+    const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("\"colmap-database\""), std::string::npos) << text;
+  }
 
   // (b) The text model with the same database: the same map, number for number.
   const RunResult txt_db = sppnet("import colmap " + q("text") + " --images " + q("images") + " --database " +

@@ -125,6 +125,10 @@ TEST_F(CliImport, CambridgeScene) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(has_line(r.output, "train views: 2")) << r.output;
   EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
+  // What SIFT kept is recorded, so that `localize` extracts query images the same way.
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  EXPECT_EQ(ws.scene.features, synth::kFeaturesSift);
+  EXPECT_EQ(ws.scene.max_features, 500);
 }
 
 TEST_F(CliImport, SevenScenesScene) {

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "synth/map_split.h"
 #include "synth/workspace.h"
 #include "temp_dir.h"
@@ -89,6 +91,8 @@ Workspace some_workspace() {
   ws.scene.grid = default_grid(ws.scene.kind);
   ws.scene.intrinsics = s.train.views[0].intrinsics;
   ws.scene.source = "test";
+  ws.scene.features = kFeaturesColmapDatabase;  // not the default, so the round trip shows it is kept
+  ws.scene.max_features = 0;
   ws.map = std::move(s.train);
   ws.test = std::move(s.test);
   return ws;
@@ -100,6 +104,8 @@ void expect_same(const Workspace& a, const Workspace& b) {
   EXPECT_EQ(a.scene.grid, b.scene.grid);
   EXPECT_EQ(a.scene.intrinsics, b.scene.intrinsics);
   EXPECT_EQ(a.scene.source, b.scene.source);
+  EXPECT_EQ(a.scene.features, b.scene.features);
+  EXPECT_EQ(a.scene.max_features, b.scene.max_features);
   EXPECT_EQ(a.map, b.map);
   EXPECT_EQ(a.test, b.test);
 }
@@ -162,6 +168,33 @@ TEST(SynthWorkspace, DamagedFilesAreNamed) {
   dir.write("ws/scene.json", "{ not json");
   EXPECT_EQ(expect_format_error([&] { read_workspace(ws_dir); }).file(), scene);
   expect_format_error([&] { read_workspace(dir.file("nothing")); });
+}
+
+// scene.json records where the keypoints came from; a workspace written before it did reads as default SIFT.
+TEST(SynthWorkspace, FeatureSourceIsRecordedAndDefaultsForOlderScenes) {
+  TempDir dir;
+  const std::string ws_dir = dir.file("ws");
+  Workspace ws = some_workspace();
+  ws.scene.features = kFeaturesSift;
+  ws.scene.max_features = 2000;
+  write_workspace(ws_dir, ws);
+  EXPECT_EQ(read_workspace(ws_dir).scene.max_features, 2000);
+
+  const std::string scene = (fs::path(ws_dir) / kSceneFile).string();
+  std::ifstream in(scene);
+  nlohmann::json j = nlohmann::json::parse(in);
+  in.close();
+  j.erase("features");
+  dir.write("ws/scene.json", j.dump(2));
+  const SceneInfo older = read_workspace(ws_dir).scene;
+  EXPECT_EQ(older.features, kFeaturesSift);
+  EXPECT_EQ(older.max_features, 8192);
+
+  j["features"] = {{"extractor", "orb"}, {"max_features", 100}};
+  dir.write("ws/scene.json", j.dump(2));
+  const FormatError e = expect_format_error([&] { read_workspace(ws_dir); });
+  EXPECT_EQ(e.file(), scene);
+  EXPECT_NE(std::string(e.what()).find("orb"), std::string::npos) << e.what();
 }
 
 }  // namespace
