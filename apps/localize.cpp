@@ -12,14 +12,13 @@
 
 #include "apps/bad_input.h"
 #include "apps/model_file.h"
+#include "apps/query_images.h"
 #include "apps/sift_options.h"
 #include "apps/text_report.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
-#include "synth/features/sift.h"
 #include "synth/format_error.h"
-#include "synth/view_lookup.h"
 #include "synth/workspace.h"
 
 namespace sppnet::apps {
@@ -37,31 +36,6 @@ struct LocalizeArgs {
   synth::SiftOptions sift;  // import's defaults
   bool max_features_given = false;  // else the workspace's (scene.json records what import kept)
 };
-
-// One query image as the predictor takes it: the workspace's camera and the image's SIFT. Its name seeds the grid
-// encoder: the workspace's name for the image when it is one of its views (synth/view_lookup.h), so the pose is
-// the one `sppnet eval` predicts for that view; else its file name, so an image gives the same pose wherever it
-// lies. `workspace_view` says which.
-struct Query {
-  synth::View view;
-  bool workspace_view = false;
-};
-
-std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<std::string>& images,
-                                const synth::SiftOptions& sift) {
-  std::vector<std::vector<synth::Keypoint>> keypoints =
-      synth::extract_sift_for_images(images, ws.scene.intrinsics, sift);
-  const synth::ViewLookup lookup(ws);
-  std::vector<Query> out(images.size());
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    const std::optional<std::string> name = lookup.find(images[i]);
-    out[i].workspace_view = name.has_value();
-    out[i].view.name = name ? *name : fs::path(images[i]).filename().string();
-    out[i].view.intrinsics = ws.scene.intrinsics;
-    out[i].view.keypoints = std::move(keypoints[i]);
-  }
-  return out;
-}
 
 struct Timing {
   double sift_s = 0, predict_s = 0;
@@ -114,11 +88,7 @@ void localize(LocalizeArgs& a) {
   const net::Checkpoint model = load_model(a.workspace, a.model);
   FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
   print_model(notes, a.model, model, ws.scene.grid);
-  if (!a.max_features_given && ws.scene.features == synth::kFeaturesSift) a.sift.max_features = ws.scene.max_features;
-  if (ws.scene.features == synth::kFeaturesColmapDatabase)
-    std::fprintf(notes,
-                 "note: the workspace's keypoints are COLMAP's (its database.db); query images get OpenCV SIFT, whose "
-                 "keypoints and descriptors differ a little\n");
+  a.sift = query_sift_options(ws, a.sift, a.max_features_given, notes);
   std::fflush(notes);
 
   Timing time;

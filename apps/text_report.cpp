@@ -24,14 +24,18 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
+void write_bytes_atomically(const std::string& path, const std::vector<unsigned char>& bytes) {
   const fs::path dir = fs::path(path).parent_path();
   std::error_code ec;
   if (!dir.empty() && !fs::is_directory(dir, ec)) {
     fs::create_directories(dir, ec);
     if (ec) throw synth::FormatError::whole_file(path, "a folder that can be created", ec.message());
   }
-  synth::io::write_file_atomically(path, std::vector<unsigned char>(text.begin(), text.end()));
+  synth::io::write_file_atomically(path, bytes);
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  write_bytes_atomically(path, std::vector<unsigned char>(text.begin(), text.end()));
 }
 
 }  // namespace sppnet::apps

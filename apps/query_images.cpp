@@ -1,0 +1,38 @@
+#include "apps/query_images.h"
+
+#include <filesystem>
+#include <optional>
+
+#include "synth/view_lookup.h"
+
+namespace sppnet::apps {
+
+namespace fs = std::filesystem;
+
+synth::SiftOptions query_sift_options(const synth::Workspace& ws, synth::SiftOptions sift, bool max_features_given,
+                                      FILE* notes) {
+  if (!max_features_given && ws.scene.features == synth::kFeaturesSift) sift.max_features = ws.scene.max_features;
+  if (ws.scene.features == synth::kFeaturesColmapDatabase)
+    std::fprintf(notes,
+                 "note: the workspace's keypoints are COLMAP's (its database.db); query images get OpenCV SIFT, whose "
+                 "keypoints and descriptors differ a little\n");
+  return sift;
+}
+
+std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<std::string>& images,
+                                const synth::SiftOptions& sift) {
+  std::vector<std::vector<synth::Keypoint>> keypoints =
+      synth::extract_sift_for_images(images, ws.scene.intrinsics, sift);
+  const synth::ViewLookup lookup(ws);
+  std::vector<Query> out(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::optional<std::string> name = lookup.find(images[i]);
+    out[i].workspace_view = name.has_value();
+    out[i].view.name = name ? *name : fs::path(images[i]).filename().string();
+    out[i].view.intrinsics = ws.scene.intrinsics;
+    out[i].view.keypoints = std::move(keypoints[i]);
+  }
+  return out;
+}
+
+}  // namespace sppnet::apps
