@@ -1,12 +1,14 @@
 #pragma once
-// What the CLI tests of the verbs that predict (`eval`, `localize`) share: a tiny 7-Scenes workspace (2 training
-// views, 1 test view) imported by the real binary, one epoch of training at a tiny width, and the CSV reader.
+// What the CLI tests of the verbs that predict (`eval`, `localize`, `viz`) share: a tiny 7-Scenes workspace (2 training
+// views, 1 test view) imported by the real binary, one epoch of training at a tiny width, the CSV reader, the
+// --json document and the check of a bad-input error.
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../synth/temp_dir.h"
 #include "run_sppnet.h"
@@ -15,6 +17,27 @@
 namespace sppnet::test {
 
 using Table = std::vector<std::vector<std::string>>;
+
+// The JSON document of a --json run; stdout and stderr are merged here, the model line (stderr) comes first.
+inline nlohmann::json document(const RunResult& r) {
+  const std::size_t brace = r.output.find('{');
+  if (brace == std::string::npos) return nullptr;
+  return nlohmann::json::parse(r.output.substr(brace));
+}
+
+inline std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Exit status 2 and exactly one error line, which contains `message`.
+inline void expect_bad_input(const RunResult& r, const std::string& message) {
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(count(r.output, "error: "), 1u) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("error: " + message), std::string::npos) << r.output;
+}
 
 // The tests' names and paths carry no commas or quotes, so a plain split reads the CSV.
 inline Table read_csv(const std::string& path) {
@@ -35,6 +58,8 @@ class CliWorkspace : public ::testing::Test {
   TinyDataset data{dir.path()};
   std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
   std::string ws() const { return q("ws"); }
+  // A training image of the workspace, where the dataset holds it.
+  std::string train_image(int i) const { return dir.file(TinyDataset::seven_scenes_name(i)); }
   void import_seven_scenes() {
     data.write_seven_scenes(dir.file("model"));
     const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + ws() + " --threads 2");

@@ -27,12 +27,10 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
   const RunResult r = sppnet("eval " + ws() + " --json");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find("validation:"), std::string::npos) << r.output;
-  // stdout and stderr are merged here: the model line goes to stderr with --json, the JSON document follows it.
-  const std::size_t brace = r.output.find('{');
-  ASSERT_NE(brace, std::string::npos) << r.output;
   EXPECT_EQ(r.output.rfind("model: " + dir.file("ws/models/model.sppc") + " (grid 16, width 0.0625", 0), 0u)
       << r.output;
-  const nlohmann::json j = nlohmann::json::parse(r.output.substr(brace));
+  const nlohmann::json j = document(r);
+  ASSERT_TRUE(j.is_object()) << r.output;
   EXPECT_EQ(j["views"], 1);
   EXPECT_EQ(j["view_set"], "test");
   EXPECT_EQ(j["model"], dir.file("ws/models/model.sppc"));

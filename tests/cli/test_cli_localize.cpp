@@ -19,34 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The JSON document of a --json run; stdout and stderr are merged here, the model line (stderr) comes first.
-nlohmann::json document(const RunResult& r) {
-  const std::size_t brace = r.output.find('{');
-  if (brace == std::string::npos) return nullptr;
-  return nlohmann::json::parse(r.output.substr(brace));
-}
-
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
-// Exit status 2 and exactly one error line, which contains `message`.
-void expect_bad_input(const RunResult& r, const std::string& message) {
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_EQ(count(r.output, "error: "), 1u) << r.output;
-  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("error: " + message), std::string::npos) << r.output;
-}
-
 Eigen::Vector3d vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
 
-class CliLocalize : public CliWorkspace {
- protected:
-  // A training image of the workspace, where the dataset holds it.
-  std::string train_image(int i) const { return dir.file(TinyDataset::seven_scenes_name(i)); }
-};
+using CliLocalize = CliWorkspace;
 
 TEST_F(CliLocalize, PosesAreWellFormedAndMatchEval) {
   import_seven_scenes();
