@@ -1,2 +1,5 @@
 # The evaluation report's pure parts: statistics and the SVG plot (no Vulkan, no files).
 sppnet_gtest(test_report test_pose_metrics.cpp test_svg_plot.cpp LIBS sppnet_report)
+
+# The contribution map's drawing (OpenCV, no Vulkan, no files).
+sppnet_gtest(test_contribution_plot test_contribution_plot.cpp LIBS sppnet_contribution_plot)
