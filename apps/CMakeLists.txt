@@ -20,12 +20,19 @@ add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 add_library(sppnet_eval STATIC eval.cpp)
 target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_verb_common CLI11::CLI11)
 
-# Localization reads query images (SIFT, OpenCV): `sppnet` only.
+# Localization and feature-contribution maps read query images (SIFT, OpenCV): `sppnet` only.
+add_library(sppnet_query STATIC query_images.cpp)
+target_link_libraries(sppnet_query PUBLIC sppnet_synth_features)
 add_library(sppnet_localize STATIC localize.cpp)
-target_link_libraries(sppnet_localize PUBLIC sppnet_verb_common sppnet_synth_features CLI11::CLI11)
+target_link_libraries(sppnet_localize PUBLIC sppnet_query sppnet_verb_common CLI11::CLI11)
+# The contribution map's drawing is pure (image and numbers in, image out), unit-tested on its own.
+add_library(sppnet_contribution_plot STATIC contribution_plot.cpp)
+target_link_libraries(sppnet_contribution_plot PUBLIC sppnet_synth_features)
+add_library(sppnet_viz STATIC viz.cpp)
+target_link_libraries(sppnet_viz PUBLIC sppnet_contribution_plot sppnet_query sppnet_verb_common CLI11::CLI11)
 
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize)
+target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

@@ -7,6 +7,7 @@
 #include "apps/localize.h"
 #include "apps/selfcheck.h"
 #include "apps/train.h"
+#include "apps/viz.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"sppnet — SPP-Net pose regression on Vulkan (see README.md)"};
@@ -20,5 +21,6 @@ int main(int argc, char** argv) {
   sppnet::apps::add_train_command(app);
   sppnet::apps::add_eval_command(app);
   sppnet::apps::add_localize_command(app);
+  sppnet::apps::add_viz_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }

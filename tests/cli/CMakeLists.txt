@@ -49,3 +49,9 @@ sppnet_gtest(test_cli_localize test_cli_localize.cpp tiny_dataset.cpp ../synth/c
   LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_localize PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_localize sppnet)
+
+# Viz: a gtest that imports the tiny dataset, trains one epoch and draws a contribution map.
+sppnet_gtest(test_cli_viz test_cli_viz.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_viz PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_viz sppnet)
