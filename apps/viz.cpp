@@ -82,10 +82,11 @@ Contributions contributions(const synth::View& view, const net::Prediction& p, u
   return c;
 }
 
+// Most telling first: a narrow image clips the line at its right end.
 std::string title_of(const synth::View& view, const net::Prediction& p, double empty_share) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s  c = (%.2f, %.2f, %.2f)  empty cells: %.1f%% of units", view.name.c_str(),
-                p.pose.c.x(), p.pose.c.y(), p.pose.c.z(), 100 * empty_share);
+  std::snprintf(buf, sizeof buf, "empty cells %.1f%% of units  c = (%.2f, %.2f, %.2f)  %s", 100 * empty_share,
+                p.pose.c.x(), p.pose.c.y(), p.pose.c.z(), view.name.c_str());
   return buf;
 }
 
