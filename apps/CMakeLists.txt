@@ -22,7 +22,7 @@ target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_verb_common CLI11:
 
 # Localization and feature-contribution maps read query images (SIFT, OpenCV): `sppnet` only.
 add_library(sppnet_query STATIC query_images.cpp)
-target_link_libraries(sppnet_query PUBLIC sppnet_synth_features)
+target_link_libraries(sppnet_query PUBLIC sppnet_verb_common sppnet_synth_features CLI11::CLI11)
 add_library(sppnet_localize STATIC localize.cpp)
 target_link_libraries(sppnet_localize PUBLIC sppnet_query sppnet_verb_common CLI11::CLI11)
 # The contribution map's drawing is pure (image and numbers in, image out), unit-tested on its own.

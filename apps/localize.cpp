@@ -27,14 +27,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct LocalizeArgs {
-  std::string workspace, model, csv;
+struct LocalizeArgs : QueryVerbArgs {
+  std::string csv;
   std::vector<std::string> images;
   uint32_t batch = 16;
-  uint64_t seed = 0;
-  bool json = false;
-  synth::SiftOptions sift;  // import's defaults
-  bool max_features_given = false;  // else the workspace's (scene.json records what import kept)
 };
 
 struct Timing {
@@ -84,12 +80,7 @@ void print_table(const LocalizeArgs& a, const std::vector<Query>& queries,
 
 void localize(LocalizeArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("no images given: sppnet localize " + a.workspace + " IMAGE…");
-  const synth::Workspace ws = synth::read_workspace(a.workspace);
-  const net::Checkpoint model = load_model(a.workspace, a.model);
-  FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
-  print_model(notes, a.model, model, ws.scene.grid);
-  a.sift = query_sift_options(ws, a.sift, a.max_features_given, notes);
-  std::fflush(notes);
+  const auto [ws, model, notes] = open_query_verb(a);
 
   Timing time;
   auto start = std::chrono::steady_clock::now();
@@ -149,21 +140,13 @@ void localize(LocalizeArgs& a) {
 void add_localize_command(CLI::App& app) {
   auto* a = new LocalizeArgs;  // lives as long as the App (the process)
   CLI::App* cmd = app.add_subcommand("localize", "camera pose of each image by a trained model");
-  cmd->add_option("workspace", a->workspace, "the workspace folder (its camera: the images' size)")->required();
+  add_query_verb_options(cmd, *a, "the images' size",
+                         "SIFT features kept per image (0: all; default: what the workspace's import kept)",
+                         [a] { localize(*a); });
   cmd->add_option("images", a->images, "query images, taken with the workspace's camera");
-  cmd->add_option("--model", a->model, "model file (default: WS/models/model.sppc)");
   cmd->add_option("--batch", a->batch, "images per prediction batch (lowered to the number of images)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_option("--seed", a->seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
-  cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", a->csv, "also write the poses to this CSV file (image, c, q)");
-  CLI::Option* max_features =
-      add_sift_options(cmd, a->sift, "SIFT features kept per image (0: all; default: what the workspace's import kept)");
-  // Bad workspaces, models, images and CSV paths end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a, max_features] {
-    a->max_features_given = max_features->count() > 0;
-    localize(*a);
-  }));
 }
 
 }  // namespace sppnet::apps

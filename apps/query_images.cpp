@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "apps/model_file.h"
 #include "synth/view_lookup.h"
 
 namespace sppnet::apps {
@@ -33,6 +34,14 @@ std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<st
     out[i].view.keypoints = std::move(keypoints[i]);
   }
   return out;
+}
+
+QueryVerbInputs open_query_verb(QueryVerbArgs& a) {
+  QueryVerbInputs in{synth::read_workspace(a.workspace), load_model(a.workspace, a.model), a.json ? stderr : stdout};
+  print_model(in.notes, a.model, in.model, in.ws.scene.grid);
+  a.sift = query_sift_options(in.ws, a.sift, a.max_features_given, in.notes);
+  std::fflush(in.notes);
+  return in;
 }
 
 }  // namespace sppnet::apps

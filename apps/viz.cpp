@@ -33,12 +33,9 @@ namespace {
 
 constexpr std::size_t kTop = 10;
 
-struct VizArgs {
-  std::string workspace, model, image, out;
-  uint64_t seed = 0;
-  bool json = false, grid_lines = false;
-  synth::SiftOptions sift;
-  bool max_features_given = false;
+struct VizArgs : QueryVerbArgs {
+  std::string image, out;
+  bool grid_lines = false;
 };
 
 // -o is checked before any work: given, and with an extension OpenCV has an encoder for.
@@ -96,12 +93,7 @@ nlohmann::json keypoint_json(const synth::Keypoint& k, std::size_t index, int32_
 
 void viz(VizArgs& a) {
   check_output(a.out);
-  const synth::Workspace ws = synth::read_workspace(a.workspace);
-  const net::Checkpoint model = load_model(a.workspace, a.model);
-  FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
-  print_model(notes, a.model, model, ws.scene.grid);
-  a.sift = query_sift_options(ws, a.sift, a.max_features_given, notes);
-  std::fflush(notes);
+  const auto [ws, model, notes] = open_query_verb(a);
 
   const Query query = std::move(read_queries(ws, {a.image}, a.sift)[0]);
   const cv::Mat image = read_for_drawing(a.image);
@@ -174,20 +166,11 @@ void viz(VizArgs& a) {
 void add_viz_command(CLI::App& app) {
   auto* a = new VizArgs;  // lives as long as the App (the process)
   CLI::App* cmd = app.add_subcommand("viz", "feature contributions of an image: the max-pool units each keypoint wins");
-  cmd->add_option("workspace", a->workspace, "the workspace folder (its camera: the image's size)")->required();
+  add_query_verb_options(cmd, *a, "the image's size",
+                         "SIFT features kept (0: all; default: what the workspace's import kept)", [a] { viz(*a); });
   cmd->add_option("image", a->image, "the query image, taken with the workspace's camera")->required();
   cmd->add_option("-o,--output", a->out, "the map to write (.png, .jpg, … as OpenCV writes them)");
-  cmd->add_option("--model", a->model, "model file (default: WS/models/model.sppc)");
-  cmd->add_option("--seed", a->seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
-  cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_flag("--grid-lines", a->grid_lines, "draw the model's grid faintly");
-  CLI::Option* max_features =
-      add_sift_options(cmd, a->sift, "SIFT features kept (0: all; default: what the workspace's import kept)");
-  // Bad workspaces, models, images and output paths end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a, max_features] {
-    a->max_features_given = max_features->count() > 0;
-    viz(*a);
-  }));
 }
 
 }  // namespace sppnet::apps
