@@ -211,7 +211,16 @@ rt::Recording& Network::recording(Pass pass) {
                                        [](auto& a, auto& b) { return a.last_use < b.last_use; }));
   auto rec = std::make_unique<rt::Recording>(ctx_);
   switch (pass) {
-    case Pass::TrainStep: record_train_step(*rec); break;
+    case Pass::TrainLoss: record_forward(*rec, true); break;
+    case Pass::TrainGradients:
+      record_forward(*rec, true);
+      record_backward(*rec);
+      break;
+    case Pass::TrainStep:
+      record_forward(*rec, true);
+      record_backward(*rec);
+      record_update(*rec);
+      break;
     case Pass::Infer: record_forward(*rec, false); break;
     case Pass::InferWithContributions:
       record_forward(*rec, false);
@@ -485,10 +494,5 @@ void Network::record_update(rt::Recording& rec) {
   rec.barrier();
 }
 
-void Network::record_train_step(rt::Recording& rec) {
-  record_forward(rec, true);
-  record_backward(rec);
-  record_update(rec);
-}
 
 }  // namespace sppnet::net

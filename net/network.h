@@ -76,27 +76,33 @@ class Network {
   // Rows each part computes for the uploaded batch (all its cells when not skipping empty ones).
   std::vector<uint32_t> row_plan() const;
 
+  // What a replay computes.
+  enum class Pass {
+    TrainLoss,       // forward with batch statistics, dropout and the loss
+    TrainGradients,  // TrainLoss, then the backward pass: every gradient
+    TrainStep,       // TrainGradients, then Adam on every parameter
+    Infer,           // forward with the running statistics: the poses
+    // Infer, then per input cell how many max-pool units (over every level and channel) it wins — the paper's
+    // per-feature contribution (§5, "Visualizing leveraged image features"): download_contributions()
+    InferWithContributions,
+  };
   // The recording of a pass for the uploaded batch's row plan, made on first use and replayed for every later batch
   // with the same plan. Eight are kept (real batches differ a little in fill; re-recording costs about a
-  // millisecond, the pipelines being shared); a reference stays valid until later calls evict it.
-  enum class Pass { TrainStep, Infer, InferWithContributions };
+  // millisecond, the pipelines being shared); a reference stays valid until later calls evict it. Recordings are
+  // only made here, so none can be replayed for a batch of another plan.
   rt::Recording& recording(Pass pass);
 
-  // Recordings (each appends dispatches and the barriers between them); valid for batches of the current
-  // row_plan() only.
-  void record_forward(rt::Recording& rec, bool train);  // train: batch statistics, dropout, loss
-  void record_backward(rt::Recording& rec);             // after record_forward(rec, true)
-  void record_update(rt::Recording& rec);               // Adam on every parameter
-  void record_train_step(rt::Recording& rec);           // all three
-  // After a forward pass: per input cell, how many max-pool units (over every level and channel) it wins — the
-  // paper's per-feature contribution (§5, "Visualizing leveraged image features").
-  void record_contributions(rt::Recording& rec);
   std::vector<int32_t> download_contributions() const;  // batch·G·G counts, view-major
 
  private:
   struct Part;
   struct Branch;
   void allocate();
+  // The pieces of the passes (each appends dispatches and the barriers between them), for the current row plan.
+  void record_forward(rt::Recording& rec, bool train);  // train: batch statistics, dropout, loss
+  void record_backward(rt::Recording& rec);             // after record_forward(rec, true)
+  void record_update(rt::Recording& rec);               // Adam on every parameter
+  void record_contributions(rt::Recording& rec);        // after a forward pass
   // With `affine` (inference), the layer's batch norm is applied in the epilogue (scale and shift in bn_affine_).
   void record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x, const rt::Buffer& y,
                              uint32_t rows, bool relu, bool affine = false);

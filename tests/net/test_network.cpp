@@ -53,11 +53,8 @@ TEST_F(NetworkTest, GradientMatchesFiniteDifferencesOfTheLoss) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 1);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording forward(ctx), step(ctx);
-  net.record_forward(forward, true);
-  net.record_forward(step, true);
-  net.record_backward(step);
-  step.run();
+  rt::Recording& forward = net.recording(net::Network::Pass::TrainLoss);
+  net.recording(net::Network::Pass::TrainGradients).run();
   const std::vector<float> grad = net.download_gradients(), w0 = net.download_parameters();
 
   // A spread of parameters: first and last convolutions, a batch-norm γ and β, fc6, both heads, s_T and s_q.
@@ -97,10 +94,7 @@ TEST_F(NetworkTest, SplittingTheBatchIntoPartsChangesNothing) {
   for (int i = 0; i < 2; ++i) {
     net::Network net(ctx, i ? split : whole);
     net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-    rt::Recording rec(ctx);
-    net.record_forward(rec, true);
-    net.record_backward(rec);
-    rec.run();
+    net.recording(net::Network::Pass::TrainGradients).run();
     g[i] = net.download_gradients();
     loss[i] = net.download_loss().loss;
   }
@@ -235,9 +229,7 @@ TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 4);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording rec(ctx);
-  net.record_forward(rec, false);
-  net.record_contributions(rec);
+  rt::Recording& rec = net.recording(net::Network::Pass::InferWithContributions);
   rec.run();
   std::vector<float> t, q;
   net.download_poses(t, q);
@@ -267,8 +259,7 @@ TEST_F(NetworkTest, TinyModelOverfitsAHandfulOfViews) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 3);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording rec(ctx);
-  net.record_train_step(rec);
+  rt::Recording& rec = net.recording(net::Network::Pass::TrainStep);
   float first_t = 0, first_q = 0;
   net::LossValues last;
   for (uint32_t step = 1; step <= 200; ++step) {
