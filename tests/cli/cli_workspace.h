@@ -69,6 +69,13 @@ class CliWorkspace : public ::testing::Test {
     const RunResult r = sppnet("train " + ws() + " --width 0.0625 --batch 2 --epochs 1 --seed 5");
     ASSERT_EQ(r.status, 0) << r.output;
   }
+  // A successful run of a predicting verb on the trained model: no validation message, the model line first.
+  void expect_ran_with_model(const RunResult& r) const {
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(r.output.find("validation:"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.rfind("model: " + dir.file("ws/models/model.sppc") + " (grid 16, width 0.0625", 0), 0u)
+        << r.output;
+  }
 };
 
 }  // namespace sppnet::test

@@ -25,10 +25,7 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
   import_seven_scenes();
   train();
   const RunResult r = sppnet("eval " + ws() + " --json");
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(r.output.find("validation:"), std::string::npos) << r.output;
-  EXPECT_EQ(r.output.rfind("model: " + dir.file("ws/models/model.sppc") + " (grid 16, width 0.0625", 0), 0u)
-      << r.output;
+  ASSERT_NO_FATAL_FAILURE(expect_ran_with_model(r));
   const nlohmann::json j = document(r);
   ASSERT_TRUE(j.is_object()) << r.output;
   EXPECT_EQ(j["views"], 1);
