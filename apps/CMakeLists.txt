@@ -11,9 +11,13 @@ target_link_libraries(sppnet_verb_common PUBLIC sppnet_net sppnet_synth nlohmann
 add_library(sppnet_import STATIC import.cpp import_pipeline.cpp)
 target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
 
+# The synthetic views of a workspace as a trainer's view source (rebuilt from synth.views on demand).
+add_library(sppnet_synthetic_views STATIC synthetic_views.cpp)
+target_link_libraries(sppnet_synthetic_views PUBLIC sppnet_net sppnet_synth)
+
 # Training reads workspaces (sppnet_synth): `sppnet` only.
 add_library(sppnet_train STATIC train.cpp)
-target_link_libraries(sppnet_train PUBLIC sppnet_verb_common CLI11::CLI11)
+target_link_libraries(sppnet_train PUBLIC sppnet_verb_common sppnet_synthetic_views CLI11::CLI11)
 
 # Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own); the verb reads workspaces.
 add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)

@@ -1,6 +1,7 @@
 #include "synth/workspace.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,7 +39,7 @@ json intrinsics_json(const Intrinsics& K) {
 
 json scene_json(const Workspace& ws) {
   const WorkspaceCounts n = count_workspace(ws);
-  return {{"format", "sppnet-scene"},
+  json j = {{"format", "sppnet-scene"},
           {"version", kSceneFormatVersion},
           {"name", ws.scene.name},
           {"kind", scene_kind_name(ws.scene.kind)},
@@ -46,10 +47,13 @@ json scene_json(const Workspace& ws) {
           {"intrinsics", intrinsics_json(ws.scene.intrinsics)},
           {"source", ws.scene.source},
           {"features", {{"extractor", ws.scene.features}, {"max_features", ws.scene.max_features}}},
+          {"metres_per_unit", ws.scene.metres_per_unit},
           {"files", {{"map", kMapFile}, {"train", kTrainViewsFile}, {"test", kTestViewsFile}}},
           // Informative only; the stores are the truth.
           {"counts", {{"points", n.points}, {"observations", n.observations}, {"train_views", n.train_views},
                       {"test_views", n.test_views}}}};
+  if (!ws.scene.synthesis.empty()) j["synthesis"] = json::parse(ws.scene.synthesis);
+  return j;
 }
 
 SceneInfo parse_scene_json(const std::string& path) {
@@ -96,6 +100,11 @@ SceneInfo parse_scene_json(const std::string& path) {
                                       f.at("extractor").dump());
       if (s.max_features < 0) throw FormatError::whole_file(path, "max_features ≥ 0", std::to_string(s.max_features));
     }
+    s.metres_per_unit = j.value("metres_per_unit", 1.0);
+    if (!(s.metres_per_unit > 0) || !std::isfinite(s.metres_per_unit)) {
+      throw FormatError::whole_file(path, "metres_per_unit > 0", j.at("metres_per_unit").dump());
+    }
+    if (j.contains("synthesis")) s.synthesis = j.at("synthesis").dump();
   } catch (const json::exception& e) {
     throw FormatError::whole_file(path, "the scene fields (name, kind, grid, intrinsics)", e.what());
   } catch (const std::invalid_argument& e) {
@@ -145,6 +154,12 @@ void write_workspace(const std::string& dir, const Workspace& ws) {
     fs::remove_all(temp, ec);
     throw;
   }
+}
+
+void write_scene_info(const std::string& dir, const Workspace& ws) {
+  if (!is_workspace(fs::path(dir))) throw FormatError::whole_file(dir, "a workspace folder (with scene.json)", "none");
+  const std::string text = scene_json(ws).dump(2) + "\n";
+  io::write_file_atomically((fs::path(dir) / kSceneFile).string(), std::vector<unsigned char>(text.begin(), text.end()));
 }
 
 Workspace read_workspace(const std::string& dir) {

@@ -38,6 +38,12 @@ struct SceneInfo {
   // the default 8192.
   std::string features = kFeaturesSift;
   int max_features = 8192;
+  // Length of one model unit in metres (SfM models are up to scale): the synthetic views' perturbation ranges and
+  // pruning distances are given in metres and converted with it. `import --metres-per-unit X` sets it; default 1.
+  double metres_per_unit = 1.0;
+  // The last `sppnet synth` run's summary (a JSON object as text: counts removed by each criterion, views kept,
+  // keypoints per view); empty when no synthetic views were made. Informative only: synth.views is the truth.
+  std::string synthesis;
 };
 
 struct Workspace {
@@ -50,11 +56,15 @@ inline constexpr const char* kSceneFile = "scene.json";
 inline constexpr const char* kMapFile = "map.bin";
 inline constexpr const char* kTrainViewsFile = "train.views";
 inline constexpr const char* kTestViewsFile = "test.views";
+inline constexpr const char* kSynthViewsFile = "synth.views";  // synth/synthetic_store.h
 inline constexpr int kSceneFormatVersion = 1;
 
 // Writes every file into `dir`.tmp-<pid>, then renames it to `dir`. An existing workspace at `dir` is replaced;
 // any other existing non-empty folder is refused (FormatError naming it) rather than overwritten.
 void write_workspace(const std::string& dir, const Workspace& ws);
+// Rewrites only scene.json of the workspace at `dir` (atomically), keeping every other file: how `synth` records
+// its summary.
+void write_scene_info(const std::string& dir, const Workspace& ws);
 // Reads and checks every file; FormatError naming the file that is wrong.
 Workspace read_workspace(const std::string& dir);
 

@@ -1,0 +1,51 @@
+#pragma once
+// The views a trainer draws its batches from: real views held in memory, synthetic views rebuilt on demand from
+// a compact store (synth/synthetic_store.h, through an adapter in apps/), or both one after the other. Keeping
+// this an interface lets training on ~61 000 synthetic views of ~1 000 keypoints stay within a few GiB: only a
+// batch of views is ever materialised.
+#include <cstddef>
+#include <vector>
+
+#include "synth/scene.h"
+
+namespace sppnet::net {
+
+class ViewSource {
+ public:
+  virtual ~ViewSource() = default;
+  virtual std::size_t size() const = 0;
+  // The label of view i (cheap: no keypoints are built).
+  virtual synth::Pose pose(std::size_t i) const = 0;
+  // View i with its keypoints and intrinsics: either a stored view, or one built into `scratch` and returned.
+  // Safe to call from several threads at once when each passes its own scratch.
+  virtual const synth::View& view(std::size_t i, synth::View& scratch) const = 0;
+};
+
+// Views already in memory (the workspace's real training views). `views` must outlive the source.
+class InMemoryViews final : public ViewSource {
+ public:
+  explicit InMemoryViews(const std::vector<synth::View>& views) : views_(views) {}
+  std::size_t size() const override { return views_.size(); }
+  synth::Pose pose(std::size_t i) const override { return views_[i].pose; }
+  const synth::View& view(std::size_t i, synth::View&) const override { return views_[i]; }
+
+ private:
+  const std::vector<synth::View>& views_;
+};
+
+// `first`'s views, then `second`'s (real + synthetic). Both must outlive it.
+class ConcatenatedViews final : public ViewSource {
+ public:
+  ConcatenatedViews(const ViewSource& first, const ViewSource& second) : a_(first), b_(second) {}
+  std::size_t size() const override { return a_.size() + b_.size(); }
+  synth::Pose pose(std::size_t i) const override { return i < a_.size() ? a_.pose(i) : b_.pose(i - a_.size()); }
+  const synth::View& view(std::size_t i, synth::View& scratch) const override {
+    return i < a_.size() ? a_.view(i, scratch) : b_.view(i - a_.size(), scratch);
+  }
+
+ private:
+  const ViewSource& a_;
+  const ViewSource& b_;
+};
+
+}  // namespace sppnet::net
