@@ -198,6 +198,16 @@ WorkspaceCounts count_workspace(const Workspace& ws) {
   return n;
 }
 
+namespace {
+
+// As the last `synth` run recorded it in scene.json (0 when none ran).
+uint64_t synthetic_views(const Workspace& ws) {
+  if (ws.scene.synthesis.empty()) return 0;
+  return json::parse(ws.scene.synthesis).value("views", uint64_t(0));
+}
+
+}  // namespace
+
 std::vector<std::string> describe_workspace(const Workspace& ws) {
   const WorkspaceCounts n = count_workspace(ws);
   auto per_view = [](std::size_t keypoints, std::size_t views) {
@@ -215,7 +225,8 @@ std::vector<std::string> describe_workspace(const Workspace& ws) {
           "test views: " + std::to_string(n.test_views),
           "keypoints per train view: " + per_view(n.train_keypoints, n.train_views),
           "keypoints per test view: " + per_view(n.test_keypoints, n.test_views),
-          "views with descriptors: " + std::to_string(n.views_with_descriptors)};
+          "views with descriptors: " + std::to_string(n.views_with_descriptors),
+          "synthetic views: " + std::to_string(synthetic_views(ws))};
 }
 
 }  // namespace sppnet::synth

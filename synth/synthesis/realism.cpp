@@ -1,0 +1,117 @@
+#include "synth/synthesis/realism.h"
+
+#include <cmath>
+#include <numeric>
+
+#include <opencv2/calib3d.hpp>
+
+namespace sppnet::synth {
+
+std::vector<std::vector<uint32_t>> unmatched_keypoints(const Map& map) {
+  std::vector<std::vector<bool>> used(map.views.size());
+  for (std::size_t v = 0; v < map.views.size(); ++v) used[v].assign(map.views[v].keypoints.size(), false);
+  for (const MapPoint& p : map.points)
+    for (const Observation& o : p.track) used[o.view][o.keypoint] = true;
+  std::vector<std::vector<uint32_t>> out(map.views.size());
+  for (std::size_t v = 0; v < map.views.size(); ++v)
+    for (uint32_t k = 0; k < used[v].size(); ++k)
+      if (!used[v][k]) out[v].push_back(k);
+  return out;
+}
+
+namespace {
+
+bool inside(const Intrinsics& K, double x, double y) { return x >= 0 && x < K.width && y >= 0 && y < K.height; }
+
+}  // namespace
+
+void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, double sigma, SynthRandom& rng) {
+  std::size_t kept = 0;
+  for (SynthKeypoint& k : kps) {
+    const double x = k.x + sigma * rng.normal(), y = k.y + sigma * rng.normal();
+    if (!inside(K, x, y)) continue;
+    k.x = float(x);
+    k.y = float(y);
+    kps[kept++] = k;
+  }
+  kps.resize(kept);
+}
+
+void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
+                         SynthRandom& rng) {
+  if (map.points.empty()) return;
+  for (uint32_t i = 0; i < count; ++i) {
+    const MapPoint& p = map.points[rng.below(uint32_t(map.points.size()))];
+    const Observation& o = p.track[rng.below(uint32_t(p.track.size()))];
+    const Keypoint& src = map.views[o.view].keypoints[o.keypoint];
+    SynthKeypoint k;
+    k.kind = SynthKeypointKind::outlier;
+    k.a = o.view;
+    k.b = o.keypoint;
+    k.x = float(rng.uniform(0, K.width));
+    k.y = float(rng.uniform(0, K.height));
+    if (!inside(K, k.x, k.y)) k.x = std::nextafter(float(K.width), 0.f);  // float rounding up to the border
+    k.scale = float(src.scale);
+    k.orientation = float(src.orientation);
+    kps.push_back(k);
+  }
+}
+
+uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
+                                  uint32_t source, const std::vector<uint32_t>& source_unmatched, uint32_t count,
+                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng) {
+  if (count == 0 || source_unmatched.empty()) return 0;
+  const View& src = map.views[source];
+  std::vector<cv::Point2f> from, to;
+  for (const VisiblePoint& v : projected) {
+    for (const Observation& o : map.points[v.point].track) {
+      if (o.view != source) continue;
+      const Keypoint& k = src.keypoints[o.keypoint];
+      from.emplace_back(float(k.x), float(k.y));
+      to.emplace_back(v.x, v.y);
+      break;
+    }
+  }
+  if (from.size() < min_inliers || from.size() < 4) return 0;
+  cv::Mat mask;
+  // OpenCV's homography RANSAC seeds its own generator per call, so the fit depends only on the points.
+  const cv::Mat H = cv::findHomography(from, to, cv::RANSAC, 3.0, mask, 2000, 0.995);
+  if (H.empty() || cv::countNonZero(mask) < int(min_inliers)) return 0;
+  const Eigen::Matrix3d h = [&] {
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = H.at<double>(r, c);
+    return m;
+  }();
+  // Draw `count` distinct unmatched keypoints: a partial Fisher–Yates over their indices.
+  std::vector<uint32_t> pool = source_unmatched;
+  const uint32_t n = std::min<uint32_t>(count, uint32_t(pool.size()));
+  uint32_t added = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    std::swap(pool[i], pool[i + rng.below(uint32_t(pool.size()) - i)]);
+    const Keypoint& k = src.keypoints[pool[i]];
+    const Eigen::Vector3d p = h * Eigen::Vector3d(k.x, k.y, 1.0);
+    if (!(p.z() > 1e-12)) continue;
+    const double x = p.x() / p.z(), y = p.y() / p.z();
+    if (!inside(K, x, y)) continue;
+    // The Jacobian of (x, y) = (p.x, p.y) / p.z at the keypoint: its determinant is the local area scale.
+    Eigen::Matrix2d J;
+    for (int c = 0; c < 2; ++c) {
+      J(0, c) = (h(0, c) - x * h(2, c)) / p.z();
+      J(1, c) = (h(1, c) - y * h(2, c)) / p.z();
+    }
+    SynthKeypoint s;
+    s.kind = SynthKeypointKind::homography;
+    s.a = source;
+    s.b = pool[i];
+    s.x = float(x);
+    s.y = float(y);
+    s.scale = float(k.scale * std::sqrt(std::abs(J.determinant())));
+    s.orientation = float(k.orientation);
+    kps.push_back(s);
+    ++added;
+  }
+  return added;
+}
+
+}  // namespace sppnet::synth

@@ -1,0 +1,35 @@
+#pragma once
+// What makes a synthetic view look like a real one to the network (paper §4.2): pixel noise on the projected
+// points, random outliers, and the source image's keypoints that are not in the map moved by a homography.
+// Descriptor noise is not here: it is drawn when a stored view is rebuilt (synthetic_view_builder.h).
+#include <cstdint>
+#include <vector>
+
+#include "synth/scene.h"
+#include "synth/synthesis/map_visibility.h"
+#include "synth/synthesis/random.h"
+#include "synth/synthesis/synthetic_view.h"
+
+namespace sppnet::synth {
+
+// Per training view, the indices of its keypoints that belong to no map point (the "outlier keypoints from the
+// training images, not utilized for SfM reconstruction").
+std::vector<std::vector<uint32_t>> unmatched_keypoints(const Map& map);
+
+// Gaussian noise of standard deviation sigma on both coordinates; keypoints pushed out of the image are dropped.
+void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, double sigma, SynthRandom& rng);
+
+// `count` keypoints at uniformly random pixels, each copying the descriptor, scale and orientation of a random
+// observation of a uniformly random map point.
+void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
+                         SynthRandom& rng);
+
+// Fits a homography (OpenCV, RANSAC, 3 px) from the source view's pixels of the projected points it observes to
+// their pixels in the new view; with at least `min_inliers` such shared points, moves `count` of the source's
+// unmatched keypoints (drawn at random without replacement) by it and appends those that land in the image, with
+// the scale multiplied by the homography's local scale √|det J|. Returns how many were added (0 when skipped).
+uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
+                                  uint32_t source, const std::vector<uint32_t>& source_unmatched, uint32_t count,
+                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng);
+
+}  // namespace sppnet::synth

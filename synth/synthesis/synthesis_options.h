@@ -1,0 +1,60 @@
+#pragma once
+// Every setting of view synthesis (paper §4), with the paper's values as defaults. Distances are in metres and
+// converted to model units with the scene's metres_per_unit by the synthesizer.
+#include <cstdint>
+
+namespace sppnet::synth {
+
+// How candidate poses are drawn around each training pose (§4.1).
+struct AugmentationOptions {
+  bool outdoor = true;            // outdoor: shifts along the fitted ground plane, turns about its normal
+  uint32_t per_pose = 50;         // candidates per training pose
+  double shift_m = 2.5;           // outdoor: uniform in [−shift, shift] along each in-plane axis; indoor 0.25 per axis
+  double turn_deg = 30.0;         // uniform in [−turn, turn] about the plane normal (outdoor) or a random axis
+};
+
+struct PruningOptions {
+  double duplicate_m = 0.1;       // a candidate within this distance …
+  double duplicate_deg = 1.0;     // … and this angle of a training pose or a kept candidate is a repeat
+  double near_radius_m = 1.0;     // more than near_points map points inside the frustum and within this radius
+  uint32_t near_points = 25;      //   of the centre: inside or too near the cloud
+};
+
+struct SelectionOptions {
+  double min_scale_px = 1.25;     // relative scale s_X of a projected point, see view_projection.h
+  double max_scale_px = 120.0;
+  double max_angle_deg = 20.0;    // an observing direction within this angle of the new one
+  uint32_t spread_bins = 4;       // the image is split into spread_bins × spread_bins bins …
+  uint32_t min_filled_bins = 4;   // … of which at least this many must hold a projected point
+};
+
+struct RealismOptions {
+  bool descriptor_noise = true;   // Gaussian, diagonal covariance of each point's track descriptors
+  bool pixel_noise = true;        // Gaussian, σ = pixel_sigma
+  double pixel_sigma = 1.0;
+  bool outliers = true;           // random pixels with descriptors of random map points …
+  double outlier_fraction = 0.25; // … this share of the projected points; and as many of the source image's
+                                  //   unmatched keypoints moved by a homography
+  uint32_t homography_min_inliers = 50;
+};
+
+struct OcclusionOptions {
+  bool enabled = true;            // occlusion rays against the cloud's surface proxy, and the inside test
+  uint32_t neighbours = 8;        // disc normal and radius from this many nearest map points
+  double radius_factor = 0.75;    // disc radius = factor × mean distance to those neighbours
+  uint32_t inside_rays = 32;      // a fan of rays from a candidate's centre …
+  double inside_back_fraction = 0.5;  // … more than this share of whose hits are back faces: inside a structure
+};
+
+struct SynthesisOptions {
+  AugmentationOptions augmentation;
+  PruningOptions pruning;
+  SelectionOptions selection;
+  RealismOptions realism;
+  OcclusionOptions occlusion;
+  double metres_per_unit = 1.0;   // the scene's (scene.json)
+  uint64_t seed = 1;
+  uint32_t threads = 0;           // 0: every core
+};
+
+}  // namespace sppnet::synth

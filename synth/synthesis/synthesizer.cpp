@@ -1,0 +1,220 @@
+#include "synth/synthesis/synthesizer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "synth/synthesis/duplicate_filter.h"
+#include "synth/synthesis/map_visibility.h"
+#include "synth/synthesis/parallel.h"
+#include "synth/synthesis/point_index.h"
+#include "synth/synthesis/pose_augmentation.h"
+#include "synth/synthesis/realism.h"
+#include "synth/synthesis/surface_proxy.h"
+
+namespace sppnet::synth {
+
+std::string SynthesisSummary::json() const {
+  const double views = kept ? double(kept) : 1.0;
+  nlohmann::json j = {
+      {"candidates", candidates},
+      {"removed", {{"duplicate", removed_duplicate}, {"near_cloud", removed_near_cloud}, {"inside", removed_inside},
+                   {"spread", removed_spread}}},
+      {"views", kept},
+      {"keypoints_per_view",
+       {{"mean", double(projected + outliers + homography) / views}, {"min", min_keypoints}, {"max", max_keypoints}}},
+      {"projected_per_view", double(projected) / views},
+      {"outliers_per_view", double(outliers) / views},
+      {"homography_per_view", double(homography) / views},
+      {"homography_views", homography_views},
+      {"occluded_points", occluded},
+      {"seconds", seconds}};
+  return j.dump();
+}
+
+void check_synthesis_input(const Map& map) {
+  if (map.views.empty()) throw std::invalid_argument("synth: expected training views in the map, found none");
+  if (map.points.empty()) throw std::invalid_argument("synth: expected map points, found none");
+  bool described = false, scaled = false;
+  for (const MapPoint& p : map.points) {
+    for (const Observation& o : p.track) {
+      const Keypoint& k = map.views[o.view].keypoints[o.keypoint];
+      described = described || std::any_of(k.descriptor.begin(), k.descriptor.end(), [](uint8_t b) { return b; });
+      scaled = scaled || k.scale > 0;
+    }
+    if (described && scaled) return;
+  }
+  if (!described)
+    throw std::invalid_argument("synth: expected map observations with SIFT descriptors, found none (a workspace "
+                                "imported without images?)");
+  throw std::invalid_argument("synth: expected map observations with SIFT scales, found none (the relative-scale "
+                              "criterion needs them)");
+}
+
+struct PreparedMap {
+  PreparedMap(const Map& map, const SynthesisOptions& o)
+      : index([&] {
+          std::vector<Eigen::Vector3f> pts;
+          pts.reserve(map.points.size());
+          for (const MapPoint& p : map.points) pts.push_back(p.xyz.cast<float>());
+          return pts;
+        }()),
+        visibility(map, o.selection),
+        unmatched(unmatched_keypoints(map)) {
+    if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
+  }
+  PointIndex index;
+  MapVisibility visibility;
+  std::unique_ptr<SurfaceProxy> proxy;
+  std::vector<std::vector<uint32_t>> unmatched;
+};
+
+namespace {
+
+// More than `limit` map points inside the frustum and within `radius` of the centre.
+bool near_cloud(const PreparedMap& p, const Map& map, const Intrinsics& K, const Pose& pose, double radius,
+                uint32_t limit) {
+  uint32_t count = 0;
+  p.index.for_each_within(pose.c.cast<float>(), float(radius), [&](uint32_t i) {
+    if (MapVisibility::in_frustum(K, pose, map.points[i].xyz)) ++count;
+    return count <= limit;
+  });
+  return count > limit;
+}
+
+uint32_t filled_bins(const std::vector<VisiblePoint>& pts, const Intrinsics& K, uint32_t bins) {
+  std::vector<bool> filled(size_t(bins) * bins, false);
+  for (const VisiblePoint& v : pts) {
+    const uint32_t bx = std::min(bins - 1, uint32_t(v.x * bins / K.width));
+    const uint32_t by = std::min(bins - 1, uint32_t(v.y * bins / K.height));
+    filled[size_t(by) * bins + bx] = true;
+  }
+  return uint32_t(std::count(filled.begin(), filled.end(), true));
+}
+
+}  // namespace
+
+Synthesizer::Synthesizer(const Map& map, const SynthesisOptions& options)
+    : map_(map), opt_(options), prepared_(std::make_unique<PreparedMap>(map, options)) {}
+
+Synthesizer::~Synthesizer() = default;
+
+CandidateResult Synthesizer::make(const Candidate& c) const {
+  const Map& map = map_;
+  const SynthesisOptions& o = opt_;
+  const PreparedMap& p = *prepared_;
+  CandidateResult m;
+  const View& source = map.views[c.source];
+  const Intrinsics& K = source.intrinsics;
+  const double unit = 1.0 / o.metres_per_unit;
+  if (near_cloud(p, map, K, c.pose, o.pruning.near_radius_m * unit, o.pruning.near_points)) {
+    m.outcome = CandidateOutcome::near_cloud;
+    return m;
+  }
+  const Eigen::Vector3f centre = c.pose.c.cast<float>();
+  if (p.proxy && p.proxy->inside(centre, o.occlusion.inside_rays, o.occlusion.inside_back_fraction)) {
+    m.outcome = CandidateOutcome::inside;
+    return m;
+  }
+  std::function<bool(uint32_t)> occluded;
+  if (p.proxy) {
+    occluded = [&](uint32_t point) {
+      const bool hidden = p.proxy->blocked(centre, point);
+      m.occluded += hidden;
+      return hidden;
+    };
+  }
+  const std::vector<VisiblePoint> visible = p.visibility.visible(K, c.pose, occluded);
+  if (filled_bins(visible, K, o.selection.spread_bins) < o.selection.min_filled_bins) {
+    m.outcome = CandidateOutcome::spread;
+    return m;
+  }
+  SynthRandom rng(c.seed ^ 0xA0761D6478BD642Full);  // not the augmentation's stream
+  SyntheticView& v = m.view;
+  v.source = c.source;
+  v.candidate = c.index;
+  v.pose = c.pose;
+  v.seed = c.seed;
+  v.descriptor_noise = o.realism.descriptor_noise;
+  v.keypoints.reserve(visible.size() * 3 / 2 + 8);
+  for (const VisiblePoint& vp : visible) {
+    SynthKeypoint k;
+    k.kind = SynthKeypointKind::projected;
+    k.a = vp.point;
+    k.b = vp.track_index;
+    k.x = vp.x;
+    k.y = vp.y;
+    k.scale = vp.scale;
+    k.orientation = vp.orientation;
+    v.keypoints.push_back(k);
+  }
+  if (o.realism.pixel_noise) add_pixel_noise(v.keypoints, K, o.realism.pixel_sigma, rng);
+  m.projected = uint32_t(v.keypoints.size());
+  if (o.realism.outliers) {
+    const uint32_t count = uint32_t(std::lround(o.realism.outlier_fraction * double(visible.size())));
+    add_random_outliers(v.keypoints, count, K, map, rng);
+    m.outliers = count;
+    m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
+                                            o.realism.homography_min_inliers, rng);
+  }
+  return m;
+}
+
+std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptions& o, SynthesisSummary* summary,
+                                            const SynthesisProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_synthesis_input(map);
+  if (!(o.metres_per_unit > 0)) throw std::invalid_argument("synth: metres_per_unit must be positive");
+  SynthesisSummary s;
+  const std::vector<Candidate> all = augment_poses(map.views, o.augmentation, o.metres_per_unit, o.seed);
+  s.candidates = all.size();
+
+  DuplicateFilter repeats(o.pruning.duplicate_m / o.metres_per_unit, o.pruning.duplicate_deg);
+  for (const View& v : map.views) repeats.add(v.pose);
+  std::vector<const Candidate*> fresh;
+  for (const Candidate& c : all) {
+    if (repeats.add_unless_repeat(c.pose)) fresh.push_back(&c);
+  }
+  s.removed_duplicate = all.size() - fresh.size();
+
+  const Synthesizer synthesizer(map, o);
+  std::vector<CandidateResult> made(fresh.size());
+  std::atomic<uint64_t> done{0};
+  parallel_for(fresh.size(), o.threads, [&](std::size_t i) {
+    made[i] = synthesizer.make(*fresh[i]);
+    const uint64_t n = ++done;
+    if (progress && (n % 256 == 0 || n == fresh.size())) progress(n, fresh.size());
+  });
+
+  std::vector<SyntheticView> views;
+  s.min_keypoints = UINT64_MAX;
+  for (CandidateResult& m : made) {
+    s.occluded += m.occluded;
+    switch (m.outcome) {
+      case CandidateOutcome::near_cloud: ++s.removed_near_cloud; continue;
+      case CandidateOutcome::inside: ++s.removed_inside; continue;
+      case CandidateOutcome::spread: ++s.removed_spread; continue;
+      case CandidateOutcome::kept: break;
+    }
+    s.projected += m.projected;
+    s.outliers += m.outliers;
+    s.homography += m.homography;
+    s.homography_views += m.homography > 0;
+    s.min_keypoints = std::min<uint64_t>(s.min_keypoints, m.view.keypoints.size());
+    s.max_keypoints = std::max<uint64_t>(s.max_keypoints, m.view.keypoints.size());
+    views.push_back(std::move(m.view));
+  }
+  if (views.empty()) s.min_keypoints = 0;
+  s.kept = views.size();
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (summary) *summary = s;
+  return views;
+}
+
+}  // namespace sppnet::synth

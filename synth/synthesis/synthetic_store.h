@@ -1,0 +1,28 @@
+#pragma once
+// WS/synth.views: the synthetic views of a workspace, compact (synthetic_view.h), in the checked framing of
+// io/checked_file.h with magic "SPPS", version 1. Payload:
+//
+//   map fingerprint   uint64 points, uint64 observations, uint64 training views (the map the references index)
+//   uint64 view count, then per view:
+//     uint32 source, uint32 candidate, float64 qw qx qy qz cx cy cz, uint64 seed, uint8 descriptor noise (0|1),
+//     uint32 keypoint count, then per keypoint: uint8 kind, uint32 a, uint32 b, float32 x y scale orientation
+//
+// 25 bytes a keypoint: 61 000 views of 1 000 keypoints take ~1.5 GB, against ~10 GB as Views.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "synth/io/checked_file.h"
+#include "synth/scene.h"
+#include "synth/synthesis/synthetic_view.h"
+
+namespace sppnet::synth {
+
+inline constexpr io::FileKind kSynthStoreKind{"SPPS", 1, "a synthetic view store"};
+
+void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views);
+// FormatError naming the file (and view) when it is damaged, made from another map, or a reference points
+// outside the map.
+std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map);
+
+}  // namespace sppnet::synth
