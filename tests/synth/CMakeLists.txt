@@ -9,3 +9,5 @@ sppnet_gtest(test_synth_sift test_sift.cpp LIBS sppnet_synth_features)
 sppnet_gtest(test_synth_colmap_database test_colmap_database.cpp LIBS sppnet_synth SQLite::SQLite3)
 sppnet_gtest(test_synth_seven_scenes test_seven_scenes.cpp colmap_writer.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_view_lookup test_view_lookup.cpp LIBS sppnet_synth)
+sppnet_gtest(test_synth_synthesis test_synthesis_poses.cpp test_synthesis_views.cpp test_synthesis_store.cpp
+  LIBS sppnet_synthesis)

@@ -1,0 +1,240 @@
+// Projection, selection, visibility and realism of synthetic views (paper §4.2 and the occlusion reasoning).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "synth/synthesis/map_visibility.h"
+#include "synth/synthesis/synthesizer.h"
+#include "tests/synth/synthesis_fixture.h"
+
+namespace sppnet::synth {
+namespace {
+
+using test::camera_at;
+using test::candidate_at;
+using test::MapBuilder;
+
+SynthesisOptions exact_options() {  // no noise, no outliers: every number is known
+  SynthesisOptions o;
+  o.realism.descriptor_noise = o.realism.pixel_noise = o.realism.outliers = false;
+  o.threads = 1;
+  return o;
+}
+
+TEST(SynthesisNearCloud, ACandidateInsideOrTooNearTheCloudIsPruned) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_wall(5, -3, 3, -2, 2, 0.1);
+  SynthesisOptions o = exact_options();
+  o.occlusion.enabled = false;
+  const Synthesizer s(b.map, o);
+  EXPECT_EQ(s.make(candidate_at(camera_at({0, 0, 4.3}))).outcome, CandidateOutcome::near_cloud);  // 0.7 m away
+  EXPECT_EQ(s.make(candidate_at(camera_at({0, 0, 3.5}))).outcome, CandidateOutcome::kept);        // 1.5 m away
+  // Facing away from the wall at 0.7 m: the points are near but not in the frustum.
+  EXPECT_NE(s.make(candidate_at(camera_at({0, 0, 4.3}, 180))).outcome, CandidateOutcome::near_cloud);
+}
+
+TEST(SynthesisSelection, APointSeen25DegreesOffIsRejectedAnd15DegreesOffKept) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  const Eigen::Vector3d X(0, 0, 5);
+  ASSERT_EQ(b.add_point(X), 0u);
+  const MapVisibility vis(b.map, SelectionOptions{});
+  auto seen_from = [&](double deg) {
+    const double a = deg * M_PI / 180;
+    return vis.visible(test::test_camera(), camera_at(X - 5 * Eigen::Vector3d(std::sin(a), 0, std::cos(a)), deg));
+  };
+  EXPECT_EQ(seen_from(25).size(), 0u);
+  EXPECT_EQ(seen_from(-25).size(), 0u);
+  EXPECT_EQ(seen_from(15).size(), 1u);
+  EXPECT_EQ(seen_from(19.5).size(), 1u);
+}
+
+TEST(SynthesisSelection, RelativeScaleIsObservedScaleTimesDepthRatioAndMustLieIn1_25To120) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  ASSERT_EQ(b.add_point({0, 0, 5}, /*scale=*/4.0), 0u);
+  const MapVisibility vis(b.map, SelectionOptions{});
+  const Intrinsics K = test::test_camera();
+  auto at_depth = [&](double d) { return vis.visible(K, camera_at({0, 0, 5 - d})); };
+  ASSERT_EQ(at_depth(2).size(), 1u);
+  EXPECT_NEAR(at_depth(2)[0].scale, 4.0 * 5 / 2, 1e-4);    // 10 px
+  EXPECT_NEAR(at_depth(15)[0].scale, 4.0 * 5 / 15, 1e-4);  // 1.33 px, just kept
+  EXPECT_EQ(at_depth(20).size(), 0u);                      // 1.0 px < 1.25
+  EXPECT_EQ(at_depth(0.1).size(), 0u);                     // 200 px > 120
+  EXPECT_NEAR(at_depth(0.17)[0].scale, 4.0 * 5 / 0.17, 1e-3);  // 117.6 px, kept
+  // The focal length enters as f_new / f_obs: a camera with twice the focal length sees it twice as big.
+  Intrinsics K2 = K;
+  K2.fx = K2.fy = 1000;
+  EXPECT_NEAR(vis.visible(K2, camera_at({0, 0, 3}))[0].scale, 4.0 * 5 / 2 * 2, 1e-4);
+}
+
+TEST(SynthesisSelection, DescriptorAndOrientationComeFromTheNearestObservingCamera) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_camera(camera_at({0.4, 0, 2}));
+  ASSERT_EQ(b.add_point({0, 0, 5}), 0u);
+  b.map.views[1].keypoints[0].orientation = 1.25;
+  const MapVisibility vis(b.map, SelectionOptions{});
+  const auto near_second = vis.visible(test::test_camera(), camera_at({0.3, 0, 2.5}));
+  ASSERT_EQ(near_second.size(), 1u);
+  EXPECT_EQ(b.map.points[0].track[near_second[0].track_index].view, 1u);
+  EXPECT_FLOAT_EQ(near_second[0].orientation, 1.25f);
+  const auto near_first = vis.visible(test::test_camera(), camera_at({0, 0, -0.5}));
+  ASSERT_EQ(near_first.size(), 1u);
+  EXPECT_EQ(b.map.points[0].track[near_first[0].track_index].view, 0u);
+}
+
+// A far wall at z = 6 and a small dense occluder patch at z = 3 in front of its middle.
+MapBuilder wall_behind_patch() {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_camera(camera_at({0.3, 0, 0}));
+  b.add_wall(6, -3, 3, -2.2, 2.2, 0.1);
+  b.add_wall(3, -0.5, 0.5, -0.5, 0.5, 0.05);
+  return b;
+}
+
+std::size_t far_points_in(const Map& map, const SyntheticView& v, double lo, double hi) {
+  std::size_t n = 0;
+  for (const SynthKeypoint& k : v.keypoints) {
+    const Eigen::Vector3d& X = map.points[k.a].xyz;
+    const double r = std::max(std::abs(X.x()), std::abs(X.y()));
+    n += X.z() > 5 && r >= lo && r < hi;
+  }
+  return n;
+}
+
+TEST(SynthesisOcclusion, APointBehindAWallIsNotProjectedAndIsWithoutOcclusion) {
+  const MapBuilder b = wall_behind_patch();
+  SynthesisOptions o = exact_options();
+  const Candidate c = candidate_at(camera_at({0, 0, 0.2}));
+  const CandidateResult on = Synthesizer(b.map, o).make(c);
+  o.occlusion.enabled = false;
+  const CandidateResult off = Synthesizer(b.map, o).make(c);
+  ASSERT_EQ(on.outcome, CandidateOutcome::kept);
+  ASSERT_EQ(off.outcome, CandidateOutcome::kept);
+  // The patch's shadow on the far wall reaches |x|, |y| ≈ 1.0 from this centre.
+  EXPECT_EQ(far_points_in(b.map, on.view, 0, 0.8), 0u);
+  EXPECT_GT(far_points_in(b.map, off.view, 0, 0.8), 200u);
+  EXPECT_GT(on.occluded, 200u);
+  // Outside the shadow the surface does not hide its own points.
+  EXPECT_EQ(far_points_in(b.map, on.view, 1.3, 10), far_points_in(b.map, off.view, 1.3, 10));
+  EXPECT_GT(far_points_in(b.map, on.view, 1.3, 10), 100u);
+}
+
+TEST(SynthesisOcclusion, ACandidateInsideAClosedStructureIsPruned) {
+  // A 4 m box centred at (0, 0, 10), each face observed by the camera in front of it, so its discs face outwards.
+  MapBuilder b;
+  const Eigen::Vector3d centre(0, 0, 10);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign : {-1, 1}) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[axis] = sign;
+      const uint32_t cam = b.add_camera(test::look_at(centre + 9 * n, centre));
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      for (double s = -2; s <= 2.001; s += 0.2)
+        for (double t = -2; t <= 2.001; t += 0.2) {
+          Eigen::Vector3d X = centre + 2 * n;
+          X[u] += s;
+          X[w] += t;
+          b.add_point(X, 4.0, 3, {cam});
+        }
+    }
+  }
+  SynthesisOptions o = exact_options();
+  const Synthesizer s(b.map, o);
+  EXPECT_EQ(s.make(candidate_at(camera_at(centre))).outcome, CandidateOutcome::inside);
+  EXPECT_EQ(s.make(candidate_at(camera_at(centre + Eigen::Vector3d(0.5, 0.3, -0.4), 40))).outcome,
+            CandidateOutcome::inside);
+  EXPECT_NE(s.make(candidate_at(camera_at({0, 0, 1}))).outcome, CandidateOutcome::inside);
+  o.occlusion.enabled = false;
+  EXPECT_NE(Synthesizer(b.map, o).make(candidate_at(camera_at(centre))).outcome, CandidateOutcome::inside);
+}
+
+TEST(SynthesisSpread, AViewWithThreeFilledBinsIsDroppedAndFourKept) {
+  auto with_bins = [](std::vector<Eigen::Vector2d> pixels) {
+    MapBuilder b;
+    b.add_camera(camera_at({0, 0, 0}));
+    for (const auto& px : pixels) b.add_point({(px.x() - 320) / 500 * 5, (px.y() - 240) / 500 * 5, 5});
+    SynthesisOptions o = exact_options();
+    o.occlusion.enabled = false;
+    return Synthesizer(b.map, o).make(candidate_at(camera_at({0, 0, 0}))).outcome;
+  };
+  // 4 × 4 bins of 160 × 120 px; several points in one bin count once.
+  EXPECT_EQ(with_bins({{80, 60}, {90, 70}, {240, 60}, {80, 180}}), CandidateOutcome::spread);
+  EXPECT_EQ(with_bins({{80, 60}, {240, 60}, {80, 180}, {600, 450}}), CandidateOutcome::kept);
+}
+
+TEST(SynthesisRealism, TheHomographyMovesUnmatchedSourceKeypointsWhereThePlaneSendsThem) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);  // 19 × 15 map points on the plane z = 5
+  // Unmatched keypoints of the source image: on the same plane, so a homography moves them exactly.
+  std::vector<Eigen::Vector3d> hidden;
+  View& src = b.map.views[0];
+  const std::size_t first_unmatched = src.keypoints.size();
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector3d X(-2 + 0.13 * i, 1.5 * std::sin(i), 5);
+    const auto px = project(src.intrinsics, src.pose, X);
+    Keypoint k;
+    k.x = px->x();
+    k.y = px->y();
+    k.scale = 3;
+    src.keypoints.push_back(k);
+    hidden.push_back(X);
+  }
+  SynthesisOptions o = exact_options();
+  o.realism.outliers = true;
+  o.occlusion.enabled = false;
+  const Pose target = camera_at({0.5, 0.2, 0.3}, 5);
+  const CandidateResult r = Synthesizer(b.map, o).make(candidate_at(target));
+  ASSERT_EQ(r.outcome, CandidateOutcome::kept);
+  EXPECT_EQ(r.outliers, uint32_t(std::lround(0.25 * r.projected)));
+  ASSERT_GT(r.homography, 20u);
+  std::size_t checked = 0;
+  for (const SynthKeypoint& k : r.view.keypoints) {
+    if (k.kind != SynthKeypointKind::homography) continue;
+    ASSERT_GE(k.b, first_unmatched);
+    const auto expected = project(src.intrinsics, target, hidden[k.b - first_unmatched]);
+    EXPECT_NEAR(k.x, expected->x(), 0.05);
+    EXPECT_NEAR(k.y, expected->y(), 0.05);
+    ++checked;
+  }
+  EXPECT_EQ(checked, r.homography);
+
+  // Under 50 shared inliers the step is skipped.
+  MapBuilder few;
+  few.add_camera(camera_at({0, 0, 0}));
+  few.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.9);  // 7 × 5 = 35 points
+  few.map.views[0].keypoints.push_back(src.keypoints.back());
+  EXPECT_EQ(Synthesizer(few.map, o).make(candidate_at(target)).homography, 0u);
+}
+
+TEST(SynthesisRealism, PixelNoiseHasUnitVarianceAndOutliersAQuarterOfTheProjectedPoints) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_wall(5, -3, 3, -2.2, 2.2, 0.1);
+  SynthesisOptions exact = exact_options();
+  exact.occlusion.enabled = false;
+  SynthesisOptions noisy = exact;
+  noisy.realism.pixel_noise = true;
+  const Candidate c = candidate_at(camera_at({0.2, 0, 1.5}));
+  const CandidateResult a = Synthesizer(b.map, exact).make(c), n = Synthesizer(b.map, noisy).make(c);
+  ASSERT_EQ(a.outcome, CandidateOutcome::kept);
+  double sum2 = 0;
+  std::size_t matched = 0;
+  for (const SynthKeypoint& k : n.view.keypoints) {
+    for (const SynthKeypoint& e : a.view.keypoints) {
+      if (e.a != k.a) continue;
+      sum2 += (k.x - e.x) * (k.x - e.x) + (k.y - e.y) * (k.y - e.y);
+      ++matched;
+      break;
+    }
+  }
+  ASSERT_GT(matched, 1000u);
+  EXPECT_NEAR(sum2 / (2.0 * matched), 1.0, 0.1);
+}
+
+}  // namespace
+}  // namespace sppnet::synth
