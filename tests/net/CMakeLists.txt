@@ -10,6 +10,11 @@ sppnet_gtest(test_spp_pool test_spp_pool.cpp LIBS sppnet_net)
 sppnet_gtest(test_batchnorm test_batchnorm.cpp LIBS sppnet_net)
 sppnet_gtest(test_pose_loss test_pose_loss.cpp LIBS sppnet_net)
 sppnet_gtest(test_network test_network.cpp LIBS sppnet_net)
+# The whole network against its double-precision reference (test code, so it stays out of the engine) and the
+# PyTorch fixture in fixtures/.
+sppnet_gtest(test_network_reference test_network_reference.cpp ${PROJECT_SOURCE_DIR}/net/reference/network_reference.cpp
+  LIBS sppnet_net nlohmann_json::nlohmann_json)
+target_compile_definitions(test_network_reference PRIVATE SPPNET_NET_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 sppnet_gtest(test_empty_cells test_empty_cells.cpp LIBS sppnet_net)
 sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
 sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
