@@ -2,17 +2,20 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "apps/bad_input.h"
 #include "apps/model_file.h"
+#include "apps/pnp_baseline.h"
 #include "apps/pose_metrics.h"
 #include "apps/svg_plot.h"
 #include "apps/text_report.h"
@@ -28,155 +31,367 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct EvalArgs {
-  std::string workspace, model, views = "test", csv;
-  uint32_t batch = 32;
-  uint64_t seed = 0;
-  bool json = false;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::max(std::chrono::duration<double>(Clock::now() - start).count(), 1e-9);
+}
+
+// A model to evaluate: its file, its name (the file's stem) and the checkpoint read from it.
+struct ModelInput {
+  std::string path, name;
+  net::Checkpoint checkpoint;
 };
 
+// One row of the table and one curve of the plot: a model's or the baseline's per-view errors.
+struct Series {
+  std::string name;
+  std::vector<double> position_m, rotation_deg;
+  PoseMetrics metrics;
+};
+
+struct ReportPaths {
+  std::vector<std::string> model_csv;  // per model, in order
+  std::string baseline_csv, svg;
+};
+
+// See "Report paths" in eval.h.
+ReportPaths report_paths(const EvalRequest& r, const std::vector<ModelInput>& models) {
+  const fs::path base = r.csv.empty() ? fs::path(r.workspace) / "reports" /
+                                            (r.views == "test" ? "eval.csv" : "eval_train.csv")
+                                      : fs::path(r.csv);
+  auto beside = [&](const std::string& suffix) {
+    return (base.parent_path() / (base.stem().string() + "_" + suffix)).string();
+  };
+  ReportPaths p;
+  for (const ModelInput& m : models) p.model_csv.push_back(models.size() == 1 ? base.string() : beside(m.name + ".csv"));
+  p.baseline_csv = beside(std::string(kBaselinePnp) + ".csv");
+  p.svg = beside("cdf.svg");
+  return p;
+}
+
+// Every model file read and checked, and their names distinct from each other and from the baseline's.
+std::vector<ModelInput> load_models(const EvalRequest& r) {
+  std::vector<std::string> paths = r.models;
+  if (paths.empty()) paths.push_back("");  // load_model's default
+  std::vector<ModelInput> models;
+  std::map<std::string, std::string> path_of_name;
+  if (!r.baseline.empty()) path_of_name[r.baseline] = "the baseline";
+  for (std::string path : paths) {
+    net::Checkpoint checkpoint = load_model(r.workspace, path);
+    const std::string name = fs::path(path).stem().string();
+    const auto [it, fresh] = path_of_name.try_emplace(name, path);
+    if (!fresh) {
+      throw std::invalid_argument(path + ": a model is named by its file's stem, and \"" + name +
+                                  "\" already names " + it->second + "; copy one of them to another name");
+    }
+    models.push_back({path, name, std::move(checkpoint)});
+  }
+  return models;
+}
+
+std::string pose_fields(const synth::Pose& p) {
+  std::string s;
+  for (int i = 0; i < 3; ++i) s += "," + exact(p.c[i]);
+  for (double v : {p.q.w(), p.q.x(), p.q.y(), p.q.z()}) s += "," + exact(v);
+  return s;
+}
+
 // One line per view: its name, true and predicted pose, both errors and the grid cells its keypoints filled.
-std::string frames_csv(const std::vector<synth::View>& views, const std::vector<net::Prediction>& predictions,
-                       const std::vector<double>& position_m, const std::vector<double>& rotation_deg) {
-  std::string s =
+std::string model_frames_csv(const std::vector<synth::View>& views, const std::vector<net::Prediction>& predictions,
+                             const Series& s) {
+  std::string out =
       "name,true_x,true_y,true_z,pred_x,pred_y,pred_z,true_qw,true_qx,true_qy,true_qz,pred_qw,pred_qx,pred_qy,pred_qz,"
       "position_error_m,rotation_error_deg,filled_cells\n";
   for (size_t i = 0; i < views.size(); ++i) {
     const synth::Pose &t = views[i].pose, &p = predictions[i].pose;
-    s += csv_field(views[i].name);
-    for (const Eigen::Vector3d* c : {&t.c, &p.c}) {
-      for (int i = 0; i < 3; ++i) s += "," + exact((*c)[i]);
-    }
+    out += csv_field(views[i].name);
+    for (int k = 0; k < 3; ++k) out += "," + exact(t.c[k]);
+    for (int k = 0; k < 3; ++k) out += "," + exact(p.c[k]);
     for (const Eigen::Quaterniond* q : {&t.q, &p.q}) {
-      for (double v : {q->w(), q->x(), q->y(), q->z()}) s += "," + exact(v);
+      for (double v : {q->w(), q->x(), q->y(), q->z()}) out += "," + exact(v);
     }
-    s += "," + exact(position_m[i]) + "," + exact(rotation_deg[i]) + "," + std::to_string(predictions[i].filled_cells);
-    s += "\n";
+    out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
+           std::to_string(predictions[i].filled_cells) + "\n";
   }
+  return out;
+}
+
+// The baseline's lines: true pose, estimated pose (empty when not localized), errors (inf when not localized),
+// whether it was localized, and its matches and RANSAC inliers.
+std::string baseline_frames_csv(const std::vector<synth::View>& views, const std::vector<PnpLocalization>& results,
+                                const Series& s) {
+  std::string out =
+      "name,true_x,true_y,true_z,true_qw,true_qx,true_qy,true_qz,est_x,est_y,est_z,est_qw,est_qx,est_qy,est_qz,"
+      "position_error_m,rotation_error_deg,localized,matches,inliers\n";
+  for (size_t i = 0; i < views.size(); ++i) {
+    out += csv_field(views[i].name) + pose_fields(views[i].pose);
+    out += results[i].localized ? pose_fields(results[i].pose) : std::string(7, ',');
+    out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
+           std::to_string(int(results[i].localized)) + "," + std::to_string(results[i].matches) + "," +
+           std::to_string(results[i].inliers) + "\n";
+  }
+  return out;
+}
+
+Series series(std::string name, const std::vector<synth::View>& views, std::span<const synth::Pose* const> poses) {
+  Series s{std::move(name), {}, {}, {}};
+  for (size_t i = 0; i < views.size(); ++i) {
+    const bool failed = poses[i] == nullptr;
+    s.position_m.push_back(failed ? INFINITY : synth::position_error(views[i].pose, *poses[i]));
+    s.rotation_deg.push_back(failed ? INFINITY : synth::rotation_error_deg(views[i].pose, *poses[i]));
+  }
+  s.metrics = pose_metrics(s.position_m, s.rotation_deg);
   return s;
 }
 
-// Where the reports go: --csv, else WS/reports/eval.csv (eval_train.csv for the training views); the plot beside
-// the CSV, named after it: eval.csv → eval_cdf.svg.
-std::pair<std::string, std::string> report_paths(const EvalArgs& a) {
-  const fs::path csv =
-      a.csv.empty() ? fs::path(a.workspace) / "reports" / (a.views == "test" ? "eval.csv" : "eval_train.csv") : fs::path(a.csv);
-  const fs::path svg = csv.parent_path() / (csv.stem().string() + "_cdf.svg");
-  return {csv.string(), svg.string()};
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string accuracy_key(const Threshold& t) {
+  char key[48];
+  std::snprintf(key, sizeof key, "%gm_%gdeg", t.position_m, t.rotation_deg);
+  return key;
 }
 
-void print_table(const PoseMetrics& m, uint32_t batch, double views_per_s, const std::string& csv,
-                 const std::string& svg) {
-  std::printf("%-22s %12s %12s\n", "", "median", "mean");
-  std::printf("%-22s %12.4f %12.4f\n", "position error (m)", m.median_position_m, m.mean_position_m);
-  std::printf("%-22s %12.4f %12.4f\n", "rotation error (deg)", m.median_rotation_deg, m.mean_rotation_deg);
-  std::printf("accuracy (position and rotation error within, inclusive):\n");
-  for (const Accuracy& acc : m.accuracy) {
-    char bounds[48];
-    std::snprintf(bounds, sizeof bounds, "%g m, %g deg", acc.threshold.position_m, acc.threshold.rotation_deg);
-    std::printf("  %-20s %6.1f %%  (%zu of %zu)\n", bounds, 100 * acc.fraction, acc.frames, m.views);
+// The statistics every row shares (models and the baseline).
+nlohmann::json metrics_json(const Series& s, double seconds) {
+  const PoseMetrics& m = s.metrics;
+  nlohmann::json acc = nlohmann::json::object(), accuracy = nlohmann::json::array();
+  for (const Accuracy& a : m.accuracy) {
+    acc[accuracy_key(a.threshold)] = a.fraction;
+    accuracy.push_back({{"position_m", a.threshold.position_m},
+                        {"rotation_deg", a.threshold.rotation_deg},
+                        {"frames", a.frames},
+                        {"fraction", a.fraction}});
   }
-  std::printf("throughput: %.1f views/s (batch %u, after a warm-up batch)\n", views_per_s, batch);
-  std::printf("per-frame errors: %s\nCDF plot: %s\n", csv.c_str(), svg.c_str());
-}
-
-nlohmann::json metrics_json(const EvalArgs& a, const net::Checkpoint& c, const PoseMetrics& m, uint32_t batch,
-                            double seconds, const std::string& device, const std::string& csv,
-                            const std::string& svg) {
-  nlohmann::json accuracy = nlohmann::json::array();
-  for (const Accuracy& acc : m.accuracy) {
-    accuracy.push_back({{"position_m", acc.threshold.position_m},
-                        {"rotation_deg", acc.threshold.rotation_deg},
-                        {"frames", acc.frames},
-                        {"fraction", acc.fraction}});
-  }
-  return {{"model", a.model},
-          {"config", config_json(c.config)},
-          {"epoch", c.epoch},
-          {"view_set", a.views},
-          {"seed", a.seed},
+  return {{"name", s.name},
           {"views", m.views},
-          {"median_position_m", m.median_position_m},
-          {"median_rotation_deg", m.median_rotation_deg},
-          {"mean_position_m", m.mean_position_m},
-          {"mean_rotation_deg", m.mean_rotation_deg},
+          {"median_m", finite_or_null(m.median_position_m)},
+          {"median_deg", finite_or_null(m.median_rotation_deg)},
+          {"mean_m", finite_or_null(m.mean_position_m)},
+          {"mean_deg", finite_or_null(m.mean_rotation_deg)},
+          {"acc", acc},
           {"accuracy", accuracy},
-          {"batch", batch},
           {"seconds", seconds},
-          {"views_per_s", double(m.views) / seconds},
-          {"device", device},
-          {"csv", csv},
-          {"svg", svg}};
+          {"views_per_s", double(m.views) / seconds}};
 }
 
-void eval(EvalArgs& a) {
-  const synth::Workspace ws = synth::read_workspace(a.workspace);
-  const bool test = a.views == "test";
-  const std::vector<synth::View>& views = test ? ws.test : ws.map.views;
-  if (views.empty()) {
-    throw std::invalid_argument(a.workspace + ": expected " + a.views + " views to evaluate, found none" +
-                                (test ? " (imported without a test list?); evaluate the training views with "
-                                        "--views train"
-                                      : ""));
-  }
-  const net::Checkpoint model = load_model(a.workspace, a.model);
-  const uint32_t batch = uint32_t(std::min<size_t>(a.batch, views.size()));
-  const auto [csv, svg] = report_paths(a);
+// Median and mean of a per-view count.
+nlohmann::json count_summary(const std::vector<PnpLocalization>& results, size_t PnpLocalization::*field) {
+  std::vector<double> v;
+  for (const PnpLocalization& r : results) v.push_back(double(r.*field));
+  return {{"median", median(v)}, {"mean", mean(v)}};
+}
 
-  // The model's configuration rules; a grid other than the workspace's is allowed but said.
-  FILE* notes = a.json ? stderr : stdout;  // --json keeps stdout one JSON document
-  print_model(notes, a.model, model, ws.scene.grid);
+struct ModelOutcome {
+  Series series;
+  nlohmann::json json;
+};
 
-  rt::Context ctx;
-  net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false});
+ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::vector<synth::View>& views,
+                            const EvalRequest& r, const std::string& csv) {
+  const uint32_t batch = uint32_t(std::min<size_t>(r.batch, views.size()));
+  net::Predictor predictor(ctx, m.checkpoint.config, m.checkpoint.state, {batch, r.seed, /*contributions=*/false});
   std::vector<const synth::View*> inputs;
   for (const synth::View& v : views) inputs.push_back(&v);
-  if (!a.json) {
-    std::printf("%s views: %zu, batch %u on %s\n", a.views.c_str(), views.size(), batch, ctx.info().name.c_str());
-    std::fflush(stdout);
-  }
   // One untimed batch first: the first run of a recording pays one-off costs that are not throughput.
   predictor.predict(std::span<const synth::View* const>(inputs).first(batch));
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const std::vector<net::Prediction> predictions = predictor.predict(inputs);
-  const double seconds =
-      std::max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1e-9);
+  const double seconds = seconds_since(start);
 
-  std::vector<double> position(views.size()), rotation(views.size());
-  for (size_t i = 0; i < views.size(); ++i) {
-    position[i] = synth::position_error(views[i].pose, predictions[i].pose);
-    rotation[i] = synth::rotation_error_deg(views[i].pose, predictions[i].pose);
+  std::vector<const synth::Pose*> poses;
+  for (const net::Prediction& p : predictions) poses.push_back(&p.pose);
+  ModelOutcome out{series(m.name, views, poses), {}};
+  write_text_atomically(csv, model_frames_csv(views, predictions, out.series));
+  out.json = metrics_json(out.series, seconds);
+  out.json["model"] = m.path;
+  out.json["config"] = config_json(m.checkpoint.config);
+  out.json["epoch"] = m.checkpoint.epoch;
+  out.json["batch"] = batch;
+  out.json["csv"] = csv;
+  return out;
+}
+
+ModelOutcome evaluate_pnp(const synth::Workspace& ws, const std::vector<synth::View>& views, const EvalRequest& r,
+                          const std::string& csv) {
+  const PnpOptions options;
+  const auto build_start = Clock::now();
+  const MapMatcher matcher = [&] {
+    try {
+      return MapMatcher(ws.map, options.matching);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(r.workspace + ": " + e.what());
+    }
+  }();
+  const double build_seconds = seconds_since(build_start);
+  if (r.notes) {
+    std::fprintf(r.notes, "baseline pnp: %zu map descriptors of %zu points indexed in %.2f s; matching and RANSAC "
+                 "on %d threads\n", matcher.descriptors(), ws.map.points.size(), build_seconds, cv::getNumThreads());
+    std::fflush(r.notes);
   }
-  const PoseMetrics m = pose_metrics(position, rotation);
+  std::vector<const synth::View*> inputs;
+  for (const synth::View& v : views) inputs.push_back(&v);
+  const auto start = Clock::now();
+  const std::vector<PnpLocalization> results = localize_views_with_pnp(matcher, ws.map, inputs, options);
+  const double seconds = seconds_since(start);
 
-  write_text_atomically(csv, frames_csv(views, predictions, position, rotation));
-  const CdfPanel panels[] = {{"position error", "m", cdf_points(position), m.median_position_m},
-                             {"rotation error", "deg", cdf_points(rotation), m.median_rotation_deg}};
-  write_text_atomically(svg, cdf_plot_svg(panels, ws.scene.name + ": " + std::to_string(m.views) + " " + a.views +
-                                                     " views, " + fs::path(a.model).filename().string()));
-
-  if (a.json) {
-    std::printf("%s\n", metrics_json(a, model, m, batch, seconds, ctx.info().name, csv, svg).dump(2).c_str());
-  } else {
-    print_table(m, batch, double(m.views) / seconds, csv, svg);
+  std::vector<const synth::Pose*> poses;
+  size_t localized = 0;
+  for (const PnpLocalization& p : results) {
+    poses.push_back(p.localized ? &p.pose : nullptr);
+    localized += p.localized;
   }
+  ModelOutcome out{series(kBaselinePnp, views, poses), {}};
+  write_text_atomically(csv, baseline_frames_csv(views, results, out.series));
+  out.json = metrics_json(out.series, seconds);
+  out.json["localized"] = localized;
+  out.json["failures"] = views.size() - localized;
+  out.json["matches_per_view"] = count_summary(results, &PnpLocalization::matches);
+  out.json["inliers_per_view"] = count_summary(results, &PnpLocalization::inliers);
+  out.json["map_descriptors"] = matcher.descriptors();
+  out.json["index_seconds"] = build_seconds;
+  out.json["threads"] = cv::getNumThreads();
+  out.json["settings"] = {{"ratio", options.matching.ratio},
+                          {"kd_trees", options.matching.trees},
+                          {"checks", options.matching.checks},
+                          {"reprojection_px", options.reprojection_px},
+                          {"ransac_iterations", options.iterations},
+                          {"confidence", options.confidence},
+                          {"min_inliers", options.min_inliers}};
+  out.json["csv"] = csv;
+  return out;
+}
+
+std::string number(double v, const char* format) {
+  if (!std::isfinite(v)) return "inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::json& doc) {
+  const std::vector<Accuracy>& thresholds = rows.front()->series.metrics.accuracy;
+  std::printf("%-16s %21s %21s  %s\n", "", "position error (m)", "rotation error (deg)",
+              "frames within (position and rotation, inclusive)");
+  std::printf("%-16s %10s %10s %10s %10s", "", "median", "mean", "median", "mean");
+  for (const Accuracy& a : thresholds) {
+    char bounds[48];
+    std::snprintf(bounds, sizeof bounds, "%g m, %g deg", a.threshold.position_m, a.threshold.rotation_deg);
+    std::printf(" %13s", bounds);
+  }
+  std::printf(" %10s\n", "views/s");
+  for (const ModelOutcome* row : rows) {
+    const PoseMetrics& m = row->series.metrics;
+    std::printf("%-16s %10s %10s %10s %10s", row->series.name.c_str(), number(m.median_position_m, "%.4f").c_str(),
+                number(m.mean_position_m, "%.4f").c_str(), number(m.median_rotation_deg, "%.3f").c_str(),
+                number(m.mean_rotation_deg, "%.3f").c_str());
+    for (const Accuracy& a : m.accuracy) std::printf(" %11.1f %%", 100 * a.fraction);
+    std::printf(" %10.1f\n", row->json["views_per_s"].get<double>());
+  }
+  for (const nlohmann::json& m : doc["models"]) {
+    std::printf("%s: %s, batch %u (views/s after a warm-up batch); per-frame errors: %s\n",
+                m["name"].get<std::string>().c_str(), m["model"].get<std::string>().c_str(),
+                m["batch"].get<unsigned>(), m["csv"].get<std::string>().c_str());
+  }
+  if (doc.contains("baseline")) {
+    const nlohmann::json& b = doc["baseline"];
+    std::printf("%s: descriptor matching and PnP RANSAC; %zu of %zu views not localized (fewer than %zu matches or "
+                "inliers), counted with infinite errors; per view %g matches, %g inliers (median); per-frame: %s\n",
+                kBaselinePnp, b["failures"].get<size_t>(), b["views"].get<size_t>(),
+                b["settings"]["min_inliers"].get<size_t>(), b["matches_per_view"]["median"].get<double>(),
+                b["inliers_per_view"]["median"].get<double>(), b["csv"].get<std::string>().c_str());
+  }
+  std::printf("CDF plot: %s\n", doc["svg"].get<std::string>().c_str());
 }
 
 }  // namespace
 
+nlohmann::json run_eval(const EvalRequest& r) {
+  if (r.views != "test" && r.views != "train") {
+    throw std::invalid_argument("eval: views \"" + r.views + "\": expected test or train");
+  }
+  if (!r.baseline.empty() && r.baseline != kBaselinePnp) {
+    throw std::invalid_argument("eval: baseline \"" + r.baseline + "\": expected " + kBaselinePnp);
+  }
+  if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
+  const synth::Workspace ws = synth::read_workspace(r.workspace);
+  const bool test = r.views == "test";
+  const std::vector<synth::View>& views = test ? ws.test : ws.map.views;
+  if (views.empty()) {
+    throw std::invalid_argument(r.workspace + ": expected " + r.views + " views to evaluate, found none" +
+                                (test ? " (imported without a test list?); evaluate the training views with "
+                                        "--views train"
+                                      : ""));
+  }
+  const std::vector<ModelInput> models = load_models(r);
+  const ReportPaths paths = report_paths(r, models);
+
+  rt::Context ctx;
+  if (r.notes) {
+    // The model's configuration rules; a grid other than the workspace's is allowed but said.
+    for (const ModelInput& m : models) print_model(r.notes, m.path, m.checkpoint, ws.scene.grid);
+    std::fprintf(r.notes, "%s views: %zu, batch %u on %s\n", r.views.c_str(), views.size(),
+                 unsigned(std::min<size_t>(r.batch, views.size())), ctx.info().name.c_str());
+    std::fflush(r.notes);
+  }
+  std::vector<ModelOutcome> outcomes;
+  for (size_t i = 0; i < models.size(); ++i) outcomes.push_back(evaluate_model(ctx, models[i], views, r, paths.model_csv[i]));
+  std::optional<ModelOutcome> baseline;
+  if (!r.baseline.empty()) baseline = evaluate_pnp(ws, views, r, paths.baseline_csv);
+
+  std::vector<const ModelOutcome*> rows;
+  for (const ModelOutcome& o : outcomes) rows.push_back(&o);
+  if (baseline) rows.push_back(&*baseline);
+  CdfPanel panels[] = {{"position error", "m", {}}, {"rotation error", "deg", {}}};
+  for (const ModelOutcome* row : rows) {
+    const Series& s = row->series;
+    panels[0].curves.push_back({s.name, cdf_points(s.position_m), s.metrics.median_position_m});
+    panels[1].curves.push_back({s.name, cdf_points(s.rotation_deg), s.metrics.median_rotation_deg});
+  }
+  std::string caption = ws.scene.name + ": " + std::to_string(views.size()) + " " + r.views + " views";
+  for (const ModelOutcome* row : rows) caption += (row == rows.front() ? ", " : " vs ") + row->series.name;
+  write_text_atomically(paths.svg, cdf_plot_svg(panels, caption));
+
+  nlohmann::json doc = {{"workspace", r.workspace}, {"view_set", r.views},      {"views", views.size()},
+                        {"seed", r.seed},           {"device", ctx.info().name}, {"svg", paths.svg},
+                        {"models", nlohmann::json::array()}};
+  for (const ModelOutcome& o : outcomes) doc["models"].push_back(o.json);
+  if (baseline) doc["baseline"] = baseline->json;
+  if (r.print_table) print_table(rows, doc);
+  return doc;
+}
+
 void add_eval_command(CLI::App& app) {
-  auto* a = new EvalArgs;  // lives as long as the App (the process)
-  CLI::App* cmd = app.add_subcommand("eval", "pose errors of a trained model on a workspace's test views");
-  cmd->add_option("workspace", a->workspace, "the workspace folder")->required();
-  cmd->add_option("--model", a->model, "model file (default: WS/models/model.sppc)");
-  cmd->add_option("--views", a->views, "which views to predict")->check(CLI::IsMember({"test", "train"}));
-  cmd->add_option("--batch", a->batch, "views per prediction batch (lowered to the number of views)")
+  struct Args {
+    EvalRequest request;
+    bool json = false;
+  };
+  auto* a = new Args;  // lives as long as the App (the process)
+  EvalRequest& r = a->request;
+  CLI::App* cmd = app.add_subcommand("eval", "pose errors of trained models (and a PnP baseline) on a workspace's "
+                                             "test views");
+  cmd->add_option("workspace", r.workspace, "the workspace folder")->required();
+  cmd->add_option("--model", r.models,
+                  "model file, repeatable: one row each, named by the file's stem (default: WS/models/model.sppc)");
+  cmd->add_option("--baseline", r.baseline, "also localize by descriptor matching and PnP RANSAC")
+      ->check(CLI::IsMember({std::string(kBaselinePnp)}));
+  cmd->add_option("--views", r.views, "which views to predict")->check(CLI::IsMember({"test", "train"}));
+  cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_option("--seed", a->seed, "seed of the grid encoder's keypoint choice per cell");
+  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell");
   cmd->add_flag("--json", a->json, "print one JSON document");
-  cmd->add_option("--csv", a->csv, "per-frame CSV (default: WS/reports/eval.csv; the CDF plot goes beside it)");
+  cmd->add_option("--csv", r.csv,
+                  "per-frame CSV of a lone model (default: WS/reports/eval.csv); other models' CSVs, the "
+                  "baseline's and the CDF plot go beside it");
   // Bad workspaces, models and report paths end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a] { eval(*a); }));
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a] {
+    EvalRequest r = a->request;
+    r.notes = a->json ? stderr : stdout;  // --json keeps stdout one JSON document
+    r.print_table = !a->json;
+    const nlohmann::json doc = run_eval(r);
+    if (a->json) std::printf("%s\n", doc.dump(2).c_str());
+  }));
 }
 
 }  // namespace sppnet::apps

@@ -1,10 +1,48 @@
 #pragma once
-// `sppnet eval WS …`: predicts every test (or training) view of a workspace with a trained model and reports
-// median/mean errors, accuracy at the usual thresholds and throughput; writes a per-frame CSV and a CDF plot.
+// `sppnet eval WS …`: predicts every test (or training) view of a workspace with one or more trained models and,
+// when asked, localizes them with the geometric baseline (descriptor matching + PnP, pnp_baseline.h); reports each
+// one's median/mean errors, accuracy at the usual thresholds and throughput in one table, writes a per-frame CSV
+// per model and for the baseline, and ONE CDF plot with a curve for each.
 // Registered by the `sppnet` executable only (it reads workspaces, which sppnet-bench does not link).
+//
+// Report paths: the CSV of a lone model is `csv` (default WS/reports/eval.csv, eval_train.csv for the training
+// views); with several models, each one's is named after it beside that path (eval_<name>.csv); the baseline's is
+// eval_pnp.csv and the plot eval_cdf.svg, likewise. A model is named by its file's stem, so two models of one stem
+// are refused. Everything is read and checked before anything is predicted or written.
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 namespace sppnet::apps {
+
+inline constexpr const char* kBaselinePnp = "pnp";
+
+struct EvalRequest {
+  std::string workspace;
+  std::vector<std::string> models;  // model files; empty: the workspace's default model (WS/models/model.sppc)
+  std::string views = "test";       // "test" or "train"
+  uint32_t batch = 32;              // views per prediction batch (lowered to the number of views)
+  uint64_t seed = 0;                // the grid encoder's keypoint choice per cell
+  std::string csv;                  // see "Report paths" above; empty: the default
+  std::string baseline;             // "" (none) or kBaselinePnp
+  FILE* notes = stdout;             // model lines and progress; nullptr: none
+  bool print_table = true;          // the table (and report paths) on stdout; false: quiet
+};
+
+// Runs the evaluation and returns the document `eval --json` prints:
+//   {"workspace", "view_set", "views", "seed", "device", "svg",
+//    "models": [{"name", "model", "config", "epoch", "median_m", "median_deg", "mean_m", "mean_deg",
+//                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
+//                "fraction"}, …], "batch", "seconds", "views_per_s", "csv"}, …],
+//    "baseline": {"name": "pnp", the same statistics, "localized", "failures", "matches_per_view",
+//                 "inliers_per_view", the matching and RANSAC settings, "csv"}}   (only when a baseline ran)
+// Errors of views the baseline did not localize are +∞, so a median or mean that is infinite is null in JSON.
+// Bad input (workspace, model, options) is std::invalid_argument, synth::FormatError or net::CheckpointError.
+nlohmann::json run_eval(const EvalRequest& request);
 
 void add_eval_command(CLI::App& app);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 
 namespace sppnet::apps {
 
@@ -36,9 +37,18 @@ std::string line(double x1, double y1, double x2, double y2, std::string_view cl
          "\" class=\"" + std::string(cls) + "\"/>\n";
 }
 
+// Distinguishable colours (matplotlib's first eight), one per curve in order.
+constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                    "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
+constexpr double kLabelStep = 13;  // vertical distance of stacked median labels and legend rows
+
+std::string colour(std::size_t curve) { return kPalette[curve % std::size(kPalette)]; }
+
 std::string panel_svg(const CdfPanel& p, double x0, double y0) {
   double largest = 0;
-  for (const CdfPoint& c : p.curve) largest = std::max(largest, c.error);
+  for (const CdfCurve& c : p.curves) {
+    for (const CdfPoint& pt : c.points) largest = std::max(largest, pt.error);
+  }
   const std::vector<double> ticks = axis_ticks(largest);
   const double x_max = ticks.back();
   // Plot area: left edge px, bottom edge py; data → SVG with y growing downwards.
@@ -64,20 +74,40 @@ std::string panel_svg(const CdfPanel& p, double x0, double y0) {
   s += "<text x=\"" + num(lx) + "\" y=\"" + num(ly) + "\" text-anchor=\"middle\" transform=\"rotate(-90 " + num(lx) +
        " " + num(ly) + ")\">frames within error</text>\n";
 
-  s += "<polyline class=\"cdf\" points=\"";
-  for (std::size_t i = 0; i < p.curve.size(); ++i) {
-    if (i) s += ' ';
-    s += num(sx(p.curve[i].error)) + "," + num(sy(p.curve[i].fraction));
-  }
-  s += "\"/>\n";
-  if (std::isfinite(p.median)) {
-    const double mx = sx(p.median);
-    s += line(mx, py, mx, sy(1), "median");
+  const bool named = p.curves.size() > 1;
+  for (std::size_t c = 0; c < p.curves.size(); ++c) {
+    const CdfCurve& curve = p.curves[c];
+    // An inline style: it outranks the stylesheet's .cdf rule, which gives only width and fill.
+    const std::string stroke = "stroke:" + colour(c);
+    s += "<polyline class=\"cdf\" points=\"";
+    for (std::size_t i = 0; i < curve.points.size(); ++i) {
+      if (i) s += ' ';
+      s += num(sx(curve.points[i].error)) + "," + num(sy(curve.points[i].fraction));
+    }
+    s += "\" style=\"" + stroke + "\"/>\n";
+    if (!std::isfinite(curve.median)) continue;
+    const double mx = sx(curve.median);
+    s += "<line x1=\"" + num(mx) + "\" y1=\"" + num(py) + "\" x2=\"" + num(mx) + "\" y2=\"" + num(sy(1)) +
+         "\" class=\"median\" style=\"" + stroke + "\"/>\n";
     // A CDF stays ≤ 50 % left of its median and ≥ 50 % right of it: the label goes in the empty quarter, right of
     // the line near the bottom, or (a median in the right half, so the label fits) left of it near the top.
+    // Several curves' labels stack so that equal medians stay readable.
     const bool right_half = mx > px + kPlotWidth / 2;
-    s += text(right_half ? mx - 4 : mx + 4, right_half ? sy(1) + 14 : sy(0) - 8, right_half ? "end" : "start",
-              "median " + label(p.median) + " " + p.unit, "median-label");
+    const double offset = kLabelStep * double(c);
+    const std::string what = (named ? curve.name + ": " : std::string()) + "median " + label(curve.median) + " " + p.unit;
+    s += "<text x=\"" + num(right_half ? mx - 4 : mx + 4) + "\" y=\"" +
+         num(right_half ? sy(1) + 14 + offset : sy(0) - 8 - offset) + "\" text-anchor=\"" +
+         (right_half ? "end" : "start") + "\" class=\"median-label\" style=\"fill:" + colour(c) + "\">" +
+         xml_escape(what) + "</text>\n";
+  }
+  if (named) {  // lower right, above the bottom median labels' rows
+    const double right = px + kPlotWidth - 6;
+    double y = py - 8 - kLabelStep * double(p.curves.size());
+    for (std::size_t c = 0; c < p.curves.size(); ++c, y -= kLabelStep) {
+      s += "<line x1=\"" + num(right - 18) + "\" y1=\"" + num(y - 4) + "\" x2=\"" + num(right) + "\" y2=\"" +
+           num(y - 4) + "\" class=\"legend\" style=\"stroke:" + colour(c) + "\"/>\n";
+      s += text(right - 22, y, "end", p.curves[c].name, "legend-label");
+    }
   }
   return s + "</g>\n";
 }
@@ -124,8 +154,8 @@ std::string cdf_plot_svg(std::span<const CdfPanel> panels, std::string_view capt
        "\" viewBox=\"0 0 " + num(width) + " " + num(height) + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
   s += "<title>" + xml_escape(caption) + "</title>\n";
   s += "<style>.axis{stroke:#000;stroke-width:1}.grid{stroke:#ddd;stroke-width:1}"
-       ".cdf{fill:none;stroke:#1f77b4;stroke-width:1.5}.median{stroke:#d62728;stroke-width:1;stroke-dasharray:4 3}"
-       ".median-label{fill:#d62728}.title{font-size:13px;font-weight:bold}.caption{font-size:12px}</style>\n";
+       ".cdf{fill:none;stroke-width:1.5}.median{stroke-width:1;stroke-dasharray:4 3}.legend{stroke-width:2}"
+       ".title{font-size:13px;font-weight:bold}.caption{font-size:12px}</style>\n";
   s += "<rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n";
   s += text(width / 2, 18, "middle", caption, "caption");
   for (std::size_t i = 0; i < panels.size(); ++i) s += panel_svg(panels[i], kPanelWidth * double(i), kCaptionHeight);

@@ -1,7 +1,9 @@
 #pragma once
-// A hand-written SVG of error CDFs (what `sppnet eval` writes to WS/reports/eval_cdf.svg): panels side by side,
-// each with its axes (0 to a round number above the largest error; 0–100 % of frames), tick labels, the curve as
-// one <polyline class="cdf"> of exactly the given points, and the median as a dashed vertical line with a label.
+// A hand-written SVG of error CDFs (what `sppnet eval` writes beside its CSV, e.g. WS/reports/eval_cdf.svg): panels
+// side by side, each with its axes (0 to a round number above the largest error of any curve; 0–100 % of frames),
+// tick labels, each curve as one <polyline class="cdf"> of exactly the given points in its own colour, and each
+// curve's median as a dashed vertical line in that colour with a label. With several curves (models and the
+// baseline), a legend in the lower right of every panel names them and the median labels carry the names.
 #include <span>
 #include <string>
 #include <string_view>
@@ -11,11 +13,16 @@
 
 namespace sppnet::apps {
 
+struct CdfCurve {
+  std::string name;              // legend entry; unused when a panel has one curve
+  std::vector<CdfPoint> points;  // cdf_points(); drawn in this order
+  double median = 0;             // not drawn when non-finite
+};
+
 struct CdfPanel {
   std::string title;             // "position error"
-  std::string unit;              // "m", "°"; the x axis reads "title (unit)"
-  std::vector<CdfPoint> curve;   // cdf_points(); drawn in this order
-  double median = 0;             // not drawn when non-finite
+  std::string unit;              // "m", "deg"; the x axis reads "title (unit)"
+  std::vector<CdfCurve> curves;  // drawn in this order, coloured from a fixed palette (cycling after 8)
 };
 
 // One standalone SVG document; `caption` heads it (and is its <title>). Text is XML-escaped.

@@ -3,3 +3,6 @@ sppnet_gtest(test_report test_pose_metrics.cpp test_svg_plot.cpp LIBS sppnet_rep
 
 # The contribution map's drawing (OpenCV, no Vulkan, no files).
 sppnet_gtest(test_contribution_plot test_contribution_plot.cpp LIBS sppnet_contribution_plot)
+
+# The geometric baseline: descriptor matching and PnP on a synthetic map with known poses (OpenCV, no Vulkan).
+sppnet_gtest(test_pnp_baseline test_pnp_baseline.cpp LIBS sppnet_pnp_baseline)

@@ -1,5 +1,5 @@
-// The CDF plot of `sppnet eval`: a well-formed SVG document, one polyline of exactly the given points per panel,
-// escaped text, round axis ticks.
+// The CDF plot of `sppnet eval`: a well-formed SVG document, one polyline of exactly the given points per curve and
+// panel, a colour, median and legend entry per curve when there are several, escaped text, round axis ticks.
 #include <cmath>
 #include <regex>
 #include <sstream>
@@ -56,7 +56,7 @@ std::vector<std::size_t> polyline_point_counts(const std::string& svg) {
 }
 
 CdfPanel panel(const std::string& title, const std::string& unit, std::vector<double> errors) {
-  return {title, unit, cdf_points(errors), median(errors)};
+  return {title, unit, {{"", cdf_points(errors), median(errors)}}};
 }
 
 TEST(SvgPlot, TwoPanelsWellFormedWithExactPointCounts) {
@@ -73,6 +73,29 @@ TEST(SvgPlot, TwoPanelsWellFormedWithExactPointCounts) {
   EXPECT_NE(svg.find(">50</text>"), std::string::npos) << "the rotation axis reaches the largest error";
 }
 
+TEST(SvgPlot, SeveralCurvesColouredNamedAndSharingTheAxis) {
+  CdfPanel p{"position error", "m", {}};
+  p.curves.push_back({"real", cdf_points(std::vector<double>{1, 2, 3}), 2});
+  p.curves.push_back({"pnp", cdf_points(std::vector<double>{0.01, 40, INFINITY}), 40});  // one failure
+  const CdfPanel panels[] = {p};
+  const std::string svg = cdf_plot_svg(panels, "scene: 3 test views");
+  EXPECT_EQ(xml_problem(svg), "") << svg;
+  EXPECT_EQ(polyline_point_counts(svg), (std::vector<std::size_t>{7, 5}));  // the failure is not drawn
+  const std::regex stroke(R"re(<polyline class="cdf" points="[^"]*" style="stroke:(#[0-9a-f]{6})")re");
+  std::vector<std::string> colours;
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), stroke); it != std::sregex_iterator(); ++it) {
+    colours.push_back((*it)[1]);
+  }
+  ASSERT_EQ(colours.size(), 2u) << svg;
+  EXPECT_NE(colours[0], colours[1]);
+  EXPECT_NE(svg.find(">real: median 2 m</text>"), std::string::npos) << svg;
+  EXPECT_NE(svg.find(">pnp: median 40 m</text>"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("class=\"legend-label\">real</text>"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("class=\"legend-label\">pnp</text>"), std::string::npos) << svg;
+  EXPECT_NE(svg.find(">40</text>"), std::string::npos) << "the axis reaches the largest error of any curve";
+  EXPECT_EQ(svg.find(">median 2 m</text>"), std::string::npos) << "several curves: medians carry names";
+}
+
 TEST(SvgPlot, EscapesText) {
   EXPECT_EQ(xml_escape("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;");
   const CdfPanel panels[] = {panel("x <&> y", "m", {1})};
@@ -84,7 +107,7 @@ TEST(SvgPlot, EscapesText) {
 }
 
 TEST(SvgPlot, NoFiniteErrorsStillAPlot) {
-  const CdfPanel panels[] = {{"position error", "m", cdf_points(std::vector<double>{}), std::nan("")}};
+  const CdfPanel panels[] = {{"position error", "m", {{"", cdf_points(std::vector<double>{}), std::nan("")}}}};
   const std::string svg = cdf_plot_svg(panels, "empty");
   EXPECT_EQ(xml_problem(svg), "") << svg;
   EXPECT_EQ(polyline_point_counts(svg), (std::vector<std::size_t>{1}));

@@ -1,8 +1,10 @@
 // `sppnet eval` as a user runs it: import a tiny 7-Scenes workspace (2 training views, 1 test view), train one
-// epoch at a tiny width, evaluate; the JSON, the per-frame CSV and the CDF plot agree; bad input is refused.
+// epoch at a tiny width, evaluate one model or several and the PnP baseline; the JSON, the per-frame CSVs and the
+// CDF plot agree; bad input is refused before anything is written.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -21,20 +23,30 @@ constexpr int kColumns = 18, kPosition = 15, kRotation = 16, kFilled = 17;
 
 using CliEval = CliWorkspace;
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 TEST_F(CliEval, JsonCsvAndPlotAgree) {
   import_seven_scenes();
   train();
   const RunResult r = sppnet("eval " + ws() + " --json");
   ASSERT_NO_FATAL_FAILURE(expect_ran_with_model(r));
-  const nlohmann::json j = document(r);
-  ASSERT_TRUE(j.is_object()) << r.output;
-  EXPECT_EQ(j["views"], 1);
-  EXPECT_EQ(j["view_set"], "test");
+  const nlohmann::json doc = document(r);
+  ASSERT_TRUE(doc.is_object()) << r.output;
+  EXPECT_EQ(doc["views"], 1);
+  EXPECT_EQ(doc["view_set"], "test");
+  EXPECT_FALSE(doc.contains("baseline")) << "only when asked";
+  ASSERT_EQ(doc["models"].size(), 1u) << doc.dump();
+  const nlohmann::json& j = doc["models"][0];
+  EXPECT_EQ(j["name"], "model");
   EXPECT_EQ(j["model"], dir.file("ws/models/model.sppc"));
   EXPECT_EQ(j["config"]["grid"], 16);
   EXPECT_EQ(j["batch"], 1) << "lowered to the number of views";
-  for (const char* key : {"median_position_m", "median_rotation_deg", "mean_position_m", "mean_rotation_deg",
-                          "views_per_s"}) {
+  EXPECT_EQ(j["csv"], dir.file("ws/reports/eval.csv"));
+  EXPECT_EQ(doc["svg"], dir.file("ws/reports/eval_cdf.svg"));
+  for (const char* key : {"median_m", "median_deg", "mean_m", "mean_deg", "views_per_s"}) {
     ASSERT_TRUE(j[key].is_number()) << key << " in " << j.dump();
     EXPECT_TRUE(std::isfinite(j[key].get<double>())) << key;
     EXPECT_GE(j[key].get<double>(), 0) << key;
@@ -43,6 +55,8 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
   EXPECT_EQ(j["accuracy"][0]["position_m"], 0.25);
   EXPECT_EQ(j["accuracy"][0]["rotation_deg"], 2);
   EXPECT_EQ(j["accuracy"][2]["position_m"], 5);
+  ASSERT_EQ(j["acc"].size(), 3u) << j.dump();
+  EXPECT_EQ(j["acc"]["5m_10deg"], j["accuracy"][2]["fraction"]);
 
   const Table csv = read_csv(dir.file("ws/reports/eval.csv"));
   ASSERT_EQ(csv.size(), 2u);  // header + the test view
@@ -53,8 +67,8 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
   EXPECT_EQ(row[0], TinyDataset::seven_scenes_name(2));
   // The CSV holds numbers that read back exactly: its error is the JSON's median, its true centre the workspace's,
   // and the errors follow from its poses.
-  EXPECT_EQ(std::stod(row[kPosition]), j["median_position_m"].get<double>());
-  EXPECT_EQ(std::stod(row[kRotation]), j["median_rotation_deg"].get<double>());
+  EXPECT_EQ(std::stod(row[kPosition]), j["median_m"].get<double>());
+  EXPECT_EQ(std::stod(row[kRotation]), j["median_deg"].get<double>());
   const synth::View& truth = synth::read_workspace(dir.file("ws")).test.at(0);
   auto num = [&](int col) { return std::stod(row[std::size_t(col)]); };
   EXPECT_EQ(Eigen::Vector3d(num(1), num(2), num(3)), truth.pose.c);
@@ -67,11 +81,11 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
 
   const std::string svg = dir.file("ws/reports/eval_cdf.svg");
   ASSERT_TRUE(fs::exists(svg));
-  std::ifstream in(svg);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = read_text(svg);
   EXPECT_NE(text.find("</svg>"), std::string::npos);
   EXPECT_NE(text.find("position error CDF"), std::string::npos);
   EXPECT_NE(text.find("rotation error CDF"), std::string::npos);
+  EXPECT_EQ(count(text, "<polyline class=\"cdf\""), 2u) << "one curve per panel";
   for (const fs::directory_entry& e : fs::directory_iterator(dir.file("ws/reports"))) {
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
   }
@@ -85,21 +99,124 @@ TEST_F(CliEval, TrainingViewsTableAndCsvPath) {
   EXPECT_EQ(r.output.find("validation:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("train views: 2, batch 1 on "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("position error (m)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("  0.25 m, 2 deg"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("  5 m, 10 deg"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(" views/s (batch 1, after a warm-up batch)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.25 m, 2 deg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("5 m, 10 deg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("views/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("batch 1 (views/s after a warm-up batch); per-frame errors: " + dir.file("out/train.csv")),
+            std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("CDF plot: " + dir.file("out/train_cdf.svg")), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir.file("out/train_cdf.svg")));
   EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval.csv")));
 
   const Table csv = read_csv(dir.file("out/train.csv"));
   ASSERT_EQ(csv.size(), 3u);  // header + 2 training views
-  // An even count: the median is the mean of both errors.
+  // An even count: the median is the mean of both errors; the model's row starts with its name and the median.
   char median[32];
-  std::snprintf(median, sizeof median, "%12.4f",
-                (std::stod(csv[1][kPosition]) + std::stod(csv[2][kPosition])) / 2);
-  EXPECT_NE(r.output.find("position error (m)     " + std::string(median)), std::string::npos)
-      << median << "\n" << r.output;
+  std::snprintf(median, sizeof median, "%10.4f", (std::stod(csv[1][kPosition]) + std::stod(csv[2][kPosition])) / 2);
+  EXPECT_NE(r.output.find("\nmodel            " + std::string(median)), std::string::npos) << median << "\n"
+                                                                                           << r.output;
+}
+
+// Three models (two copies of one, one of another grid) and the baseline in one run: a row, a CSV and a curve each.
+TEST_F(CliEval, SeveralModelsAndTheBaseline) {
+  import_seven_scenes();
+  train();
+  fs::copy_file(dir.file("ws/models/model.sppc"), dir.file("copy.sppc"));
+  ASSERT_EQ(sppnet("train " + ws() + " --grid 32 --width 0.0625 --batch 2 --epochs 1 --seed 5 -o " + q("g32.sppc"))
+                .status,
+            0);
+  const RunResult r = sppnet("eval " + ws() + " --model " + q("ws/models/model.sppc") + " --model " + q("copy.sppc") +
+                             " --model " + q("g32.sppc") + " --baseline pnp --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("validation:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("note: the model's grid 32 is used; the workspace's is 16"), std::string::npos) << "the other grid is said: " << r.output;
+  const nlohmann::json doc = document(r);
+  ASSERT_TRUE(doc.is_object()) << r.output;
+  ASSERT_EQ(doc["models"].size(), 3u) << doc.dump(2);
+  const nlohmann::json &a = doc["models"][0], &b = doc["models"][1], &g = doc["models"][2];
+  EXPECT_EQ(a["name"], "model");
+  EXPECT_EQ(b["name"], "copy");
+  EXPECT_EQ(g["name"], "g32");
+  EXPECT_EQ(g["config"]["grid"], 32);
+  for (const char* key : {"median_m", "median_deg", "mean_m", "mean_deg", "acc"}) {
+    EXPECT_EQ(a[key], b[key]) << key << ": the same weights give the same poses";
+  }
+  EXPECT_EQ(a["csv"], dir.file("ws/reports/eval_model.csv"));
+  EXPECT_EQ(b["csv"], dir.file("ws/reports/eval_copy.csv"));
+  EXPECT_EQ(g["csv"], dir.file("ws/reports/eval_g32.csv"));
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval.csv"))) << "several models: each CSV is named after its model";
+  EXPECT_EQ(read_csv(a["csv"]), read_csv(b["csv"]));
+
+  ASSERT_TRUE(doc["baseline"].is_object()) << doc.dump(2);
+  const nlohmann::json& p = doc["baseline"];
+  EXPECT_EQ(p["name"], "pnp");
+  EXPECT_EQ(p["views"], 1);
+  EXPECT_EQ(p["localized"].get<int>() + p["failures"].get<int>(), 1);
+  EXPECT_EQ(p["settings"]["ratio"], 0.8);
+  EXPECT_EQ(p["settings"]["min_inliers"], 12);
+  EXPECT_GT(p["map_descriptors"].get<int>(), 0);
+  ASSERT_EQ(p["acc"].size(), 3u);
+  EXPECT_EQ(p["csv"], dir.file("ws/reports/eval_pnp.csv"));
+  const Table pnp = read_csv(p["csv"]);
+  ASSERT_EQ(pnp.size(), 2u);
+  ASSERT_EQ(pnp[0].size(), 20u);
+  EXPECT_EQ(pnp[0][17], "localized");
+  EXPECT_EQ(pnp[0][18], "matches");
+  EXPECT_EQ(pnp[0][19], "inliers");
+  ASSERT_EQ(pnp[1].size(), 20u) << "empty estimate fields are still fields";
+  EXPECT_EQ(pnp[1][0], TinyDataset::seven_scenes_name(2));
+  EXPECT_EQ(std::stod(pnp[1][18]), p["matches_per_view"]["median"].get<double>());
+  EXPECT_EQ(std::stod(pnp[1][19]), p["inliers_per_view"]["median"].get<double>());
+  if (p["failures"] == 1) {  // infinitely wrong: no finite median, no accuracy
+    EXPECT_EQ(pnp[1][17], "0");
+    EXPECT_EQ(pnp[1][15], "inf");
+    EXPECT_TRUE(p["median_m"].is_null()) << p.dump();
+    EXPECT_EQ(p["acc"]["5m_10deg"], 0.0);
+  } else {
+    EXPECT_EQ(pnp[1][17], "1");
+    EXPECT_GE(std::stoi(pnp[1][19]), 12);
+    EXPECT_EQ(std::stod(pnp[1][15]), p["median_m"].get<double>());
+  }
+
+  ASSERT_EQ(doc["svg"], dir.file("ws/reports/eval_cdf.svg"));
+  const std::string svg = read_text(doc["svg"]);
+  EXPECT_EQ(count(svg, "<polyline class=\"cdf\""), 8u) << "four curves in each of two panels";
+  for (const char* name : {"model", "copy", "g32", "pnp"}) {
+    EXPECT_EQ(count(svg, "class=\"legend-label\">" + std::string(name) + "</text>"), 2u) << name;
+  }
+
+  // The table: a row per model and one for the baseline, which says how it counts failures.
+  const RunResult t = sppnet("eval " + ws() + " --model " + q("copy.sppc") + " --baseline pnp");
+  ASSERT_EQ(t.status, 0) << t.output;
+  EXPECT_NE(t.output.find("\ncopy  "), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("\npnp  "), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("counted with infinite errors"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("per-frame errors: " + dir.file("ws/reports/eval.csv")), std::string::npos)
+      << "a lone model keeps the default CSV: " << t.output;
+}
+
+TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
+  import_seven_scenes();
+  train();
+  fs::create_directories(dir.file("other"));
+  fs::copy_file(dir.file("ws/models/model.sppc"), dir.file("other/model.sppc"));
+  fs::copy_file(dir.file("ws/models/model.sppc"), dir.file("pnp.sppc"));
+  const std::string model = " --model " + q("ws/models/model.sppc");
+  expect_bad_input(sppnet("eval " + ws() + model + " --model " + q("missing.sppc")),
+                   dir.file("missing.sppc") + ": expected a model file");
+  expect_bad_input(sppnet("eval " + ws() + model + " --model " + q("other/model.sppc")),
+                   dir.file("other/model.sppc") + ": a model is named by its file's stem, and \"model\" already names " +
+                       dir.file("ws/models/model.sppc"));
+  expect_bad_input(sppnet("eval " + ws() + " --model " + q("pnp.sppc") + " --baseline pnp"),
+                   dir.file("pnp.sppc") + ": a model is named by its file's stem, and \"pnp\" already names the baseline");
+  const RunResult r = sppnet("eval " + ws() + " --baseline foo");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--baseline"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("foo"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval.csv")));
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_model.csv")));
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_cdf.svg")));
 }
 
 TEST_F(CliEval, MissingOrBadModel) {
@@ -143,7 +260,7 @@ TEST_F(CliEval, NoTestViewsOrNoWorkspace) {
 
   r = sppnet("eval --help");
   EXPECT_EQ(r.status, 0);
-  for (const char* flag : {"--model", "--views", "--batch", "--json", "--csv"}) {
+  for (const char* flag : {"--model", "--baseline", "--views", "--batch", "--json", "--csv"}) {
     EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
   }
 }
