@@ -38,8 +38,12 @@ target_link_libraries(sppnet_contribution_plot PUBLIC sppnet_synth_features)
 add_library(sppnet_viz STATIC viz.cpp)
 target_link_libraries(sppnet_viz PUBLIC sppnet_contribution_plot sppnet_query sppnet_verb_common CLI11::CLI11)
 
+# Map building from images of known pose (`sppnet map`): SIFT, matching and triangulation (OpenCV).
+add_library(sppnet_map STATIC map_build.cpp)
+target_link_libraries(sppnet_map PUBLIC sppnet_import sppnet_synth_mapping CLI11::CLI11 PRIVATE nlohmann_json::nlohmann_json)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
+target_link_libraries(sppnet PRIVATE sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

@@ -26,23 +26,23 @@ std::string find_image(const std::string& images_dir, const std::string& name) {
   return exact.string();
 }
 
-namespace {
-
 // A progress bar on a terminal; on anything else one line at the end, so logs stay readable.
-synth::ProgressFn progress_bar(const char* what) {
+synth::ProgressFn progress_bar(const char* what, const char* units) {
   const bool tty = ::isatty(::fileno(stderr));
-  return [what, tty](std::size_t done, std::size_t total) {
+  return [what, units, tty](std::size_t done, std::size_t total) {
     if (tty) {
       constexpr int kWidth = 30;
       const int filled = static_cast<int>(kWidth * done / std::max<std::size_t>(total, 1));
       std::fprintf(stderr, "\r%s [%-*s] %zu/%zu", what, kWidth, std::string(filled, '#').c_str(), done, total);
       if (done == total) std::fprintf(stderr, "\n");
     } else if (done == total) {
-      std::fprintf(stderr, "%s: %zu images\n", what, total);
+      std::fprintf(stderr, "%s: %zu %s\n", what, total, units);
     }
     std::fflush(stderr);
   };
 }
+
+namespace {
 
 // SIFT for the train and test views only: the others leave the workspace anyway.
 synth::AssociationCounts extract_and_associate(synth::Map& map, const ImportSource& source,

@@ -29,6 +29,10 @@ struct ImportSource {
 // input, with nothing written.
 void import_map(synth::Map map, const ImportSource& source, const ImportOptions& options);
 
+// A progress callback for a stage of `what`: a bar on a terminal, one line at the end on anything else (logs),
+// counting `units`.
+synth::ProgressFn progress_bar(const char* what, const char* units = "images");
+
 // `images_dir`/name, or failing that the same name with another image extension (.png, .jpg, .jpeg in either
 // case), or `images_dir`/name when none exists (reading it then names the missing file).
 std::string find_image(const std::string& images_dir, const std::string& name);

@@ -55,3 +55,8 @@ sppnet_gtest(test_cli_viz test_cli_viz.cpp tiny_dataset.cpp ../synth/colmap_writ
   LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_viz PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_viz sppnet)
+
+# Map: a gtest that renders a small scene of known poses and maps it.
+sppnet_gtest(test_cli_map test_cli_map.cpp known_pose_scene.cpp ../synth/colmap_writer.cpp LIBS sppnet_synth_features)
+target_compile_definitions(test_cli_map PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_map sppnet)
