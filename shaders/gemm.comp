@@ -5,7 +5,8 @@
 //   OP_TN  A: K×M, B: K×N     (backward-weights: reduction over the M cells of a batch)
 // Every invocation owns a TM × (4·TN4) register tile of C. All loads are vec4 along each matrix's contiguous
 // dimension, so leading dimensions and offsets must be multiples of 4 floats (the caller pads; padding may hold
-// anything: it never reaches a stored result). K need not be a multiple of 4: the tail k's are masked to zero.
+// anything, Inf and NaN included: it never reaches a stored result). K need not be a multiple of 4: the vec4 that
+// holds K's tail also holds padding, so the tail k's are masked to zero in A and in B alike (0 · Inf is NaN).
 //
 // Why this shape on lavapipe (BENCHMARKS.md): llvmpipe turns every storage-buffer load into a branchy loop over the
 // 8 SIMD lanes but a texel fetch into a plain gather, so A and B are texel buffers; a register tile reuses each
@@ -89,10 +90,13 @@ void main() {
       b[3][j] = vec4(col[0].w, col[1].w, col[2].w, col[3].w);
     }
 #endif
-    // The tail of K: k's past the end contribute zero.
+    // The tail of K: k's past the end contribute zero, whatever the padding holds, so both operands are masked.
     if (k0 + 4 > K) {
       [[unroll]] for (uint kk = 0; kk < 4; ++kk)
-        if (k0 + kk >= K) [[unroll]] for (uint i = 0; i < TM; ++i) a[i][kk] = 0.0;
+        if (k0 + kk >= K) {
+          [[unroll]] for (uint i = 0; i < TM; ++i) a[i][kk] = 0.0;
+          [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = vec4(0.0);
+        }
     }
     // k innermost: each accumulator (most live on the stack for big tiles) is loaded and stored once per 4 FMAs.
     [[unroll]] for (uint i = 0; i < TM; ++i)

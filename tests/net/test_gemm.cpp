@@ -1,9 +1,11 @@
 // shaders/gemm.comp against its Eigen twin (net/reference/gemm.h, in double) on fresh random inputs: every layout,
 // every epilogue, shapes of 1, primes, non-multiples of every tile, padded leading dimensions with garbage in the
-// padding, offsets, and real SPP-Net shapes. Relative error ≤ 1e-5 in float32.
+// padding (and Inf/NaN there: it must never reach C), offsets, and real SPP-Net shapes. Relative error ≤ 1e-5 in
+// float32.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "net/gemm.h"
@@ -32,9 +34,20 @@ std::string case_name(const GemmCase& c) {
          (c.offset ? "_off" + std::to_string(c.offset) : "");
 }
 
-// Runs the kernel and the double twin; returns max|Δ| / max|C|.
+// Fills every element of an operand that is not in its rows × cols matrix (the offset before it, the padding of
+// each leading dimension, the tail after it) with +Inf and NaN in turn: values the kernel must never multiply in.
+void poison_outside(std::vector<float>& v, uint64_t offset, uint64_t ld, uint64_t rows, uint64_t cols) {
+  for (size_t i = 0; i < v.size(); ++i) {
+    const uint64_t rel = i - offset;
+    const bool inside = i >= offset && rel / ld < rows && rel % ld < cols;
+    if (!inside) v[i] = i % 2 ? std::numeric_limits<float>::infinity() : std::numeric_limits<float>::quiet_NaN();
+  }
+}
+
+// Runs the kernel and the double twin; returns max|Δ| / max|C|. With `poison_padding`, A's and B's padding holds
+// Inf/NaN (and the twin never reads it).
 double run_case(rt::Context& ctx, const GemmCase& c, GemmEpilogue e, const std::optional<GemmTile>& tile,
-                uint32_t seed) {
+                uint32_t seed, bool poison_padding = false) {
   GemmDims d;
   d.m = c.m, d.n = c.n, d.k = c.k;
   d = d.resolved(c.op, 4);
@@ -44,6 +57,11 @@ double run_case(rt::Context& ctx, const GemmCase& c, GemmEpilogue e, const std::
   auto a = random_vector<float>(d.a_extent(c.op), seed), b = random_vector<float>(d.b_extent(c.op), seed + 1),
        out = random_vector<float>(d.c_extent(), seed + 2), bias = random_vector<float>(c.offset + d.n, seed + 3),
        affine = random_vector<float>(d.scale_off + d.n, seed + 4);
+  if (poison_padding) {
+    const bool a_is_mk = c.op != GemmOp::TN, b_is_kn = c.op != GemmOp::NT;
+    poison_outside(a, d.a_off, d.lda, a_is_mk ? d.m : d.k, a_is_mk ? d.k : d.m);
+    poison_outside(b, d.b_off, d.ldb, b_is_kn ? d.k : d.n, b_is_kn ? d.n : d.k);
+  }
 
   std::vector<double> ad(a.begin(), a.end()), bd(b.begin(), b.end()), want(out.begin(), out.end()),
       biasd(bias.begin(), bias.end()), affined(affine.begin(), affine.end());
@@ -75,6 +93,7 @@ double run_case(rt::Context& ctx, const GemmCase& c, GemmEpilogue e, const std::
       EXPECT_EQ(got[i], out[i]) << "wrote outside C at " << i;
       continue;
     }
+    if (!std::isfinite(got[i])) return std::numeric_limits<double>::infinity();  // max() would skip a NaN
     num = std::max(num, std::fabs(got[i] - want[i]));
     den = std::max(den, std::fabs(want[i]));
   }
@@ -123,6 +142,16 @@ TEST_F(GemmTiles, EveryTileGivesTheSameProduct) {
                      GemmTile{8, 8, 8, 1}})
     for (GemmOp op : {GemmOp::NN, GemmOp::NT, GemmOp::TN})
       EXPECT_LE(run_case(ctx, {op, 45, 71, 38}, {true, true, true}, t, 5), 1e-5) << t.str() << " " << net::gemm_op_name(op);
+}
+
+TEST_F(GemmTiles, InfAndNaNInThePaddingNeverReachC) {
+  // K's tail inside a vec4 (k % 4 ≠ 0) is where A and B are read past the matrix: both must be masked, since
+  // 0 · Inf is NaN. Padded leading dimensions and offsets put garbage beside rows and columns too.
+  for (GemmOp op : {GemmOp::NN, GemmOp::NT, GemmOp::TN})
+    for (auto [m, n, k, pad] : {std::tuple{5u, 9u, 3u, 4u}, {37u, 23u, 19u, 8u}, {8u, 8u, 1u, 0u}, {13u, 6u, 30u, 4u}})
+      EXPECT_LE(run_case(ctx, {op, m, n, k, pad, 8u}, {true, true, true}, std::nullopt, 7, /*poison_padding=*/true),
+                1e-5)
+          << net::gemm_op_name(op) << " " << m << "x" << n << "x" << k << " pad " << pad;
 }
 
 TEST_F(GemmTiles, RejectsMisalignedOrTooSmallOperands) {
