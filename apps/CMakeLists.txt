@@ -2,14 +2,19 @@ find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks'
 
 add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp bench_train.cpp selfcheck.cpp)
 target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+# bench train/infer find the project's PyTorch reference in this source tree (SPPNET_TORCH_REFERENCE overrides).
+target_compile_definitions(sppnet_cli PRIVATE SPPNET_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
 # What the verbs that read workspaces share: the trained model's file, CSV text and atomic report files.
 add_library(sppnet_verb_common STATIC model_file.cpp text_report.cpp)
 target_link_libraries(sppnet_verb_common PUBLIC sppnet_net sppnet_synth nlohmann_json::nlohmann_json)
 
 # Dataset import and workspaces need OpenCV (SIFT): linked into `sppnet` only, never into sppnet-bench.
-add_library(sppnet_import STATIC import.cpp import_pipeline.cpp)
-target_link_libraries(sppnet_import PUBLIC sppnet_synth_features CLI11::CLI11)
+# Leftovers of killed runs (NAME.tmp-PID, NAME.old-PID): found and removed by any verb that writes atomically.
+add_library(sppnet_stale_files STATIC stale_files.cpp)
+
+add_library(sppnet_import STATIC import.cpp import_pipeline.cpp import_target.cpp)
+target_link_libraries(sppnet_import PUBLIC sppnet_synth_features sppnet_stale_files CLI11::CLI11)
 
 # The synthetic views of a workspace as a trainer's view source (rebuilt from synth.views on demand).
 add_library(sppnet_synthetic_views STATIC synthetic_views.cpp)

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -41,9 +42,14 @@ struct RandomBatch {
   }
 };
 
+// The project's PyTorch reference: --peer PATH, else $SPPNET_TORCH_REFERENCE, else scripts/torch_reference.py of
+// the source tree this binary was built from, else of the working directory (a copied repository on a bare GPU
+// machine). Empty when none exists.
 std::string find_peer(const std::string& given) {
   if (!given.empty()) return given;
-  for (const char* p : {"shared/peer/sppnet_torch.py", "../shared/peer/sppnet_torch.py"})
+  if (const char* env = std::getenv("SPPNET_TORCH_REFERENCE"); env && *env) return env;
+  for (const std::string& p : {std::string(SPPNET_SCRIPTS_DIR) + "/torch_reference.py",
+                               std::string("scripts/torch_reference.py")})
     if (std::filesystem::exists(p)) return p;
   return {};
 }
@@ -53,7 +59,9 @@ std::string find_peer(const std::string& given) {
 nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
   if (infer_only) o.batch = 2, o.steps = 1;
   std::string script = find_peer(o.peer);
-  if (script.empty()) return {{"error", "peer script shared/peer/sppnet_torch.py not found (give --peer PATH)"}};
+  if (script.empty())
+    return {{"error", "PyTorch reference scripts/torch_reference.py not found (give --peer PATH or set "
+                      "SPPNET_TORCH_REFERENCE)"}};
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   std::string cmd = "/usr/bin/python3 '" + script + "' --grid " + std::to_string(o.grid) + " --batch " +
                     std::to_string(o.batch) + " --threads " + std::to_string(threads) + " --steps " +

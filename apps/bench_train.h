@@ -1,6 +1,6 @@
 #pragma once
 // `sppnet bench train` and `sppnet bench infer`: SPP-Net training throughput and single-view latency on the
-// device, with the PyTorch peer (shared/peer/sppnet_torch.py) measured in the same run for the ratio.
+// device, with the PyTorch reference (scripts/torch_reference.py) measured in the same run for the ratio.
 #include <cstdint>
 #include <string>
 
@@ -13,7 +13,7 @@ struct BenchTrainOptions {
   double fill = 1.0;     // fraction of grid cells holding a feature (real views: 0.4–0.7)
   double width = 1.0;
   int steps = 5;         // timed steps (median), after one warm-up
-  std::string peer;      // path of sppnet_torch.py; empty: look in shared/peer and ../shared/peer
+  std::string peer;      // path of torch_reference.py; empty: $SPPNET_TORCH_REFERENCE, then scripts/
   bool no_peer = false;
 };
 

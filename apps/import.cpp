@@ -1,12 +1,14 @@
 #include "apps/import.h"
 
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 
 #include "apps/bad_input.h"
 #include "apps/import_pipeline.h"
+#include "apps/import_target.h"
 #include "apps/sift_options.h"
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
@@ -26,6 +28,7 @@ namespace {
 struct SourceArgs {
   std::string source, images, test_list, database, model;
   ImportOptions options;
+  bool force = false;  // replace a workspace even if it holds models, reports or synthetic views
 };
 
 CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, SourceArgs& a,
@@ -34,10 +37,20 @@ CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, 
   cmd->add_option("source", a.source, source_help)->required();
   cmd->add_option("-o,--output", a.options.output, "workspace folder to create (replaced if it is a workspace)")
       ->required();
+  cmd->add_flag("--force", a.force, "replace the workspace even if it holds models/, reports/ or synth.views");
   cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, a.options.sift, "SIFT features kept per image (0: all)");
   return cmd;
+}
+
+// The verb's callback: the target checked (and leftovers of killed imports cleaned) before any source is read.
+template <typename Import>
+std::function<void()> checked_import(const SourceArgs* a, Import import) {
+  return as_bad_input<synth::FormatError>([a, import] {
+    prepare_import_target(a->options.output, a->force);
+    import(*a);
+  });
 }
 
 std::string scene_name(const std::string& path) {
@@ -133,7 +146,7 @@ void add_import_commands(CLI::App& app) {
                                 "the .nvm file");
   n->add_option("--images", nvm->images, "folder the NVM image names are relative to")->required();
   n->add_option("--test-list", nvm->test_list, "file naming the test images, one per line (default: none)");
-  n->callback(as_bad_input<synth::FormatError>([nvm] { import_nvm(*nvm); }));
+  n->callback(checked_import(nvm, import_nvm));
 
   auto* colmap = new SourceArgs;
   CLI::App* c = add_import_verb(import, "colmap", "a COLMAP sparse model (text or binary) and its images", *colmap,
@@ -141,20 +154,20 @@ void add_import_commands(CLI::App& app) {
   c->add_option("--images", colmap->images, "folder the COLMAP image names are relative to")->required();
   c->add_option("--test-list", colmap->test_list, "file naming the test images, one per line (default: none)");
   c->add_option("--database", colmap->database, "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction)");
-  c->callback(as_bad_input<synth::FormatError>([colmap] { import_colmap(*colmap); }));
+  c->callback(checked_import(colmap, import_colmap));
 
   auto* cambridge = new SourceArgs;
   CLI::App* k = add_import_verb(import, "cambridge",
                                 "a Cambridge Landmarks scene: reconstruction.nvm, dataset_train/test.txt, seq*/ frames",
                                 *cambridge, "the scene folder");
-  k->callback(as_bad_input<synth::FormatError>([cambridge] { import_cambridge(*cambridge); }));
+  k->callback(checked_import(cambridge, import_cambridge));
 
   auto* seven = new SourceArgs;
   CLI::App* s = add_import_verb(import, "7scenes",
                                 "a 7-Scenes scene: TrainSplit/TestSplit.txt, seq-XX/ frames and pose files, a COLMAP model",
                                 *seven, "the scene folder");
   s->add_option("--model", seven->model, "COLMAP model folder (text or binary): the map and the intrinsics")->required();
-  s->callback(as_bad_input<synth::FormatError>([seven] { import_seven_scenes(*seven); }));
+  s->callback(checked_import(seven, import_seven_scenes));
 }
 
 void add_info_command(CLI::App& app) {

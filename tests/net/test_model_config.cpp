@@ -9,7 +9,7 @@ namespace {
 
 TEST(ModelConfig, PaperNetworkHasThePeersParameterCount) {
   ModelConfig c;
-  EXPECT_EQ(parameter_count(c), 3055569);  // ../shared/peer/sppnet_torch.py counts 3,055,569
+  EXPECT_EQ(parameter_count(c), 3055569);  // scripts/torch_reference.py counts 3,055,569
   EXPECT_EQ(pooled_features(c), 1536);
   c.grid = 32;  // the grid changes activations, not parameters
   EXPECT_EQ(parameter_count(c), 3055569);
