@@ -9,7 +9,7 @@ sppnet_gtest(test_elementwise test_elementwise.cpp LIBS sppnet_net)
 sppnet_gtest(test_spp_pool test_spp_pool.cpp LIBS sppnet_net)
 sppnet_gtest(test_batchnorm test_batchnorm.cpp LIBS sppnet_net)
 sppnet_gtest(test_pose_loss test_pose_loss.cpp LIBS sppnet_net)
-sppnet_gtest(test_network test_network.cpp LIBS sppnet_net)
+sppnet_gtest(test_network test_network.cpp ${PROJECT_SOURCE_DIR}/net/reference/network_reference.cpp LIBS sppnet_net)
 # The whole network against its double-precision reference (test code, so it stays out of the engine) and the
 # PyTorch fixture in fixtures/.
 sppnet_gtest(test_network_reference test_network_reference.cpp ${PROJECT_SOURCE_DIR}/net/reference/network_reference.cpp
@@ -20,3 +20,4 @@ sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
 sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
 sppnet_gtest(test_checkpoint test_checkpoint.cpp LIBS sppnet_net ZLIB::ZLIB)
 sppnet_gtest(test_trainer test_trainer.cpp LIBS sppnet_net)
+sppnet_gtest(test_trainer_axes test_trainer_axes.cpp LIBS sppnet_net)

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "net/network.h"
+#include "net/reference/network_reference.h"
 #include "tests/support/random.h"
 #include "tests/support/vulkan_test.h"
 
@@ -117,11 +118,12 @@ double max_relative_difference(const std::vector<float>& a, const std::vector<fl
 }
 
 // Max |a − b| over [from, from + n), relative to the largest |b| there.
-double group_difference(const std::vector<float>& a, const std::vector<float>& b, uint32_t from, uint32_t n) {
+template <class B>  // float (another network) or double (the reference)
+double group_difference(const std::vector<float>& a, const std::vector<B>& b, uint32_t from, uint32_t n) {
   double num = 0, den = 1e-30;
   for (uint32_t i = from; i < from + n; ++i) {
-    num = std::max(num, double(std::fabs(a[i] - b[i])));
-    den = std::max(den, double(std::fabs(b[i])));
+    num = std::max(num, std::fabs(double(a[i]) - double(b[i])));
+    den = std::max(den, std::fabs(double(b[i])));
   }
   return num / den;
 }
@@ -131,37 +133,43 @@ double group_difference(const std::vector<float>& a, const std::vector<float>& b
 // all-empty and all-filled views and a nearly empty batch included — so that each batch has its own row plan and
 // recording, with the batch split in parts.
 //
-// Weights, γ and the fc layers agree to 5e-4 (relative to each group's largest gradient). Per-cell biases and β
-// are ill-conditioned: a bias before batch norm gets Σ over rows of gradients that nearly cancel, and β's gradient
-// is that sum through the next weights. Where most cells are empty, the shared row holds the sum of thousands of
-// cells' gradients in one float and the cancellation costs more bits than the dense computation's per-row sums.
-// Their tolerance is 5e-4 at realistic fill and 2e-2 for the nearly empty batch — for biases at least 5× the
-// dense computation's own noise when the batch split (hence the summation order of the bias gradient) changes.
+// Weights, γ and the fc layers agree with the dense computation to 5e-4 (relative to each group's largest
+// gradient). Per-cell biases and β are ill-conditioned: a bias before batch norm gets Σ over rows of gradients
+// that nearly cancel, and β's gradient is that sum through the next weights. There the dense computation is the
+// less accurate one (it adds the thousands of empty cells' identical terms one by one, 7e-2 off in the nearly empty
+// batch, while skipping weights one shared row), so these groups are compared with the double-precision reference
+// (net/reference/network_reference.h) instead, with fixed bounds: 5e-5 at realistic fill (4.5e-6 measured, as in
+// test_network_reference.cpp) and 1e-3 for the nearly empty batch, where ~1,250 empty cells and ~26 filled ones
+// cancel to a remainder far smaller than their terms (3.5e-4 measured).
 TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
-  net::NetworkOptions skip = tiny(5), dense = tiny(5), reordered = tiny(5);
+  net::NetworkOptions skip = tiny(5), dense = tiny(5);
   skip.max_part_views = dense.max_part_views = 2;  // parts of 2, 2 and 1 views
-  reordered.max_part_views = 1;
-  dense.skip_empty_cells = reordered.skip_empty_cells = false;
-  net::Network a(ctx, skip), b(ctx, dense), c(ctx, reordered);
+  dense.skip_empty_cells = false;
+  net::Network a(ctx, skip), b(ctx, dense);
   const std::vector<std::vector<float>> fills = {
       {0.6f, 0.4f, 0.5f, 0.7f, 0.3f}, {0.f, 1.f, 0.2f, 0.9f, 0.5f}, {1.f, 1.f, 1.f, 1.f, 1.f}, {0.f, 0.f, 0.f, 0.f, 0.1f}};
-  const double ill_conditioned_tolerance[] = {5e-4, 5e-4, 5e-4, 2e-2};
+  const double ill_conditioned_bound[] = {5e-5, 5e-5, 5e-5, 1e-3};
   const net::ParameterLayout& L = b.layout();
   std::vector<std::vector<uint32_t>> plans;
   for (size_t i = 0; i < fills.size(); ++i) {
     SCOPED_TRACE("batch " + std::to_string(i));
     Batch batch = random_batch(5, 16, 40 + uint32_t(i), fills[i]);
     const net::NetworkState start = b.download_state();
-    for (net::Network* n : {&a, &b, &c}) {
+    for (net::Network* n : {&a, &b}) {
       n->upload_state(start);
       n->upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
       n->set_step(uint32_t(i) + 1, 1e-3f);
       n->recording(net::Network::Pass::TrainStep).run();
     }
+    net::reference::NetworkReferenceSettings rs;
+    rs.config = skip.config, rs.batch = skip.batch, rs.seed = skip.seed, rs.step = uint32_t(i) + 1;
+    rs.dropout = skip.dropout;
+    const std::vector<double> w(start.params.begin(), start.params.end());
+    const std::vector<double> truth = net::reference::network_reference(rs, w, batch.cells, batch.t, batch.q).gradients;
     plans.push_back(a.row_plan());
     EXPECT_EQ(b.row_plan(), (std::vector<uint32_t>{512, 512, 256}));
     EXPECT_NEAR(a.download_loss().loss, b.download_loss().loss, 1e-5 * std::fabs(b.download_loss().loss));
-    const auto ga = a.download_gradients(), gb = b.download_gradients(), gc = c.download_gradients();
+    const auto ga = a.download_gradients(), gb = b.download_gradients();
     for (const net::LayerParams& l : L.layers) {
       SCOPED_TRACE(l.shape.name);
       EXPECT_LE(group_difference(ga, gb, l.weight, uint32_t(l.shape.out) * l.ld_in), 5e-4) << "W";
@@ -170,11 +178,8 @@ TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
         continue;
       }
       EXPECT_LE(group_difference(ga, gb, l.gamma, uint32_t(l.shape.out)), 5e-4) << "γ";
-      for (auto [name, at] : {std::pair{"b", l.bias}, std::pair{"β", l.beta}}) {
-        const double noise = group_difference(gc, gb, at, uint32_t(l.shape.out));
-        EXPECT_LE(group_difference(ga, gb, at, uint32_t(l.shape.out)), std::max(ill_conditioned_tolerance[i], 5 * noise))
-            << name;
-      }
+      for (auto [name, at] : {std::pair{"b", l.bias}, std::pair{"β", l.beta}})
+        EXPECT_LE(group_difference(ga, truth, at, uint32_t(l.shape.out)), ill_conditioned_bound[i]) << name;
     }
     EXPECT_LE(group_difference(ga, gb, L.log_vars, 2), 1e-5) << "s_T, s_q";
     const net::NetworkState sa = a.download_state(), sb = b.download_state();
