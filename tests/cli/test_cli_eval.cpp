@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../apps/pnp_test_scene.h"
 #include "cli_workspace.h"
 #include "synth/workspace.h"
 
@@ -194,6 +195,53 @@ TEST_F(CliEval, SeveralModelsAndTheBaseline) {
   EXPECT_NE(t.output.find("counted with infinite errors"), std::string::npos) << t.output;
   EXPECT_NE(t.output.find("per-frame errors: " + dir.file("ws/reports/eval.csv")), std::string::npos)
       << "a lone model keeps the default CSV: " << t.output;
+}
+
+// A workspace of a synthetic map whose test poses are known: the baseline recovers one view within a centimetre and
+// counts the other (clutter only) as a failure with infinite errors, which the statistics and the JSON carry.
+TEST_F(CliEval, BaselineRecoversKnownPosesAndCountsFailures) {
+  test::PnpScene scene(300);
+  synth::Workspace w;
+  w.scene.name = "synthetic";
+  w.scene.kind = synth::SceneKind::indoor;
+  w.scene.grid = 16;
+  w.scene.intrinsics = test::camera();
+  w.scene.source = "test";
+  w.map = scene.map;
+  const synth::Pose truth = test::pose(15, 3, {0.8, 0.2, -0.4});
+  w.test.push_back(scene.test_view(truth, 2, 0.25, 40, 20));
+  w.test.back().name = "seen.png";
+  w.test.push_back(scene.test_view(test::pose(0, 0, {0, 0, 0}), 1000, 0, 150, 0));
+  w.test.back().name = "clutter.png";
+  synth::write_workspace(dir.file("ws"), w);
+  train();
+  const RunResult r = sppnet("eval " + ws() + " --baseline pnp --json");
+  ASSERT_NO_FATAL_FAILURE(expect_ran_with_model(r));
+  const nlohmann::json doc = document(r);
+  ASSERT_TRUE(doc.is_object()) << r.output;
+  const nlohmann::json& p = doc["baseline"];
+  EXPECT_EQ(p["localized"], 1) << p.dump(2);
+  EXPECT_EQ(p["failures"], 1);
+  EXPECT_TRUE(p["median_m"].is_null()) << "the mean of a finite error and +inf";
+  EXPECT_TRUE(p["mean_deg"].is_null());
+  EXPECT_EQ(p["acc"]["0.25m_2deg"], 0.5);
+
+  const Table csv = read_csv(dir.file("ws/reports/eval_pnp.csv"));
+  ASSERT_EQ(csv.size(), 3u);
+  ASSERT_EQ(csv[1].size(), 20u);
+  EXPECT_EQ(csv[1][0], "seen.png");
+  EXPECT_EQ(csv[1][17], "1");
+  EXPECT_LT(std::stod(csv[1][15]), 0.01) << "position error of the recovered pose";
+  EXPECT_LT(std::stod(csv[1][16]), 0.1) << "rotation error";
+  const Eigen::Vector3d estimate(std::stod(csv[1][8]), std::stod(csv[1][9]), std::stod(csv[1][10]));
+  EXPECT_NEAR((estimate - truth.c).norm(), std::stod(csv[1][15]), 1e-12);
+  EXPECT_GE(std::stoi(csv[1][19]), 100);
+  EXPECT_GE(std::stoi(csv[1][18]), std::stoi(csv[1][19]));
+  EXPECT_EQ(csv[2][0], "clutter.png");
+  EXPECT_EQ(csv[2][17], "0");
+  EXPECT_EQ(csv[2][15], "inf");
+  EXPECT_EQ(csv[2][8], "") << "no estimate";
+  EXPECT_LT(std::stoi(csv[2][18]), 12);
 }
 
 TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
