@@ -11,3 +11,9 @@ sppnet_gtest(test_synth_seven_scenes test_seven_scenes.cpp colmap_writer.cpp LIB
 sppnet_gtest(test_synth_view_lookup test_view_lookup.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_synthesis test_synthesis_poses.cpp test_synthesis_views.cpp test_synthesis_store.cpp
   LIBS sppnet_synthesis)
+# Map building from known poses: pairs, matching (against OpenCV's brute force), epipolar checks, tracks,
+# triangulation and the whole mapper on known geometry.
+sppnet_gtest(test_synth_mapping_geometry test_mapping_geometry.cpp LIBS sppnet_synth_mapping)
+sppnet_gtest(test_synth_mapping_matching test_mapping_matching.cpp LIBS sppnet_synth_mapping sppnet_synth_features)
+sppnet_gtest(test_synth_mapping_tracks test_mapping_tracks.cpp LIBS sppnet_synth_mapping)
+sppnet_gtest(test_synth_mapping_triangulation test_mapping_triangulation.cpp LIBS sppnet_synth_mapping)
