@@ -6,3 +6,6 @@ sppnet_gtest(test_contribution_plot test_contribution_plot.cpp LIBS sppnet_contr
 
 # The geometric baseline: descriptor matching and PnP on a synthetic map with known poses (OpenCV, no Vulkan).
 sppnet_gtest(test_pnp_baseline test_pnp_baseline.cpp LIBS sppnet_pnp_baseline)
+
+# Leftovers of killed runs: which names are whose, and that only those of gone processes are removed.
+sppnet_gtest(test_stale_files test_stale_files.cpp LIBS sppnet_stale_files)

@@ -25,6 +25,11 @@ sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../synth/colma
   LIBS sppnet_synth_features SQLite::SQLite3)
 target_compile_definitions(test_cli_import PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import sppnet)
+# Import's target folder: re-imports that would delete work, `-o .`, leftovers of killed imports.
+sppnet_gtest(test_cli_import_target test_cli_import_target.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features)
+target_compile_definitions(test_cli_import_target PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_import_target sppnet)
 
 # Train: a gtest that imports the tiny dataset and trains on it.
 sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
