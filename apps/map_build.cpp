@@ -201,7 +201,8 @@ void print_summary(const MapOptions& options, const synth::Workspace& ws, const 
   std::printf("mean track length: %.2f\n", s.mean_track_length);
   std::printf("median reprojection error: %.3f px\n", s.median_reprojection_px);
   std::printf("list vs model poses: largest gap %.3g units, %.3g deg\n", gap.position, gap.rotation_deg);
-  std::printf("time: %.1f s\n", s.seconds);
+  std::printf("time: %.1f s (SIFT %.1f s, matching %.1f s, tracks and triangulation %.1f s)\n", s.seconds,
+              s.sift_seconds, s.matching_seconds, s.triangulation_seconds);
 }
 
 }  // namespace
@@ -225,10 +226,12 @@ MapSummary build_map(const MapOptions& options) {
   check_images(dir, all);
 
   const auto image_path = [&dir](const synth::View& v) { return (dir / v.name).string(); };
+  const auto sift_start = std::chrono::steady_clock::now();
   std::vector<std::vector<synth::Keypoint>> keypoints = synth::extract_sift_for_views(
       all, image_path, options.sift, options.print ? progress_bar("SIFT") : synth::ProgressFn{});
   for (std::size_t i = 0; i < in.train.size(); ++i) in.train[i].keypoints = std::move(keypoints[i]);
   for (std::size_t i = 0; i < in.test.size(); ++i) in.test[i].keypoints = std::move(keypoints[in.train.size() + i]);
+  const double sift_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sift_start).count();
 
   synth::mapping::MapperOptions mapper;
   mapper.pairs.neighbours = options.neighbours;
@@ -269,6 +272,9 @@ MapSummary build_map(const MapOptions& options) {
   s.observations = counts.observations;
   s.mean_track_length = counts.mean_track_length;
   s.median_reprojection_px = counts.median_reprojection_px;
+  s.sift_seconds = sift_seconds;
+  s.matching_seconds = counts.matching_seconds;
+  s.triangulation_seconds = counts.triangulation_seconds;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (options.print) print_summary(options, ws, s, in.gap);
   return s;

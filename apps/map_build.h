@@ -39,6 +39,7 @@ struct MapSummary {
   double mean_track_length = 0;
   double median_reprojection_px = 0;
   double seconds = 0;  // wall time of the whole build
+  double sift_seconds = 0, matching_seconds = 0, triangulation_seconds = 0;  // of its stages
 };
 
 // Builds and writes the workspace; FormatError / std::invalid_argument on bad input, with nothing written.

@@ -1,6 +1,7 @@
 #include "synth/mapping/known_pose_mapper.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "synth/mapping/parallel_for.h"
 #include "synth/mapping/tracks.h"
@@ -55,7 +56,10 @@ Map map_known_poses(std::vector<View> views, const MapperOptions& options, Mappe
   const std::vector<ImagePair> pairs = select_pairs(poses, options.pairs);
   counts.pairs = pairs.size();
 
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
   const std::vector<PairMatches> matches = match_pairs(views, pairs, options, counts, matching_progress);
+  const auto matched = Clock::now();
   std::vector<std::size_t> sizes;
   sizes.reserve(views.size());
   for (const View& v : views) sizes.push_back(v.keypoints.size());
@@ -67,6 +71,9 @@ Map map_known_poses(std::vector<View> views, const MapperOptions& options, Mappe
   std::vector<TriangulationResult> results(tracks.size());
   parallel_for(tracks.size(), options.threads,
                [&](std::size_t t) { results[t] = triangulate_track(views, tracks[t], options.triangulation); });
+
+  counts.matching_seconds = std::chrono::duration<double>(matched - start).count();
+  counts.triangulation_seconds = std::chrono::duration<double>(Clock::now() - matched).count();
 
   Map map;
   std::vector<double> errors;

@@ -31,6 +31,7 @@ struct MapperCounts {
   std::size_t rejected_few_views = 0, rejected_small_angle = 0;  // tracks that gave no point
   double mean_track_length = 0;       // observations per point
   double median_reprojection_px = 0;  // over every kept observation
+  double matching_seconds = 0, triangulation_seconds = 0;  // wall time (tracks count as triangulation)
 };
 
 // Called with (done, total) as pairs are matched; calls are serialised.

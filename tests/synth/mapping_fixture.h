@@ -2,6 +2,7 @@
 // Known geometry for the mapping tests: cameras looking at a cloud of points, their exact projections, and
 // descriptors that are unique per point (with a little per-view noise), so every piece can be checked against
 // the truth it should recover.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <random>
