@@ -58,12 +58,34 @@ Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_
     throw std::length_error("buffer '" + name_ + "' needs " + std::to_string(bytes) + " bytes, over the " +
                             std::to_string(ctx.info().max_storage_buffer_range) +
                             "-byte maxStorageBufferRange of '" + ctx.info().name + "': use a smaller batch");
-  const VkMemoryPropertyFlags host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  // Device-local is required; host-visible too only where a device-local type offers it.
-  RawBuffer raw = make_buffer(ctx, (bytes + kTexel - 1) / kTexel * kTexel, kUsage, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, host);
-  buffer_ = raw.buffer;
-  memory_ = raw.memory;
-  if ((raw.flags & host) == host && !ctx.force_staging()) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+  VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bci.size = (bytes + kTexel - 1) / kTexel * kTexel;
+  bci.usage = kUsage;
+  bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  check(vkCreateBuffer(ctx.device(), &bci, nullptr, &buffer_), "vkCreateBuffer");
+  try {
+    VkMemoryRequirements req{};
+    vkGetBufferMemoryRequirements(ctx.device(), buffer_, &req);
+    // Device-local memory on the device's main heap, mapped only where that memory is host-visible
+    // (Context::buffer_memory); its budget is checked before the driver is asked.
+    const BufferMemory choice = ctx.buffer_memory(req.memoryTypeBits);
+    const std::string what = "buffer '" + name_ + "'";
+    ctx.reserve_memory(choice.type, req.size, what);
+    memory_type_ = choice.type;
+    held_ = req.size;
+    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = choice.type;
+    const VkResult r = vkAllocateMemory(ctx.device(), &mai, nullptr, &memory_);
+    if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
+      throw ctx.memory_refused(choice.type, req.size, what, r);
+    check(r, "vkAllocateMemory");
+    check(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0), "vkBindBufferMemory");
+    if (choice.mapped) check(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+  } catch (...) {
+    release();
+    throw;
+  }
 }
 
 Buffer::~Buffer() { release(); }
@@ -92,9 +114,11 @@ void Buffer::release() {
   if (mapped_) vkUnmapMemory(ctx_->device(), memory_);
   RawBuffer raw{buffer_, memory_, 0};
   destroy(*ctx_, raw);
+  if (held_) ctx_->release_memory(memory_type_, held_);
   buffer_ = VK_NULL_HANDLE;
   memory_ = VK_NULL_HANDLE;
   mapped_ = nullptr;
+  held_ = 0;
 }
 
 Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
@@ -109,6 +133,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
     mapped_ = std::exchange(o.mapped_, nullptr);
     view_ = std::exchange(o.view_, VK_NULL_HANDLE);
+    memory_type_ = o.memory_type_;
+    held_ = std::exchange(o.held_, 0);
   }
   return *this;
 }

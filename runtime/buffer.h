@@ -1,7 +1,10 @@
 #pragma once
-// A storage buffer. Where the device has memory that is both device-local and host-visible (lavapipe, unified
-// memory, resizable BAR) it is mapped once and read and written directly; elsewhere it lives in device-local memory
-// and uploads/downloads go through a temporary staging buffer.
+// A storage buffer in device-local memory on the device's main heap. Where that memory is also host-visible
+// (lavapipe, unified memory, resizable BAR) it is mapped once and read and written directly; elsewhere (a discrete
+// GPU whose only host-visible device-local memory is the small BAR window), and whenever staging is forced
+// ($SPPNET_FORCE_STAGING=1), uploads and downloads go through a temporary staging buffer. Its size is checked
+// against the heap's budget before allocating (Context::reserve_memory): too large a batch fails with a
+// DeviceMemoryExhausted naming the buffer, the size asked for and the budget.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -55,6 +58,8 @@ class Buffer {
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
   void* mapped_ = nullptr;
   mutable VkBufferView view_ = VK_NULL_HANDLE;
+  uint32_t memory_type_ = 0;
+  uint64_t held_ = 0;  // bytes counted against the context's budget (Context::reserve_memory)
 };
 
 }  // namespace sppnet::rt

@@ -1,6 +1,9 @@
 #include "runtime/context.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,6 +22,37 @@ const char* install_advice() {
 bool env_flag(const char* name) {
   const char* v = std::getenv(name);
   return v && *v && std::strcmp(v, "0") != 0;
+}
+
+// $SPPNET_MEMORY_BUDGET: bytes, optionally with a binary K, M or G suffix; unset or empty: 0 (no cap).
+uint64_t env_bytes(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return 0;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long n = std::strtoull(v, &end, 10);
+  uint64_t unit = 1;
+  if (*end == 'K' || *end == 'k') unit = 1ull << 10, ++end;
+  else if (*end == 'M' || *end == 'm') unit = 1ull << 20, ++end;
+  else if (*end == 'G' || *end == 'g') unit = 1ull << 30, ++end;
+  if (end == v || *end != '\0' || errno == ERANGE || !std::isdigit(static_cast<unsigned char>(v[0])) || n == 0 || n > UINT64_MAX / unit)
+    throw std::invalid_argument(std::string(name) + "='" + v +
+                                "': expected a positive number of bytes, optionally with K, M or G (e.g. 512M)");
+  return uint64_t(n) * unit;
+}
+
+std::string mib(uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", double(bytes) / double(1 << 20));
+  return text;
+}
+
+bool has_device_extension(VkPhysicalDevice pd, const char* name) {
+  uint32_t n = 0;
+  check(vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, nullptr), "vkEnumerateDeviceExtensionProperties");
+  std::vector<VkExtensionProperties> ext(n);
+  check(vkEnumerateDeviceExtensionProperties(pd, nullptr, &n, ext.data()), "vkEnumerateDeviceExtensionProperties");
+  return std::any_of(ext.begin(), ext.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
 bool has_layer(const char* name) {
@@ -167,7 +201,8 @@ std::vector<DeviceInfo> Context::list_devices() {
 Context::Context(const ContextOptions& options)
     : validation_(options.validation || env_flag("SPPNET_VALIDATION")),
       profile_(options.profile || env_flag("SPPNET_PROFILE")),
-      force_staging_(options.force_staging) {
+      force_staging_(options.force_staging || env_flag("SPPNET_FORCE_STAGING")),
+      memory_cap_(options.memory_budget ? options.memory_budget : env_bytes("SPPNET_MEMORY_BUDGET")) {
   load_vulkan_loader();
   if (validation_ && !has_layer(kValidationLayer))
     throw VulkanUnavailable(
@@ -195,6 +230,7 @@ Context::Context(const ContextOptions& options)
     physical_ = devices[chosen];
     info_ = infos[chosen];
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    heap_held_.assign(memory_.memoryHeapCount, 0);
 
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
@@ -219,6 +255,15 @@ Context::Context(const ContextOptions& options)
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;
+    // The driver's memory budget, where it reports one (GPUs do; lavapipe does not).
+    const char* budget_extension = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
+    get_memory_properties2_ = reinterpret_cast<PFN_vkGetPhysicalDeviceMemoryProperties2>(
+        vkGetInstanceProcAddr(instance_, "vkGetPhysicalDeviceMemoryProperties2"));
+    memory_budget_ext_ = get_memory_properties2_ && has_device_extension(physical_, budget_extension);
+    if (memory_budget_ext_) {
+      dci.enabledExtensionCount = 1;
+      dci.ppEnabledExtensionNames = &budget_extension;
+    }
     check(vkCreateDevice(physical_, &dci, nullptr, &device_), "vkCreateDevice");
     vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 
@@ -276,6 +321,96 @@ uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required
   }
   if (!fallback) throw VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY, "finding a memory type on '" + info_.name + "'");
   return *fallback;
+}
+
+BufferMemory choose_buffer_memory(const VkPhysicalDeviceMemoryProperties& memory, uint32_t type_bits,
+                                  bool force_staging) {
+  const VkMemoryPropertyFlags local = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT,
+                              mappable = local | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                         VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  auto allowed = [&](uint32_t i, VkMemoryPropertyFlags flags) {
+    return (type_bits & (1u << i)) && (memory.memoryTypes[i].propertyFlags & flags) == flags;
+  };
+  // The largest device-local heap that an allowed type uses: where the device keeps the bulk of its memory.
+  std::optional<uint32_t> main_heap;
+  for (uint32_t i = 0; i < memory.memoryTypeCount; ++i) {
+    const uint32_t h = memory.memoryTypes[i].heapIndex;
+    if (allowed(i, local) && (!main_heap || memory.memoryHeaps[h].size > memory.memoryHeaps[*main_heap].size))
+      main_heap = h;
+  }
+  if (!main_heap)
+    throw VulkanError(VK_ERROR_OUT_OF_DEVICE_MEMORY, "finding a device-local memory type for a storage buffer");
+  auto on_main = [&](uint32_t i) { return memory.memoryTypes[i].heapIndex == *main_heap; };
+  if (!force_staging)
+    for (uint32_t i = 0; i < memory.memoryTypeCount; ++i)
+      if (allowed(i, mappable) && on_main(i)) return {i, true};
+  // Staged: a type the host cannot see where there is one (keeps any host-visible window free for staging).
+  std::optional<uint32_t> visible;
+  for (uint32_t i = 0; i < memory.memoryTypeCount; ++i) {
+    if (!allowed(i, local) || !on_main(i)) continue;
+    if (!(memory.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)) return {i, false};
+    if (!visible) visible = i;
+  }
+  return {*visible, false};
+}
+
+HeapBudget Context::heap_budget(uint32_t heap) const {
+  HeapBudget b;
+  b.heap = heap;
+  b.size = memory_.memoryHeaps[heap].size;
+  {
+    std::lock_guard<std::mutex> lock(memory_mutex_);
+    b.used = heap_held_[heap];
+  }
+  if (memory_budget_ext_) {
+    VkPhysicalDeviceMemoryBudgetPropertiesEXT budget{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_BUDGET_PROPERTIES_EXT};
+    VkPhysicalDeviceMemoryProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_PROPERTIES_2};
+    props.pNext = &budget;
+    get_memory_properties2_(physical_, &props);
+    b.budget = budget.heapBudget[heap];
+    b.used = std::max(b.used, uint64_t(budget.heapUsage[heap]));
+    b.source = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
+  }
+  if (memory_cap_ && (!b.budget || memory_cap_ < b.budget)) {
+    b.budget = memory_cap_;
+    b.source = "SPPNET_MEMORY_BUDGET";
+  }
+  return b;
+}
+
+void Context::reserve_memory(uint32_t type, uint64_t bytes, const std::string& what) {
+  const uint32_t heap = memory_.memoryTypes[type].heapIndex;
+  const HeapBudget b = heap_budget(heap);
+  const std::string asked = what + " needs " + std::to_string(bytes) + " bytes (" + mib(bytes) + ") of device memory";
+  const std::string advice = ": use a smaller batch or width";
+  if (b.budget) {
+    const uint64_t left = b.budget - std::min(b.used, b.budget);
+    if (bytes > left)
+      throw DeviceMemoryExhausted(asked + ", but heap " + std::to_string(heap) + " of '" + info_.name + "' has " +
+                                  mib(left) + " left of its " + mib(b.budget) + " budget (" + b.source + ", " +
+                                  mib(b.used) + " in use)" + advice);
+  } else if (bytes > b.size) {
+    throw DeviceMemoryExhausted(asked + ", more than the whole " + mib(b.size) + " heap " + std::to_string(heap) +
+                                " of '" + info_.name + "'" + advice);
+  }
+  std::lock_guard<std::mutex> lock(memory_mutex_);
+  heap_held_[heap] += bytes;
+}
+
+void Context::release_memory(uint32_t type, uint64_t bytes) {
+  std::lock_guard<std::mutex> lock(memory_mutex_);
+  uint64_t& held = heap_held_[memory_.memoryTypes[type].heapIndex];
+  held -= std::min(held, bytes);
+}
+
+DeviceMemoryExhausted Context::memory_refused(uint32_t type, uint64_t bytes, const std::string& what,
+                                              VkResult result) const {
+  const HeapBudget b = heap_budget(memory_.memoryTypes[type].heapIndex);
+  std::string budget = b.budget ? ", budget " + mib(b.budget) + " (" + b.source + ")" : std::string();
+  return DeviceMemoryExhausted(what + " needs " + std::to_string(bytes) + " bytes (" + mib(bytes) +
+                               ") of device memory, which '" + info_.name + "' refused (" + result_name(result) +
+                               ") with " + mib(b.used) + " of its " + mib(b.size) + " heap " + std::to_string(b.heap) +
+                               " in use" + budget + ": use a smaller batch or width");
 }
 
 void Context::submit_and_wait(VkCommandBuffer cmd) const {

@@ -15,6 +15,11 @@ sppnet_gtest(test_network test_network.cpp ${PROJECT_SOURCE_DIR}/net/reference/n
 sppnet_gtest(test_network_reference test_network_reference.cpp ${PROJECT_SOURCE_DIR}/net/reference/network_reference.cpp
   LIBS sppnet_net nlohmann_json::nlohmann_json)
 target_compile_definitions(test_network_reference PRIVATE SPPNET_NET_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+# The same comparison through staging buffers, the path of a discrete GPU without resizable BAR (lavapipe maps).
+add_test(NAME NetworkMatchesReference.ThroughStagingBuffers
+  COMMAND test_network_reference --gtest_filter=NetworkMatchesReference.*)
+set_tests_properties(NetworkMatchesReference.ThroughStagingBuffers
+  PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1;SPPNET_FORCE_STAGING=1")
 sppnet_gtest(test_empty_cells test_empty_cells.cpp LIBS sppnet_net)
 sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
 sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
