@@ -47,8 +47,12 @@ target_link_libraries(sppnet_viz PUBLIC sppnet_contribution_plot sppnet_query sp
 add_library(sppnet_map STATIC map_build.cpp)
 target_link_libraries(sppnet_map PUBLIC sppnet_import sppnet_synth_mapping CLI11::CLI11 PRIVATE nlohmann_json::nlohmann_json)
 
+# Demo places (`sppnet scene render`): Embree ray casting of the assets' scenes (synth/render).
+add_library(sppnet_scene_render STATIC scene_render.cpp)
+target_link_libraries(sppnet_scene_render PUBLIC sppnet_render sppnet_stale_files CLI11::CLI11)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
+target_link_libraries(sppnet PRIVATE sppnet_scene_render sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

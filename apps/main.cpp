@@ -6,6 +6,7 @@
 #include "apps/import.h"
 #include "apps/localize.h"
 #include "apps/map_build.h"
+#include "apps/scene_render.h"
 #include "apps/selfcheck.h"
 #include "apps/train.h"
 #include "apps/viz.h"
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
   sppnet::apps::add_bench_commands(app);
   sppnet::apps::add_import_commands(app);
   sppnet::apps::add_info_command(app);
+  sppnet::apps::add_scene_command(app);
   sppnet::apps::add_map_command(app);
   sppnet::apps::add_train_command(app);
   sppnet::apps::add_eval_command(app);

@@ -17,3 +17,7 @@ sppnet_gtest(test_synth_mapping_geometry test_mapping_geometry.cpp LIBS sppnet_s
 sppnet_gtest(test_synth_mapping_matching test_mapping_matching.cpp LIBS sppnet_synth_mapping sppnet_synth_features)
 sppnet_gtest(test_synth_mapping_tracks test_mapping_tracks.cpp LIBS sppnet_synth_mapping)
 sppnet_gtest(test_synth_mapping_triangulation test_mapping_triangulation.cpp LIBS sppnet_synth_mapping)
+# The demo renderer (synth/render): geometry, rays, shading, textures, paths, written datasets.
+sppnet_gtest(test_synth_render_geometry test_render_geometry.cpp LIBS sppnet_render)
+sppnet_gtest(test_synth_render_dataset test_render_dataset.cpp LIBS sppnet_render sppnet_synth_features
+  nlohmann_json::nlohmann_json)

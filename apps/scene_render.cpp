@@ -1,0 +1,104 @@
+#include "apps/scene_render.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "apps/bad_input.h"
+#include "apps/stale_files.h"
+#include "synth/format_error.h"
+#include "synth/render/presets.h"
+#include "synth/render/render_scene.h"
+#include "synth/render/scene_description.h"
+
+namespace sppnet::apps {
+
+namespace {
+
+synth::render::SceneDescription load_description(const RenderOptions& o) {
+  if (o.scene_file.empty()) return synth::render::load_preset(o.preset);
+  std::ifstream in(o.scene_file, std::ios::binary);
+  if (!in) throw synth::FormatError::whole_file(o.scene_file, "a readable scene description", "no such file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return synth::render::parse_scene_description(text.str(), o.scene_file);
+}
+
+}  // namespace
+
+RenderSummary render_scene(const RenderOptions& o) {
+  if (o.output.empty()) throw std::invalid_argument("no output folder given: sppnet scene render --preset NAME -o DIR");
+  if (o.train < 0 || o.test < 0) throw std::invalid_argument("--train and --test take positive frame counts");
+  const synth::render::SceneDescription scene = load_description(o);
+  // A killed render leaves DIR.tmp-PID (hundreds of images) behind; clear those of dead processes.
+  {
+    const std::filesystem::path target = std::filesystem::path(o.output).lexically_normal();
+    const std::filesystem::path dir = target.filename().empty() ? target.parent_path() : target;
+    remove_stale_leftovers(dir.has_parent_path() ? dir.parent_path().string() : ".", dir.filename().string());
+  }
+  synth::render::RenderSettings s;
+  s.preset = o.scene_file.empty() ? o.preset : scene.name;
+  s.train_frames = o.train;
+  s.test_frames = o.test;
+  s.width = o.width;
+  s.height = o.height;
+  s.seed = o.seed;
+  s.threads = o.threads;
+  const int n_train = o.train > 0 ? o.train : scene.train_path.frames;
+  const int n_test = o.test > 0 ? o.test : scene.test_path.frames;
+  if (!o.quiet) {
+    std::printf("scene render: %s (%s) → %s: %d train + %d test frames, %d×%d, seed %llu\n", scene.name.c_str(),
+                scene.outdoor ? "outdoor" : "indoor", o.output.c_str(), n_train, n_test, o.width, o.height,
+                (unsigned long long)o.seed);
+    std::fflush(stdout);
+  }
+  const synth::render::FrameProgress progress = [&](const std::string& split, int done, int total) {
+    if (o.quiet || (done % 10 != 0 && done != total)) return;
+    std::printf("  %s %d/%d\n", split.c_str(), done, total);
+    std::fflush(stdout);
+  };
+  const synth::render::RenderReport r = synth::render::render_dataset(scene, s, o.output, progress);
+
+  RenderSummary out;
+  out.output = r.output;
+  out.kind = scene.outdoor ? "outdoor" : "indoor";
+  out.train = r.train;
+  out.test = r.test;
+  out.seconds = r.total_seconds;
+  out.texture_seconds = r.texture_seconds;
+  out.seconds_per_frame = r.render_seconds / std::max(1, r.train + r.test);
+  if (!o.quiet) {
+    std::printf("rendered %d train + %d test frames into %s in %.1f s (textures %.1f s, %.3f s per frame; "
+                "largest sky share %.0f%%)\n",
+                out.train, out.test, out.output.c_str(), out.seconds, out.texture_seconds, out.seconds_per_frame,
+                100 * r.max_sky_fraction);
+    std::printf("images: %s/images/{train,test}, COLMAP model: %s/sparse, lists: %s/dataset_{train,test}.txt\n",
+                out.output.c_str(), out.output.c_str(), out.output.c_str());
+  }
+  return out;
+}
+
+void add_scene_command(CLI::App& app) {
+  CLI::App* scene = app.add_subcommand("scene", "demo places rendered with known poses");
+  scene->require_subcommand(1);
+  auto* o = new RenderOptions;  // lives as long as the App (the process)
+  CLI::App* cmd = scene->add_subcommand(
+      "render", "render a demo place: training and off-path test frames, COLMAP model and pose lists");
+  std::string presets;
+  for (const std::string& p : synth::render::preset_names()) presets += (presets.empty() ? "" : "|") + p;
+  cmd->add_option("--preset", o->preset, "the place: " + presets)->capture_default_str();
+  cmd->add_option("--scene", o->scene_file, "a scene description JSON of one's own instead of a preset");
+  cmd->add_option("-o,--output", o->output, "the folder to write (refused if it holds anything but a render)")
+      ->required();
+  cmd->add_option("--train", o->train, "training frames (default: the place's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--test", o->test, "test frames (default: the place's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--width", o->width, "image width")->capture_default_str()->check(CLI::Range(8, 8192));
+  cmd->add_option("--height", o->height, "image height")->capture_default_str()->check(CLI::Range(8, 8192));
+  cmd->add_option("--seed", o->seed, "textures and path jitter")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "threads (0: every core)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->callback(as_bad_input<synth::FormatError>([o] { render_scene(*o); }));
+}
+
+}  // namespace sppnet::apps

@@ -1,0 +1,203 @@
+#include "synth/render/image_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+namespace sppnet::synth::render {
+
+namespace {
+
+int thread_count(int asked) {
+  if (asked > 0) return asked;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Runs f(i) for i in [0, n) on `threads` threads, handing out indices one at a time; rethrows the first error.
+template <typename F>
+void parallel_for(int n, int threads, F&& f) {
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  auto work = [&] {
+    for (int i; (i = next.fetch_add(1)) < n && !failed.load();) {
+      try {
+        f(i);
+      } catch (...) {
+        if (!failed.exchange(true)) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// Bilinear lookup at (s, t) ∈ [0, 1]² of one pyramid level; t = 1 is row 0.
+Eigen::Vector3f bilinear(const cv::Mat& m, float s, float t) {
+  const float x = std::clamp(s * m.cols - 0.5f, 0.f, float(m.cols - 1));
+  const float y = std::clamp((1 - t) * m.rows - 0.5f, 0.f, float(m.rows - 1));
+  const int x0 = int(x), y0 = int(y);
+  const int x1 = std::min(x0 + 1, m.cols - 1), y1 = std::min(y0 + 1, m.rows - 1);
+  const float fx = x - x0, fy = y - y0;
+  const cv::Vec3b* r0 = m.ptr<cv::Vec3b>(y0);
+  const cv::Vec3b* r1 = m.ptr<cv::Vec3b>(y1);
+  Eigen::Vector3f out;
+  for (int c = 0; c < 3; ++c) {
+    const float top = r0[x0][c] + fx * (r0[x1][c] - r0[x0][c]);
+    const float bottom = r1[x0][c] + fx * (r1[x1][c] - r1[x0][c]);
+    out[c] = (top + fy * (bottom - top)) * (1.f / 255.f);
+  }
+  return out;
+}
+
+// The texture at (s, t), from the pyramid level whose texels are about `footprint_m` metres.
+Eigen::Vector3f sample(const Texture& tex, float s, float t, float footprint_m) {
+  const float texels = footprint_m * float(tex.texels_per_metre);
+  const int level = texels <= 1 ? 0 : std::min(int(tex.levels.size()) - 1, int(std::floor(std::log2(texels) + 0.5f)));
+  return bilinear(tex.levels[std::size_t(level)], s, t);
+}
+
+}  // namespace
+
+uint64_t surface_seed(uint64_t seed, std::size_t index) {
+  // splitmix64 of (seed, index): nearby seeds and indices give unrelated streams.
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (index + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+Intrinsics demo_intrinsics(int width, int height) {
+  if (width < 8 || height < 8 || width > 8192 || height > 8192) {
+    throw std::invalid_argument("image size " + std::to_string(width) + "×" + std::to_string(height) +
+                                " is out of range (8 to 8192 pixels a side)");
+  }
+  Intrinsics K;
+  K.width = width;
+  K.height = height;
+  K.fx = K.fy = 525.0 * width / 640.0;
+  K.cx = width / 2.0;
+  K.cy = height / 2.0;
+  return K;
+}
+
+ImageRenderer::ImageRenderer(const SceneDescription& scene, uint64_t seed, int threads)
+    : scene_(scene), threads_(thread_count(threads)), caster_(scene.surfaces, threads) {
+  const auto start = std::chrono::steady_clock::now();
+  for (const Surface& f : scene_.surfaces) {
+    frames_.push_back({f.corner.cast<float>(), (f.u / f.u.squaredNorm()).cast<float>(),
+                       (f.v / f.v.squaredNorm()).cast<float>(), f.normal().cast<float>()});
+  }
+  textures_.resize(scene_.surfaces.size());
+  parallel_for(int(textures_.size()), threads_, [&](int i) {
+    textures_[std::size_t(i)] = make_texture(scene_.surfaces[std::size_t(i)], scene_.texel_size, surface_seed(seed, std::size_t(i)));
+  });
+  texture_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::size_t ImageRenderer::texel_count() const {
+  std::size_t n = 0;
+  for (const Texture& t : textures_) n += t.levels[0].total();
+  return n;
+}
+
+Eigen::Vector3f ImageRenderer::shade_pixel(const Eigen::Vector3f& origin, const Eigen::Vector3f dirs[4],
+                                           float pixel_angle, int& sky) const {
+  const bool all[4] = {true, true, true, true};
+  std::optional<RayHit> hits[4];
+  const Eigen::Vector3f origins[4] = {origin, origin, origin, origin};
+  caster_.intersect4(origins, dirs, all, hits);
+  const Light& L = scene_.light;
+  Eigen::Vector3f albedo[4], points[4], to_light[4];
+  float diffuse[4] = {0, 0, 0, 0}, far[4] = {0, 0, 0, 0};
+  bool shadow_ray[4] = {false, false, false, false};
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3f& dir = dirs[i];
+    if (!hits[i]) {
+      ++sky;
+      const float up = std::clamp(dir.z(), 0.f, 1.f);
+      sum += scene_.sky.horizon + (scene_.sky.zenith - scene_.sky.horizon) * std::sqrt(up);
+      continue;
+    }
+    const Frame& f = frames_[std::size_t(hits[i]->surface)];
+    const float d = hits[i]->distance;
+    const Eigen::Vector3f p = origin + d * dir;
+    const Eigen::Vector3f local = p - f.corner;
+    Eigen::Vector3f n = f.normal;
+    if (n.dot(dir) > 0) n = -n;  // two-sided: the side the ray sees
+    const float cos_view = std::max(0.05f, -n.dot(dir));
+    // The ray's footprint on the surface: between its short (d·θ) and long (d·θ/cos) axes.
+    const float footprint = d * pixel_angle / std::sqrt(cos_view);
+    albedo[i] = sample(textures_[std::size_t(hits[i]->surface)], local.dot(f.u_dual), local.dot(f.v_dual), footprint);
+    float light_distance = std::numeric_limits<float>::infinity();
+    if (L.is_sun) {
+      to_light[i] = L.direction.cast<float>();
+    } else {
+      to_light[i] = L.position.cast<float>() - p;
+      light_distance = to_light[i].norm();
+      to_light[i] /= std::max(light_distance, 1e-6f);
+    }
+    diffuse[i] = std::max(0.f, n.dot(to_light[i]));
+    const float eps = 1e-3f * std::max(1.f, d);
+    points[i] = p + eps * n;
+    far[i] = light_distance - eps;
+    shadow_ray[i] = diffuse[i] > 0 && L.shadows;
+  }
+  if (shadow_ray[0] || shadow_ray[1] || shadow_ray[2] || shadow_ray[3]) {
+    bool blocked[4];
+    caster_.occluded4(points, to_light, far, shadow_ray, blocked);
+    for (int i = 0; i < 4; ++i) {
+      if (blocked[i]) diffuse[i] = 0;
+    }
+  }
+  const float ambient = float(L.ambient);
+  for (int i = 0; i < 4; ++i) {
+    if (hits[i]) sum += albedo[i] * (ambient + (1 - ambient) * diffuse[i]);
+  }
+  return sum * 0.25f;
+}
+
+RenderedImage ImageRenderer::render(const Intrinsics& K, const Pose& pose) const {
+  if (K.width <= 0 || K.height <= 0 || K.fx <= 0 || K.fy <= 0) throw std::invalid_argument("render: bad intrinsics");
+  if (K.k1 != 0 || K.k2 != 0) throw std::invalid_argument("render: only undistorted pinhole cameras are drawn");
+  const Eigen::Matrix3f Rt = pose.rotation().transpose().cast<float>();  // camera → world
+  const Eigen::Vector3f origin = pose.c.cast<float>();
+  constexpr int kSub = 2;
+  const float pixel_angle = float(1.0 / (kSub * std::min(K.fx, K.fy)));
+
+  RenderedImage out;
+  out.bgr.create(K.height, K.width, CV_8UC3);
+  std::vector<int> sky_rays(std::size_t(K.height), 0);
+  parallel_for(K.height, threads_, [&](int y) {
+    cv::Vec3b* row = out.bgr.ptr<cv::Vec3b>(y);
+    int sky_count = 0;
+    for (int x = 0; x < K.width; ++x) {
+      Eigen::Vector3f dirs[kSub * kSub];
+      for (int sy = 0; sy < kSub; ++sy) {
+        for (int sx = 0; sx < kSub; ++sx) {
+          // Pixel (0, 0) is the top-left corner of the top-left pixel: samples at x + 1/4 and x + 3/4.
+          const double px = x + (sx + 0.5) / kSub, py = y + (sy + 0.5) / kSub;
+          const Eigen::Vector3f d_cam(float((px - K.cx) / K.fx), float((py - K.cy) / K.fy), 1.f);
+          dirs[sy * kSub + sx] = (Rt * d_cam).normalized();
+        }
+      }
+      const Eigen::Vector3f c = 255.f * shade_pixel(origin, dirs, pixel_angle, sky_count);
+      row[x] = cv::Vec3b(cv::saturate_cast<uchar>(c.z()), cv::saturate_cast<uchar>(c.y()),
+                         cv::saturate_cast<uchar>(c.x()));
+    }
+    sky_rays[std::size_t(y)] = sky_count;
+  });
+  long total = 0;
+  for (int c : sky_rays) total += c;
+  out.sky_fraction = double(total) / (double(K.width) * K.height * kSub * kSub);
+  return out;
+}
+
+}  // namespace sppnet::synth::render

@@ -1,0 +1,158 @@
+#include "synth/render/raycaster.h"
+
+#include <stdexcept>
+#include <string>
+
+#include <embree3/rtcore.h>
+
+namespace sppnet::synth::render {
+
+namespace {
+
+[[noreturn]] void embree_failure(RTCDevice device, const char* what) {
+  const RTCError e = device ? rtcGetDeviceError(device) : RTC_ERROR_UNKNOWN;
+  throw std::runtime_error(std::string("Embree: ") + what + " failed (error " + std::to_string(int(e)) + ")");
+}
+
+}  // namespace
+
+RayCaster::RayCaster(const std::vector<Surface>& surfaces, int threads) {
+  const std::string config = threads > 0 ? "threads=" + std::to_string(threads) : "";
+  device_ = rtcNewDevice(config.c_str());
+  if (!device_) embree_failure(nullptr, "creating a device");
+  scene_ = rtcNewScene(device_);
+  if (!scene_) embree_failure(device_, "creating a scene");
+
+  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), 4 * surfaces.size()));
+  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(unsigned), 2 * surfaces.size()));
+  if (!vertices || !indices) embree_failure(device_, "allocating the triangles");
+  // Surface i is triangles 2i and 2i+1, so a hit's primitive id names its surface.
+  for (std::size_t i = 0; i < surfaces.size(); ++i) {
+    const Surface& s = surfaces[i];
+    const Eigen::Vector3d corners[4] = {s.corner, s.corner + s.u, s.corner + s.u + s.v, s.corner + s.v};
+    for (int k = 0; k < 4; ++k) {
+      for (int c = 0; c < 3; ++c) vertices[12 * i + 3 * k + c] = float(corners[k][c]);
+    }
+    const unsigned b = unsigned(4 * i);
+    const unsigned tri[6] = {b, b + 1, b + 2, b, b + 2, b + 3};
+    for (int k = 0; k < 6; ++k) indices[6 * i + k] = tri[k];
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene_, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene_);
+  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) embree_failure(device_, "building the BVH");
+}
+
+RayCaster::~RayCaster() {
+  if (scene_) rtcReleaseScene(scene_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+std::optional<RayHit> RayCaster::intersect(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
+                                           float near, float far) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = origin.x();
+  rh.ray.org_y = origin.y();
+  rh.ray.org_z = origin.z();
+  rh.ray.dir_x = direction.x();
+  rh.ray.dir_y = direction.y();
+  rh.ray.dir_z = direction.z();
+  rh.ray.tnear = near;
+  rh.ray.tfar = far;
+  rh.ray.time = 0;
+  rh.ray.mask = ~0u;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  return RayHit{int(rh.hit.primID / 2), rh.ray.tfar};
+}
+
+void RayCaster::intersect4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const bool valid[4],
+                           std::optional<RayHit> hits[4]) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  alignas(16) RTCRayHit4 rh;
+  alignas(16) int mask[4];
+  for (int i = 0; i < 4; ++i) {
+    mask[i] = valid[i] ? -1 : 0;
+    rh.ray.org_x[i] = origin[i].x();
+    rh.ray.org_y[i] = origin[i].y();
+    rh.ray.org_z[i] = origin[i].z();
+    rh.ray.dir_x[i] = direction[i].x();
+    rh.ray.dir_y[i] = direction[i].y();
+    rh.ray.dir_z[i] = direction[i].z();
+    rh.ray.tnear[i] = 0;
+    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0;
+    rh.ray.mask[i] = ~0u;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect4(mask, scene_, &context, &rh);
+  for (int i = 0; i < 4; ++i) {
+    if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
+      hits[i] = RayHit{int(rh.hit.primID[i] / 2), rh.ray.tfar[i]};
+    } else {
+      hits[i].reset();
+    }
+  }
+}
+
+void RayCaster::occluded4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const float far[4],
+                          const bool valid[4], bool occluded[4]) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  alignas(16) RTCRay4 ray;
+  alignas(16) int mask[4];
+  for (int i = 0; i < 4; ++i) {
+    mask[i] = valid[i] ? -1 : 0;
+    ray.org_x[i] = origin[i].x();
+    ray.org_y[i] = origin[i].y();
+    ray.org_z[i] = origin[i].z();
+    ray.dir_x[i] = direction[i].x();
+    ray.dir_y[i] = direction[i].y();
+    ray.dir_z[i] = direction[i].z();
+    ray.tnear[i] = 0;
+    ray.tfar[i] = far[i];
+    ray.time[i] = 0;
+    ray.mask[i] = ~0u;
+    ray.id[i] = unsigned(i);
+    ray.flags[i] = 0;
+  }
+  rtcOccluded4(mask, scene_, &context, &ray);
+  for (int i = 0; i < 4; ++i) occluded[i] = valid[i] && ray.tfar[i] < 0;
+}
+
+bool RayCaster::occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float near,
+                         float far) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = origin.x();
+  ray.org_y = origin.y();
+  ray.org_z = origin.z();
+  ray.dir_x = direction.x();
+  ray.dir_y = direction.y();
+  ray.dir_z = direction.z();
+  ray.tnear = near;
+  ray.tfar = far;
+  ray.time = 0;
+  ray.mask = ~0u;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(scene_, &context, &ray);
+  return ray.tfar < 0;  // Embree sets tfar to −inf on any hit
+}
+
+}  // namespace sppnet::synth::render
