@@ -272,9 +272,11 @@ std::string number(double v, const char* format) {
 
 void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::json& doc) {
   const std::vector<Accuracy>& thresholds = rows.front()->series.metrics.accuracy;
-  std::printf("%-16s %21s %21s  %s\n", "", "position error (m)", "rotation error (deg)",
+  int name_width = 16;  // wider for long model names, so that the columns stay aligned
+  for (const ModelOutcome* row : rows) name_width = std::max(name_width, int(row->series.name.size()));
+  std::printf("%-*s %21s %21s  %s\n", name_width, "", "position error (m)", "rotation error (deg)",
               "frames within (position and rotation, inclusive)");
-  std::printf("%-16s %10s %10s %10s %10s", "", "median", "mean", "median", "mean");
+  std::printf("%-*s %10s %10s %10s %10s", name_width, "", "median", "mean", "median", "mean");
   for (const Accuracy& a : thresholds) {
     char bounds[48];
     std::snprintf(bounds, sizeof bounds, "%g m, %g deg", a.threshold.position_m, a.threshold.rotation_deg);
@@ -283,7 +285,7 @@ void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::j
   std::printf(" %10s\n", "views/s");
   for (const ModelOutcome* row : rows) {
     const PoseMetrics& m = row->series.metrics;
-    std::printf("%-16s %10s %10s %10s %10s", row->series.name.c_str(), number(m.median_position_m, "%.4f").c_str(),
+    std::printf("%-*s %10s %10s %10s %10s", name_width, row->series.name.c_str(), number(m.median_position_m, "%.4f").c_str(),
                 number(m.mean_position_m, "%.4f").c_str(), number(m.median_rotation_deg, "%.3f").c_str(),
                 number(m.mean_rotation_deg, "%.3f").c_str());
     for (const Accuracy& a : m.accuracy) std::printf(" %11.1f %%", 100 * a.fraction);

@@ -24,7 +24,7 @@ namespace sppnet::apps {
 struct MatcherOptions {
   double ratio = 0.8;       // Lowe's ratio of the distances to the nearest and the nearest other point
   int trees = 4;            // randomised kd-trees
-  int checks = 128;         // leaves a search visits: more is closer to exact and slower
+  int checks = 64;          // leaves a search visits: more is closer to exact and slower
   int neighbours = 8;       // descriptors a search returns, among which the nearest other point is looked for
   uint64_t seed = 0;        // of the trees' random split choices
 };
