@@ -355,13 +355,15 @@ BufferMemory choose_buffer_memory(const VkPhysicalDeviceMemoryProperties& memory
 }
 
 HeapBudget Context::heap_budget(uint32_t heap) const {
+  std::lock_guard<std::mutex> lock(memory_mutex_);
+  return budget_of(heap);
+}
+
+HeapBudget Context::budget_of(uint32_t heap) const {
   HeapBudget b;
   b.heap = heap;
   b.size = memory_.memoryHeaps[heap].size;
-  {
-    std::lock_guard<std::mutex> lock(memory_mutex_);
-    b.used = heap_held_[heap];
-  }
+  b.used = heap_held_[heap];
   if (memory_budget_ext_) {
     VkPhysicalDeviceMemoryBudgetPropertiesEXT budget{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_BUDGET_PROPERTIES_EXT};
     VkPhysicalDeviceMemoryProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_PROPERTIES_2};
@@ -380,7 +382,8 @@ HeapBudget Context::heap_budget(uint32_t heap) const {
 
 void Context::reserve_memory(uint32_t type, uint64_t bytes, const std::string& what) {
   const uint32_t heap = memory_.memoryTypes[type].heapIndex;
-  const HeapBudget b = heap_budget(heap);
+  std::lock_guard<std::mutex> lock(memory_mutex_);  // checked and counted at once: threads cannot both fit
+  const HeapBudget b = budget_of(heap);
   const std::string asked = what + " needs " + std::to_string(bytes) + " bytes (" + mib(bytes) + ") of device memory";
   const std::string advice = ": use a smaller batch or width";
   if (b.budget) {
@@ -393,7 +396,6 @@ void Context::reserve_memory(uint32_t type, uint64_t bytes, const std::string& w
     throw DeviceMemoryExhausted(asked + ", more than the whole " + mib(b.size) + " heap " + std::to_string(heap) +
                                 " of '" + info_.name + "'" + advice);
   }
-  std::lock_guard<std::mutex> lock(memory_mutex_);
   heap_held_[heap] += bytes;
 }
 

@@ -122,6 +122,7 @@ class Context {
 
  private:
   void release();  // destroys every handle made so far (also on a constructor that failed half-way)
+  HeapBudget budget_of(uint32_t heap) const;  // memory_mutex_ held
   static VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT,
                                                           VkDebugUtilsMessageTypeFlagsEXT,
                                                           const VkDebugUtilsMessengerCallbackDataEXT*, void*);
