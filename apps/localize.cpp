@@ -80,6 +80,7 @@ void print_table(const LocalizeArgs& a, const std::vector<Query>& queries,
 
 void localize(LocalizeArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("no images given: sppnet localize " + a.workspace + " IMAGE…");
+  if (!a.csv.empty()) check_output_file(a.csv);  // before SIFT and prediction, not after
   const auto [ws, model, notes] = open_query_verb(a);
 
   Timing time;

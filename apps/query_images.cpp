@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <optional>
 
+#include <unistd.h>
+
 #include "apps/model_file.h"
 #include "synth/view_lookup.h"
 
@@ -34,6 +36,20 @@ std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<st
     out[i].view.keypoints = std::move(keypoints[i]);
   }
   return out;
+}
+
+void check_output_file(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw synth::FormatError::whole_file(path, "a file name to write", "a folder of that name");
+  // The nearest existing folder above it is where the missing folders (or the file) get created.
+  fs::path dir = fs::path(path).parent_path();
+  while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir, ec))
+    throw synth::FormatError::whole_file(path, "a path through folders", dir.string() + " being a file");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw synth::FormatError::whole_file(path, "a folder this user may write in", dir.string() + " read-only");
 }
 
 QueryVerbInputs open_query_verb(QueryVerbArgs& a) {

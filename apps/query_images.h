@@ -54,7 +54,13 @@ void add_query_verb_options(CLI::App* cmd, QueryVerbArgs& a, const std::string& 
                             const std::string& max_features_help, Run run) {
   cmd->add_option("workspace", a.workspace, "the workspace folder (its camera: " + camera_help + ")")->required();
   cmd->add_option("--model", a.model, "model file (default: WS/models/model.sppc)");
-  cmd->add_option("--seed", a.seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
+  // A negative seed is refused, not wrapped round or saturated into another seed without a word.
+  cmd->add_option("--seed", a.seed, "seed of the grid encoder's keypoint choice per cell (as eval's)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.find('-') == std::string::npos ? std::string() : "must be a non-negative integer, not " + v;
+          },
+          "UINT", "non-negative"));
   cmd->add_flag("--json", a.json, "print one JSON document");
   CLI::Option* max_features = add_sift_options(cmd, a.sift, max_features_help);
   cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([&a, max_features, run]() mutable {
@@ -62,6 +68,10 @@ void add_query_verb_options(CLI::App* cmd, QueryVerbArgs& a, const std::string& 
     run();
   }));
 }
+
+// Checks an output file's path before any work: not a folder, in a folder that exists or can be created, which
+// this user may write in. A synth::FormatError names the path and what is wrong.
+void check_output_file(const std::string& path);
 
 // The workspace and model a query verb reads, the model line printed (to stderr with --json, which keeps stdout
 // one JSON document, else stdout: `notes`) and `a.sift` set for the workspace (query_sift_options).

@@ -38,13 +38,14 @@ struct VizArgs : QueryVerbArgs {
   bool grid_lines = false;
 };
 
-// -o is checked before any work: given, and with an extension OpenCV has an encoder for.
+// -o is checked before any work: given, with an extension OpenCV has an encoder for, and a file that can be written.
 void check_output(const std::string& out) {
   if (out.empty()) throw std::invalid_argument("no output image given: sppnet viz WS IMAGE -o OUT.png");
   const std::string ext = fs::path(out).extension().string();
   if (ext.empty() || !cv::haveImageWriter(out))
     throw synth::FormatError::whole_file(out, "an image name whose extension OpenCV can write (.png, .jpg, …)",
                                          ext.empty() ? "no extension" : "'" + ext + "'");
+  check_output_file(out);
 }
 
 // The image as drawn: colour when it has colour, else grey (the plot converts it).

@@ -144,6 +144,18 @@ TEST_F(CliLocalize, BadImagesAreNamed) {
                    dir.file("file/poses.csv") + ": expected a folder that can be created");
 }
 
+TEST_F(CliLocalize, CsvFolderAndNegativeSeedAreRefusedBeforeAnyWork) {
+  import_seven_scenes();  // and no model: each error below comes before the model is looked for
+  const std::string image = "'" + train_image(0) + "'";
+  fs::create_directories(dir.file("poses.csv"));
+  expect_bad_input(sppnet("localize " + ws() + " " + image + " --csv " + q("poses.csv")),
+                   dir.file("poses.csv") + ": expected a file name to write, found a folder of that name");
+  const RunResult seed = sppnet("localize " + ws() + " " + image + " --seed -1");
+  EXPECT_EQ(seed.status, 2) << seed.output;
+  EXPECT_NE(seed.output.find("non-negative"), std::string::npos) << seed.output;
+  EXPECT_EQ(seed.output.find("model"), std::string::npos) << "the seed was taken:\n" << seed.output;
+}
+
 TEST_F(CliLocalize, BadModelOrWorkspace) {
   import_seven_scenes();
   const std::string image = "'" + train_image(0) + "'";

@@ -84,6 +84,23 @@ TEST_F(CliViz, MapAndUnitsAddUp) {
   EXPECT_FALSE(cv::imread(dir.file("out/map.jpg")).empty());
 }
 
+TEST_F(CliViz, OutputAndSeedAreCheckedBeforeAnyWork) {
+  import_seven_scenes();  // and no model: each error below comes before the model is looked for
+  const std::string image = "'" + train_image(0) + "'";
+  fs::create_directories(dir.file("maps.png"));
+  expect_bad_input(sppnet("viz " + ws() + " " + image + " -o " + q("maps.png")),
+                   dir.file("maps.png") + ": expected a file name to write, found a folder of that name");
+  dir.write("plain", "a file, not a folder\n");
+  expect_bad_input(sppnet("viz " + ws() + " " + image + " -o " + q("plain/m.png")),
+                   dir.file("plain/m.png") + ": expected a path through folders, found " + dir.file("plain") +
+                       " being a file");
+  const RunResult seed = sppnet("viz " + ws() + " " + image + " -o " + q("m.png") + " --seed -1");
+  EXPECT_EQ(seed.status, 2) << seed.output;
+  EXPECT_NE(seed.output.find("--seed"), std::string::npos) << seed.output;
+  EXPECT_NE(seed.output.find("non-negative"), std::string::npos) << seed.output;
+  EXPECT_EQ(seed.output.find("model"), std::string::npos) << "the seed was taken:\n" << seed.output;
+}
+
 TEST_F(CliViz, BadInput) {
   import_seven_scenes();
   const std::string image = "'" + train_image(0) + "'";
