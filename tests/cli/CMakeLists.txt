@@ -65,3 +65,8 @@ add_dependencies(test_cli_viz sppnet)
 sppnet_gtest(test_cli_map test_cli_map.cpp known_pose_scene.cpp ../synth/colmap_writer.cpp LIBS sppnet_synth_features)
 target_compile_definitions(test_cli_map PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_map sppnet)
+
+# Scene render: a gtest that renders the demo places at tiny sizes and reads the folder back.
+sppnet_gtest(test_cli_scene_render test_cli_scene_render.cpp LIBS sppnet_synth nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_scene_render PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_scene_render sppnet)
