@@ -15,6 +15,7 @@
 
 #include "apps/bad_input.h"
 #include "apps/import_pipeline.h"
+#include "apps/import_target.h"
 #include "apps/sift_options.h"
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
@@ -211,6 +212,8 @@ MapSummary build_map(const MapOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.output.empty()) throw std::invalid_argument("no workspace given: -o WS");
   if (options.neighbours < 1) throw std::invalid_argument("--neighbours must be at least 1");
+  // The target first (as `import` does), so a bad one costs no SIFT; leftovers of killed runs are cleaned.
+  prepare_import_target(options.output, options.force, stderr);
   const fs::path dir(options.input);
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw synth::FormatError::whole_file(options.input, "a scene folder", "no folder");
@@ -288,6 +291,7 @@ void add_map_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", options->output, "workspace folder to create (replaced if it is a workspace)")
       ->required();
+  cmd->add_flag("--force", options->force, "replace the workspace even if it holds models/, reports/ or synth.views");
   cmd->add_option("--kind", options->kind, "indoor (grid 16) or outdoor (grid 32); default: render.json's, else outdoor")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, options->sift, "SIFT features kept per image (0: all)");

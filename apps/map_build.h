@@ -27,6 +27,7 @@ struct MapOptions {
   synth::SiftOptions sift;  // --max-features, --threads (also the matching threads)
   int neighbours = 8;     // pairs: each training image with its k nearest
   bool colmap = false;    // --colmap: COLMAP extracts, matches and triangulates instead
+  bool force = false;     // --force: replace a workspace even if it holds models, reports or synthetic views
   bool print = true;      // progress on stderr and the summary on stdout
 };
 

@@ -105,14 +105,22 @@ TEST_F(CliMap, TriangulatesTheTrainingImagesAndKeepsTheTestViewsOut) {
   EXPECT_GT(coloured, ws.map.points.size() * 9 / 10);
 }
 
-TEST_F(CliMap, KindFlagOverridesRenderJsonAndNoRenderJsonMeansOutdoor) {
+TEST_F(CliMap, KindFlagOverridesRenderJsonAndForceReplacesWork) {
   const KnownPoseScene scene(dir.file("scene"), 3, 1);
-  const RunResult indoor_flag = sppnet("map " + q("scene") + " -o " + q("ws") + " --kind outdoor --max-features 500");
-  ASSERT_EQ(indoor_flag.status, 0) << indoor_flag.output;
+  const RunResult outdoor_flag = sppnet("map " + q("scene") + " -o " + q("ws") + " --kind outdoor --max-features 500");
+  ASSERT_EQ(outdoor_flag.status, 0) << outdoor_flag.output;
   synth::Workspace ws = synth::read_workspace(dir.file("ws"));
   EXPECT_EQ(ws.scene.kind, synth::SceneKind::outdoor);
   EXPECT_EQ(ws.scene.max_features, 500);
   for (const synth::View& v : ws.map.views) EXPECT_LE(v.keypoints.size(), 500u + 10);  // OpenCV keeps ties
+
+  // A workspace with work in it is replaced only with --force, as `import` does.
+  fs::create_directories(dir.file("ws/models"));
+  expect_bad_input(sppnet("map " + q("scene") + " -o " + q("ws") + " --max-features 500"), {"models/", "--force"});
+  EXPECT_TRUE(fs::exists(dir.file("ws/models")));
+  const RunResult forced = sppnet("map " + q("scene") + " -o " + q("ws") + " --max-features 500 --force");
+  ASSERT_EQ(forced.status, 0) << forced.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/models")));
 
   fs::remove(dir.file("scene/render.json"));
   const RunResult plain = sppnet("map " + q("scene") + " -o " + q("ws2") + " --max-features 500");
