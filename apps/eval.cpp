@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -213,23 +214,34 @@ ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::ve
   return out;
 }
 
-ModelOutcome evaluate_pnp(const synth::Workspace& ws, const std::vector<synth::View>& views, const EvalRequest& r,
-                          const std::string& csv) {
-  const PnpOptions options;
-  const auto build_start = Clock::now();
-  const MapMatcher matcher = [&] {
-    try {
-      return MapMatcher(ws.map, options.matching);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(r.workspace + ": " + e.what());
-    }
-  }();
-  const double build_seconds = seconds_since(build_start);
+// The baseline's index of the map's descriptors, built before anything is predicted: a map without descriptors
+// is bad input that must not leave the models' reports half written.
+struct IndexedMap {
+  std::unique_ptr<MapMatcher> matcher;
+  double seconds = 0;
+};
+
+IndexedMap index_map(const synth::Workspace& ws, const EvalRequest& r, const PnpOptions& options) {
+  const auto start = Clock::now();
+  IndexedMap out;
+  try {
+    out.matcher = std::make_unique<MapMatcher>(ws.map, options.matching);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(r.workspace + ": " + e.what());
+  }
+  out.seconds = seconds_since(start);
   if (r.notes) {
     std::fprintf(r.notes, "baseline pnp: %zu map descriptors of %zu points indexed in %.2f s; matching and RANSAC "
-                 "on %d threads\n", matcher.descriptors(), ws.map.points.size(), build_seconds, cv::getNumThreads());
+                 "on %d threads\n", out.matcher->descriptors(), ws.map.points.size(), out.seconds,
+                 cv::getNumThreads());
     std::fflush(r.notes);
   }
+  return out;
+}
+
+ModelOutcome evaluate_pnp(const synth::Workspace& ws, const IndexedMap& indexed, const PnpOptions& options,
+                          const std::vector<synth::View>& views, const std::string& csv) {
+  const MapMatcher& matcher = *indexed.matcher;
   std::vector<const synth::View*> inputs;
   for (const synth::View& v : views) inputs.push_back(&v);
   const auto start = Clock::now();
@@ -250,7 +262,7 @@ ModelOutcome evaluate_pnp(const synth::Workspace& ws, const std::vector<synth::V
   out.json["matches_per_view"] = count_summary(results, &PnpLocalization::matches);
   out.json["inliers_per_view"] = count_summary(results, &PnpLocalization::inliers);
   out.json["map_descriptors"] = matcher.descriptors();
-  out.json["index_seconds"] = build_seconds;
+  out.json["index_seconds"] = indexed.seconds;
   out.json["threads"] = cv::getNumThreads();
   out.json["settings"] = {{"ratio", options.matching.ratio},
                           {"kd_trees", options.matching.trees},
@@ -337,10 +349,12 @@ nlohmann::json run_eval(const EvalRequest& r) {
                  unsigned(std::min<size_t>(r.batch, views.size())), ctx.info().name.c_str());
     std::fflush(r.notes);
   }
+  const PnpOptions pnp_options;
+  const IndexedMap indexed = r.baseline.empty() ? IndexedMap{} : index_map(ws, r, pnp_options);
   std::vector<ModelOutcome> outcomes;
   for (size_t i = 0; i < models.size(); ++i) outcomes.push_back(evaluate_model(ctx, models[i], views, r, paths.model_csv[i]));
   std::optional<ModelOutcome> baseline;
-  if (!r.baseline.empty()) baseline = evaluate_pnp(ws, views, r, paths.baseline_csv);
+  if (indexed.matcher) baseline = evaluate_pnp(ws, indexed, pnp_options, views, paths.baseline_csv);
 
   std::vector<const ModelOutcome*> rows;
   for (const ModelOutcome& o : outcomes) rows.push_back(&o);

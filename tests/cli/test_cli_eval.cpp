@@ -242,6 +242,15 @@ TEST_F(CliEval, BaselineRecoversKnownPosesAndCountsFailures) {
   EXPECT_EQ(csv[2][15], "inf");
   EXPECT_EQ(csv[2][8], "") << "no estimate";
   EXPECT_LT(std::stoi(csv[2][18]), 12);
+
+  // A map without descriptors (imported without SIFT) cannot be matched: refused before any model's report.
+  for (synth::View& v : w.map.views) {
+    for (synth::Keypoint& k : v.keypoints) k.descriptor = {};
+  }
+  synth::write_workspace(dir.file("bare"), w);
+  expect_bad_input(sppnet("eval " + q("bare") + " --model " + q("ws/models/model.sppc") + " --baseline pnp"),
+                   dir.file("bare") + ": descriptor matching: no map point has an observation with a SIFT descriptor");
+  EXPECT_FALSE(fs::exists(dir.file("bare/reports")));
 }
 
 TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
