@@ -43,9 +43,10 @@ sppnet_gtest(test_cli_colmap_real test_cli_colmap_real.cpp LIBS Eigen3::Eigen ${
 target_compile_definitions(test_cli_colmap_real PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_colmap_real sppnet)
 
-# Eval: a gtest that imports the tiny dataset, trains one epoch and evaluates the model.
+# Eval: a gtest that imports the tiny dataset, trains one epoch and evaluates the model (through the binary, and
+# through run_eval, the function other verbs call).
 sppnet_gtest(test_cli_eval test_cli_eval.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+  LIBS sppnet_eval sppnet_synth_features nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_eval PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_eval sppnet)
 

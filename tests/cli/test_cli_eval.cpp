@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../apps/pnp_test_scene.h"
+#include "apps/eval.h"
 #include "cli_workspace.h"
 #include "synth/workspace.h"
 
@@ -251,6 +252,42 @@ TEST_F(CliEval, BaselineRecoversKnownPosesAndCountsFailures) {
   expect_bad_input(sppnet("eval " + q("bare") + " --model " + q("ws/models/model.sppc") + " --baseline pnp"),
                    dir.file("bare") + ": descriptor matching: no map point has an observation with a SIFT descriptor");
   EXPECT_FALSE(fs::exists(dir.file("bare/reports")));
+}
+
+// run_eval, as `sppnet demo` calls it: quiet, and the document `eval --json` prints (all but the timings).
+TEST_F(CliEval, RunEvalGivesTheJsonDocumentQuietly) {
+  import_seven_scenes();
+  train();
+  apps::EvalRequest request;
+  request.workspace = dir.file("ws");
+  request.baseline = apps::kBaselinePnp;
+  request.csv = dir.file("api/eval.csv");
+  request.notes = nullptr;
+  request.print_table = false;
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  nlohmann::json doc = apps::run_eval(request);
+  const std::string out = ::testing::internal::GetCapturedStdout(), err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(err, "") << "no notes and no validation message";
+  EXPECT_EQ(doc["models"][0]["csv"], dir.file("api/eval.csv"));
+  EXPECT_EQ(doc["baseline"]["csv"], dir.file("api/eval_pnp.csv"));
+  EXPECT_EQ(doc["svg"], dir.file("api/eval_cdf.svg"));
+  for (const char* file : {"api/eval.csv", "api/eval_pnp.csv", "api/eval_cdf.svg"}) {
+    EXPECT_TRUE(fs::exists(dir.file(file))) << file;
+  }
+
+  const RunResult r = sppnet("eval " + ws() + " --baseline pnp --json --csv " + q("cli/eval.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  nlohmann::json cli = document(r);
+  ASSERT_TRUE(cli.is_object()) << r.output;
+  for (nlohmann::json* d : {&doc, &cli}) {  // what differs by run: timings and the paths asked for
+    d->erase("svg");
+    for (nlohmann::json* row : {&(*d)["models"][0], &(*d)["baseline"]}) {
+      for (const char* key : {"seconds", "views_per_s", "index_seconds", "csv"}) row->erase(key);
+    }
+  }
+  EXPECT_EQ(doc, cli) << doc.dump(2) << "\n" << cli.dump(2);
 }
 
 TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
