@@ -69,11 +69,12 @@ RenderSummary render_scene(const RenderOptions& o) {
   out.seconds = r.total_seconds;
   out.texture_seconds = r.texture_seconds;
   out.seconds_per_frame = r.render_seconds / std::max(1, r.train + r.test);
+  out.cpu_seconds_per_frame = r.cpu_seconds / std::max(1, r.train + r.test);
   if (!o.quiet) {
-    std::printf("rendered %d train + %d test frames into %s in %.1f s (textures %.1f s, %.3f s per frame; "
-                "largest sky share %.0f%%)\n",
+    std::printf("rendered %d train + %d test frames into %s in %.1f s (textures %.1f s; %.3f s per frame, "
+                "%.3f s of CPU; largest sky share %.0f%%)\n",
                 out.train, out.test, out.output.c_str(), out.seconds, out.texture_seconds, out.seconds_per_frame,
-                100 * r.max_sky_fraction);
+                out.cpu_seconds_per_frame, 100 * r.max_sky_fraction);
     std::printf("images: %s/images/{train,test}, COLMAP model: %s/sparse, lists: %s/dataset_{train,test}.txt\n",
                 out.output.c_str(), out.output.c_str(), out.output.c_str());
   }

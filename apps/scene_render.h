@@ -27,6 +27,7 @@ struct RenderSummary {
   double seconds = 0;            // in all
   double texture_seconds = 0;    // textures and BVH
   double seconds_per_frame = 0;  // ray casting only
+  double cpu_seconds_per_frame = 0;  // CPU time per frame, rendering and writing (all threads)
 };
 
 // Renders the place; std::invalid_argument / synth::FormatError for bad options, nothing written then.

@@ -40,9 +40,11 @@ RayCaster::RayCaster(const std::vector<Surface>& surfaces, int threads) {
     const unsigned tri[6] = {b, b + 1, b + 2, b, b + 2, b + 3};
     for (int k = 0; k < 6; ++k) indices[6 * i + k] = tri[k];
   }
+  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);  // spatial splits: the ground is two huge triangles
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene_, geom);
   rtcReleaseGeometry(geom);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
   rtcCommitScene(scene_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) embree_failure(device_, "building the BVH");
 }
@@ -80,6 +82,7 @@ void RayCaster::intersect4(const Eigen::Vector3f origin[4], const Eigen::Vector3
                            std::optional<RayHit> hits[4]) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // one pixel's samples
   alignas(16) RTCRayHit4 rh;
   alignas(16) int mask[4];
   for (int i = 0; i < 4; ++i) {
@@ -113,6 +116,7 @@ void RayCaster::occluded4(const Eigen::Vector3f origin[4], const Eigen::Vector3f
                           const bool valid[4], bool occluded[4]) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(16) RTCRay4 ray;
   alignas(16) int mask[4];
   for (int i = 0; i < 4; ++i) {

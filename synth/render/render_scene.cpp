@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
+#include <future>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,23 +133,30 @@ RenderReport render_dataset(const SceneDescription& scene, const RenderSettings&
 
     std::vector<NamedPose> all, train_list, test_list;
     const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 1};
+    // Each frame's PNG is encoded while the next one is ray cast.
+    std::future<void> writing;
+    const std::clock_t cpu0 = std::clock();
     for (const auto& [split, poses] : {std::pair<std::string, const std::vector<Pose>*>{"train", &train},
                                        std::pair<std::string, const std::vector<Pose>*>{"test", &test}}) {
       for (std::size_t i = 0; i < poses->size(); ++i) {
         const Clock::time_point t0 = Clock::now();
-        const RenderedImage im = renderer.render(K, (*poses)[i]);
+        RenderedImage im = renderer.render(K, (*poses)[i]);
         report.render_seconds += seconds_since(t0);
         report.max_sky_fraction = std::max(report.max_sky_fraction, im.sky_fraction);
         const std::string name = frame_name(split, int(i));
-        const fs::path file = tmp / "images" / name;
-        if (!cv::imwrite(file.string(), im.bgr, png)) {
-          throw FormatError::whole_file(file.string(), "an image file that can be written", "a write error");
-        }
+        if (writing.valid()) writing.get();
+        writing = std::async(std::launch::async, [file = (tmp / "images" / name).string(), bgr = std::move(im.bgr), &png] {
+          if (!cv::imwrite(file, bgr, png)) {
+            throw FormatError::whole_file(file, "an image file that can be written", "a write error");
+          }
+        });
         all.push_back({name, (*poses)[i]});
         (split == "train" ? train_list : test_list).push_back({"images/" + name, (*poses)[i]});
         if (progress) progress(split, int(i + 1), int(poses->size()));
       }
     }
+    if (writing.valid()) writing.get();
+    report.cpu_seconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
     write_colmap_text_model((tmp / "sparse").string(), K, all);
     write_cambridge_list((tmp / "dataset_train.txt").string(), train_list);
     write_cambridge_list((tmp / "dataset_test.txt").string(), test_list);

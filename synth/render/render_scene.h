@@ -35,7 +35,8 @@ struct RenderReport {
   int train = 0, test = 0;
   Intrinsics camera;
   double texture_seconds = 0;    // drawing the textures and building the BVH
-  double render_seconds = 0;     // ray casting all frames (without writing them)
+  double render_seconds = 0;     // ray casting all frames (wall clock, without writing them)
+  double cpu_seconds = 0;        // CPU time of all threads while rendering and writing the frames
   double total_seconds = 0;
   double max_sky_fraction = 0;   // of any frame's rays
 };
