@@ -18,6 +18,7 @@
 #include "apps/model_file.h"
 #include "apps/pnp_baseline.h"
 #include "apps/pose_metrics.h"
+#include "apps/query_images.h"
 #include "apps/svg_plot.h"
 #include "apps/text_report.h"
 #include "net/checkpoint.h"
@@ -340,6 +341,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
   }
   const std::vector<ModelInput> models = load_models(r);
   const ReportPaths paths = report_paths(r, models);
+  // A report that cannot be written is found now, not after every model has predicted.
+  for (const std::string& csv : paths.model_csv) check_output_file(csv);
+  if (!r.baseline.empty()) check_output_file(paths.baseline_csv);
+  check_output_file(paths.svg);
 
   rt::Context ctx;
   if (r.notes) {
@@ -395,7 +400,13 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--views", r.views, "which views to predict")->check(CLI::IsMember({"test", "train"}));
   cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell");
+  // A negative seed is refused, not wrapped round into another seed without a word.
+  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.find('-') == std::string::npos ? std::string() : "must be a non-negative integer, not " + v;
+          },
+          "UINT", "non-negative"));
   cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", r.csv,
                   "per-frame CSV of a lone model (default: WS/reports/eval.csv); other models' CSVs, the "

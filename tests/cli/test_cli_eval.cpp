@@ -308,6 +308,13 @@ TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--baseline"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("foo"), std::string::npos) << r.output;
+  const RunResult negative = sppnet("eval " + ws() + " --seed -1");
+  EXPECT_EQ(negative.status, 2) << negative.output;
+  EXPECT_NE(negative.output.find("non-negative integer, not -1"), std::string::npos) << negative.output;
+  // A report path that cannot be written is refused before any prediction: here the baseline's CSV is a folder.
+  fs::create_directories(dir.file("ws/reports/eval_pnp.csv"));
+  expect_bad_input(sppnet("eval " + ws() + " --baseline pnp"),
+                   dir.file("ws/reports/eval_pnp.csv") + ": expected a file name to write");
   EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval.csv")));
   EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_model.csv")));
   EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_cdf.svg")));
