@@ -13,7 +13,7 @@ target_link_libraries(sppnet_verb_common PUBLIC sppnet_net sppnet_synth nlohmann
 # Leftovers of killed runs (NAME.tmp-PID, NAME.old-PID): found and removed by any verb that writes atomically.
 add_library(sppnet_stale_files STATIC stale_files.cpp)
 
-add_library(sppnet_import STATIC import.cpp import_pipeline.cpp import_target.cpp)
+add_library(sppnet_import STATIC import.cpp import_pipeline.cpp import_target.cpp held_out_views.cpp)
 target_link_libraries(sppnet_import PUBLIC sppnet_synth_features sppnet_stale_files CLI11::CLI11)
 
 # The synthetic views of a workspace as a trainer's view source (rebuilt from synth.views on demand).

@@ -5,8 +5,11 @@
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "apps/bad_input.h"
+#include "apps/held_out_views.h"
 #include "apps/import_pipeline.h"
 #include "apps/import_target.h"
 #include "apps/sift_options.h"
@@ -26,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct SourceArgs {
-  std::string source, images, test_list, database, model;
+  std::string source, images, test_list, test_poses, database, model;
   ImportOptions options;
   bool force = false;  // replace a workspace even if it holds models, reports or synthetic views
 };
@@ -88,18 +91,62 @@ void import_nvm(const SourceArgs& a) {
              a.options);
 }
 
+// A list names images relative to --images, or (Cambridge-style, e.g. `images/test/frame-00000.png`) relative to
+// the folder the list lies in: such a name becomes the image's name relative to --images.
+std::vector<TestPose> names_relative_to_images(std::vector<TestPose> poses, const std::string& list,
+                                               const std::string& images) {
+  const fs::path images_dir = fs::absolute(images).lexically_normal();
+  const fs::path list_dir = fs::absolute(list).parent_path();
+  std::error_code ec;
+  for (TestPose& p : poses) {
+    if (fs::exists(images_dir / p.name, ec)) continue;
+    const fs::path beside = (list_dir / p.name).lexically_normal();
+    const fs::path inside = beside.lexically_relative(images_dir);
+    if (fs::exists(beside, ec) && !inside.empty() && *inside.begin() != "..") p.name = inside.generic_string();
+  }
+  return poses;
+}
+
+// With a database, held-out test images take COLMAP's keypoints from it too (the workspace's features are COLMAP's).
+void keypoints_from_database(std::vector<synth::View>& views,
+                             const std::unordered_map<std::string, std::vector<synth::Keypoint>>& features,
+                             const std::string& database) {
+  for (synth::View& v : views) {
+    const auto it = features.find(v.name);
+    if (it == features.end()) {
+      throw synth::FormatError::whole_file(database, "keypoints of every test image",
+                                           "none of " + synth::quote_found(v.name));
+    }
+    v.keypoints = it->second;
+  }
+}
+
 void import_colmap(const SourceArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("import colmap: --images DIR is required");
+  if (!a.test_list.empty() && !a.test_poses.empty()) {
+    throw std::invalid_argument("import colmap: give --test-list or --test-poses, not both");
+  }
   synth::Map map = synth::io::read_colmap(a.source);
   // With the database the model's own keypoints gain descriptors; without it SIFT runs and is associated.
+  std::unordered_map<std::string, std::vector<synth::Keypoint>> features;
   if (!a.database.empty()) {
-    synth::io::apply_colmap_database(map, synth::io::read_colmap_database(a.database), a.database);
+    features = synth::io::read_colmap_database(a.database);
+    synth::io::apply_colmap_database(map, features, a.database);
   }
-  mark_split(map, a.test_list);
-  import_map(std::move(map),
-             {scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images),
-              !a.database.empty()},
-             a.options);
+  ImportSource source{scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images),
+                      !a.database.empty()};
+  if (a.test_poses.empty()) {
+    mark_split(map, a.test_list);
+  } else {
+    // Test images with poses of their own: those the model holds become its test views, the others join them.
+    std::vector<TestPose> poses = read_test_poses(a.test_poses);
+    if (!fs::is_directory(a.test_poses)) poses = names_relative_to_images(std::move(poses), a.test_poses, a.images);
+    const std::vector<TestPose> outside = split_by_test_poses(map, poses, a.test_poses);
+    source.held_out_test = held_out_views(outside, scene_camera(map, source.description));
+    source.held_out_from = a.test_poses;
+    if (!a.database.empty()) keypoints_from_database(source.held_out_test, features, a.database);
+  }
+  import_map(std::move(map), source, a.options);
 }
 
 // Cambridge Landmarks: SCENE/reconstruction.nvm, dataset_train.txt, dataset_test.txt, images under SCENE.
@@ -111,14 +158,24 @@ void import_cambridge(const SourceArgs& a) {
   const auto train = synth::io::read_cambridge_list(train_list);
   const auto test = synth::io::read_cambridge_list(test_list);
   const synth::io::SplitReport report = synth::io::apply_cambridge_split(map, train, test, test_list);
-  if (!report.missing_train.empty() || !report.missing_test.empty()) {
-    // Cambridge's lists name frames the reconstruction did not register; they cannot be used, say how many.
-    std::fprintf(stderr, "note: %zu training and %zu test images of the lists are not in the reconstruction\n",
-                 report.missing_train.size(), report.missing_test.size());
+  if (!report.missing_train.empty()) {
+    // Training frames the reconstruction did not register constrain no point: they cannot be used, say how many.
+    std::fprintf(stderr, "note: %zu training images of the list are not in the reconstruction\n",
+                 report.missing_train.size());
   }
-  import_map(std::move(map),
-             {scene_name(a.source), "cambridge " + a.source, synth::SceneKind::outdoor, images_in(a.source)},
-             a.options);
+  ImportSource source{scene_name(a.source), "cambridge " + a.source, synth::SceneKind::outdoor, images_in(a.source)};
+  if (!report.missing_test.empty()) {
+    // Test frames outside the reconstruction (a map built from the training images only) are tested all the
+    // same: with the list's pose and the scene camera.
+    const std::unordered_set<std::string> missing(report.missing_test.begin(), report.missing_test.end());
+    std::vector<TestPose> outside;
+    for (const synth::io::PoseEntry& e : test) {
+      if (missing.count(e.name)) outside.push_back({e.name, e.pose, std::nullopt, test_list + ":" + std::to_string(e.line)});
+    }
+    source.held_out_test = held_out_views(outside, scene_camera(map, source.description));
+    source.held_out_from = test_list;
+  }
+  import_map(std::move(map), source, a.options);
 }
 
 // 7-Scenes: SCENE/TrainSplit.txt, TestSplit.txt, seq-XX/frame-XXXXXX.{color.png,pose.txt}; the map and the
@@ -153,6 +210,9 @@ void add_import_commands(CLI::App& app) {
                                 "the model folder (cameras, images, points3D)");
   c->add_option("--images", colmap->images, "folder the COLMAP image names are relative to")->required();
   c->add_option("--test-list", colmap->test_list, "file naming the test images, one per line (default: none)");
+  c->add_option("--test-poses", colmap->test_poses,
+                "test images with their poses: a Cambridge-style list or a COLMAP model folder; those the model "
+                "lacks are tested with these poses (default: none)");
   c->add_option("--database", colmap->database, "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction)");
   c->callback(checked_import(colmap, import_colmap));
 

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <stdexcept>
 
 #include <unistd.h>
@@ -44,9 +45,10 @@ synth::ProgressFn progress_bar(const char* what, const char* units) {
 
 namespace {
 
-// SIFT for the train and test views only: the others leave the workspace anyway.
-synth::AssociationCounts extract_and_associate(synth::Map& map, const ImportSource& source,
-                                               const synth::SiftOptions& sift) {
+// SIFT for the train and test views only (the others leave the workspace anyway) and for the held-out test
+// views, in one run.
+synth::AssociationCounts extract_and_associate(synth::Map& map, std::vector<synth::View>& held_out,
+                                               const ImportSource& source, const synth::SiftOptions& sift) {
   std::vector<std::size_t> used;
   std::vector<synth::View> used_views;
   for (std::size_t i = 0; i < map.views.size(); ++i) {
@@ -56,9 +58,11 @@ synth::AssociationCounts extract_and_associate(synth::Map& map, const ImportSour
       used_views.back().keypoints.clear();
     }
   }
+  used_views.insert(used_views.end(), held_out.begin(), held_out.end());
   auto found = synth::extract_sift_for_views(used_views, source.image_path, sift, progress_bar("SIFT"));
   std::vector<std::vector<synth::Keypoint>> per_view(map.views.size());
   for (std::size_t j = 0; j < used.size(); ++j) per_view[used[j]] = std::move(found[j]);
+  for (std::size_t j = 0; j < held_out.size(); ++j) held_out[j].keypoints = std::move(found[used.size() + j]);
   return synth::associate_observations(map, std::move(per_view));
 }
 
@@ -67,7 +71,8 @@ synth::AssociationCounts extract_and_associate(synth::Map& map, const ImportSour
 void import_map(synth::Map map, const ImportSource& source, const ImportOptions& options) {
   if (options.output.empty()) throw std::invalid_argument("no workspace given: -o WS");
   synth::AssociationCounts matched;
-  if (!source.has_descriptors) matched = extract_and_associate(map, source, options.sift);
+  std::vector<synth::View> held_out = source.held_out_test;
+  if (!source.has_descriptors) matched = extract_and_associate(map, held_out, source, options.sift);
 
   synth::SplitCounts removed;
   synth::TrainTestSplit split = synth::split_train_test(map, &removed);
@@ -84,6 +89,7 @@ void import_map(synth::Map map, const ImportSource& source, const ImportOptions&
   ws.scene.max_features = source.has_descriptors ? 0 : options.sift.max_features;
   ws.map = std::move(split.train);
   ws.test = std::move(split.test);
+  ws.test.insert(ws.test.end(), std::make_move_iterator(held_out.begin()), std::make_move_iterator(held_out.end()));
   synth::write_workspace(options.output, ws);
 
   std::printf("imported %s into %s\n", source.description.c_str(), options.output.c_str());
@@ -97,6 +103,9 @@ void import_map(synth::Map map, const ImportSource& source, const ImportOptions&
   std::printf("test observations removed: %zu\n", removed.test_observations_dropped);
   std::printf("points removed (seen in fewer than 2 training views): %zu\n", removed.points_dropped);
   if (removed.unused_views) std::printf("views in neither list (left out): %zu\n", removed.unused_views);
+  if (!held_out.empty()) {
+    std::printf("test views not in the map (poses from %s): %zu\n", source.held_out_from.c_str(), held_out.size());
+  }
 }
 
 }  // namespace sppnet::apps

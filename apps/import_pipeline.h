@@ -4,6 +4,7 @@
 // the workspace written whole, and the summary printed.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "synth/features/sift.h"
 #include "synth/scene.h"
@@ -23,6 +24,10 @@ struct ImportSource {
   synth::SceneKind default_kind = synth::SceneKind::outdoor;
   synth::ImagePathFn image_path;  // the image file of a view
   bool has_descriptors = false;   // keypoints already carry descriptors (COLMAP database): no SIFT run
+  // Test images the map does not hold (held_out_views.h), with their poses and cameras: SIFT runs for them with
+  // the map's views (with has_descriptors they must carry their keypoints already) and they join the test views.
+  std::vector<synth::View> held_out_test;
+  std::string held_out_from;      // where their poses came from, for the summary
 };
 
 // Runs the shared steps on `map` and prints the summary to stdout; FormatError / std::invalid_argument on bad

@@ -71,3 +71,9 @@ add_dependencies(test_cli_map sppnet)
 sppnet_gtest(test_cli_scene_render test_cli_scene_render.cpp LIBS sppnet_synth nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_scene_render PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_scene_render sppnet)
+
+# Import of test images the reconstruction lacks (cambridge, colmap --test-poses), on a mapped scene of known poses.
+sppnet_gtest(test_cli_import_held_out test_cli_import_held_out.cpp known_pose_scene.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features)
+target_compile_definitions(test_cli_import_held_out PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_import_held_out sppnet)
