@@ -235,6 +235,10 @@ IndexedMap index_map(const synth::Workspace& ws, const EvalRequest& r, const Pnp
     std::fprintf(r.notes, "baseline pnp: %zu map descriptors of %zu points indexed in %.2f s; matching and RANSAC "
                  "on %d threads\n", out.matcher->descriptors(), ws.map.points.size(), out.seconds,
                  cv::getNumThreads());
+    if (r.views == "train") {
+      std::fprintf(r.notes, "note: the training views are the map's own, so the baseline matches their own "
+                   "observations\n");
+    }
     std::fflush(r.notes);
   }
   return out;
