@@ -131,8 +131,9 @@ TEST(NetworkReference, RefusesMismatchedSizes) {
 using NetworkMatchesReference = VulkanTest;
 
 // Network (float32 on the device) against the reference (double, at the same float32 parameters) for one training
-// step's loss and every parameter's gradient, with dropout on, with empty-cell skipping over a batch split into
-// parts of 2 and 1 views and with the dense computation in one part.
+// step's loss and every parameter's gradient, with dropout on: with empty-cell skipping over a batch split into
+// parts of 2 and 1 views, with the dense computation in one part, with the L1 pose loss and with each single-level
+// pooling of the paper's ablation.
 //
 // Bound, for every group relative to its largest gradient: 5e-5. The device sums in float32 (ε = 6e-8) over the
 // 768 cells of the batch, through four per-cell layers and four fc layers, and the worst group measured on
@@ -141,42 +142,52 @@ using NetworkMatchesReference = VulkanTest;
 // batch norm and β, ill-conditioned where most cells are empty (see the skipping test in test_network.cpp), stay
 // within it at this batch's fill. The loss is one float32 value of order 1: 1e-5.
 TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
-  const auto s = reference_settings(0.5f, 3);
-  const std::vector<double> w = fixture_parameters(s.config);
-  const FixtureBatch b = fixture_batch(s.config, s.batch, fixture_fill());
-  const auto want = run_reference(s, w, b);
-  const std::vector<float> wf(w.begin(), w.end());
-  std::vector<double> wr(wf.begin(), wf.end());  // the reference at the float32 parameters the device holds
-  const auto want_f = run_reference(s, wr, b);
-  ASSERT_LE(std::fabs(want_f.loss - want.loss), 1e-5 * std::fabs(want.loss)) << "float32 rounding of the parameters";
+  struct Case {
+    const char* name;
+    bool skip;
+    uint32_t part_views;  // 0: one part
+    net::LossNorm norm;
+    net::Pooling pooling;
+  };
+  const Case cases[] = {
+      {"skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp},
+      {"dense, one part", false, 0, net::LossNorm::L2, net::Pooling::Spp},
+      {"L1 pose loss", true, 0, net::LossNorm::L1, net::Pooling::Spp},
+      {"single pooling level (global max)", true, 0, net::LossNorm::L2, net::Pooling::Single},
+      {"multi pooling level (4 x 4 bins)", true, 0, net::LossNorm::L2, net::Pooling::Multi},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    auto s = reference_settings(0.5f, 3);
+    s.config.pooling = c.pooling;
+    s.norm = c.norm == net::LossNorm::L1 ? ref::PoseNorm::L1 : ref::PoseNorm::L2;
+    const FixtureBatch b = fixture_batch(s.config, s.batch, fixture_fill());
+    const std::vector<double> w = fixture_parameters(s.config);
+    const std::vector<float> wf(w.begin(), w.end());
+    const auto want = run_reference(s, std::vector<double>(wf.begin(), wf.end()), b);  // at the device's float32
 
-  for (bool skip : {true, false}) {
-    SCOPED_TRACE(skip ? "skipping empty cells, parts of 2 and 1 views" : "dense, one part");
     net::NetworkOptions o;
     o.config = s.config;
     o.batch = s.batch;
     o.seed = s.seed;
     o.dropout = s.dropout;
-    o.skip_empty_cells = skip;
-    o.max_part_views = skip ? 2 : 0;
+    o.norm = c.norm;
+    o.skip_empty_cells = c.skip;
+    o.max_part_views = c.part_views;
     net::Network net(ctx, o);
     net.upload_parameters(wf);
     net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
     net.set_step(s.step, 1e-3f);
     net.recording(net::Network::Pass::TrainGradients).run();
     const net::LossValues loss = net.download_loss();
-    EXPECT_NEAR(loss.loss, want_f.loss, 1e-5 * std::fabs(want_f.loss));
-    EXPECT_NEAR(loss.t_term, want_f.t_term, 1e-5 * std::fabs(want_f.t_term));
-    EXPECT_NEAR(loss.q_term, want_f.q_term, 1e-5 * std::fabs(want_f.q_term));
+    EXPECT_NEAR(loss.loss, want.loss, 1e-5 * std::fabs(want.loss));
+    EXPECT_NEAR(loss.t_term, want.t_term, 1e-5 * std::fabs(want.t_term));
+    EXPECT_NEAR(loss.q_term, want.q_term, 1e-5 * std::fabs(want.q_term));
     const std::vector<float> grads = net.download_gradients();
-    double worst = 0;
     for (const Group& g : parameter_groups(net.layout())) {
-      const double e = group_error(grads, want_f.gradients, g);
-      EXPECT_LE(e, 5e-5) << g.name;
-      worst = std::max(worst, e);
-      EXPECT_GT(group_norm(want_f.gradients, g), 0) << g.name << ": a group without gradient tests nothing";
+      EXPECT_LE(group_error(grads, want.gradients, g), 5e-5) << g.name;
+      EXPECT_GT(group_norm(want.gradients, g), 0) << g.name << ": a group without gradient tests nothing";
     }
-    RecordProperty(skip ? "worst_error_skipping" : "worst_error_dense", std::to_string(worst));
   }
 }
 
