@@ -2,6 +2,7 @@
 // known face at a known depth, a tiny image of a flat quad with the expected pixels, shading and shadows,
 // deterministic textures that do not repeat, and descriptions with errors refused by name.
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -111,6 +112,27 @@ TEST(RenderImage, FlatQuadAndSkyWhereExpected) {
 
   // Turned away: sky only.
   EXPECT_DOUBLE_EQ(renderer.render(K, look_pose({0, 0, 0}, M_PI, 0, 0)).sky_fraction, 1.0);
+}
+
+TEST(RenderImage, EdgesFallOnThePixelsTheyProjectTo) {
+  // Pixel (0, 0) is the top-left corner of the top-left pixel: a quad whose right edge projects to u = 40 and whose
+  // bottom edge projects to v = 30 covers pixels 39 and 29 whole and 40 and 30 not at all (samples at ±0.25 px);
+  // half a pixel of convention error would mix them.
+  const double right = 8 * 5 / 52.5, bottom = 6 * 5 / 52.5;  // X_cam = −y, Y_cam = −z at depth 5
+  char quad[256];
+  std::snprintf(quad, sizeof quad,
+                R"({"name": "q", "quad": {"corner": [5, %.17g, %.17g], "u": [0, %.17g, 0], "v": [0, 0, %.17g]},
+                    "material": "flat", "color": [0.2, 0.4, 0.6]})",
+                -right, -bottom, 1 + right, 1 + bottom);
+  const SceneDescription d = parse_scene_description(description(R"({"sun": [0, 0, 1], "ambient": 1})", quad), "unit.json");
+  const RenderedImage im = ImageRenderer(d, 7, 1).render(demo_intrinsics(64, 48), look_pose({0, 0, 0}, 0, 0, 0));
+  const cv::Vec3b albedo(153, 102, 51);
+  EXPECT_EQ(im.bgr.at<cv::Vec3b>(20, 39), albedo);
+  EXPECT_NE(im.bgr.at<cv::Vec3b>(20, 40), albedo);
+  EXPECT_EQ(im.bgr.at<cv::Vec3b>(20, 40), im.bgr.at<cv::Vec3b>(20, 41));  // sky, unmixed
+  EXPECT_EQ(im.bgr.at<cv::Vec3b>(29, 30), albedo);
+  EXPECT_NE(im.bgr.at<cv::Vec3b>(30, 30), albedo);
+  EXPECT_EQ(im.bgr.at<cv::Vec3b>(30, 30), im.bgr.at<cv::Vec3b>(31, 30));  // below the horizon: one colour
 }
 
 TEST(RenderImage, LambertShadingAndHardShadows) {
