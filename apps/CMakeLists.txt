@@ -44,8 +44,8 @@ add_library(sppnet_viz STATIC viz.cpp)
 target_link_libraries(sppnet_viz PUBLIC sppnet_contribution_plot sppnet_query sppnet_verb_common CLI11::CLI11)
 
 # Map building from images of known pose (`sppnet map`): SIFT, matching and triangulation (OpenCV).
-add_library(sppnet_map STATIC map_build.cpp)
-target_link_libraries(sppnet_map PUBLIC sppnet_import sppnet_synth_mapping CLI11::CLI11 PRIVATE nlohmann_json::nlohmann_json)
+add_library(sppnet_map STATIC map_build.cpp map_colmap.cpp)
+target_link_libraries(sppnet_map PUBLIC sppnet_import sppnet_synth_mapping CLI11::CLI11 PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
 
 # Demo places (`sppnet scene render`): Embree ray casting of the assets' scenes (synth/render).
 add_library(sppnet_scene_render STATIC scene_render.cpp)

@@ -6,9 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <unordered_map>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -16,6 +19,7 @@
 #include "apps/bad_input.h"
 #include "apps/import_pipeline.h"
 #include "apps/import_target.h"
+#include "apps/map_colmap.h"
 #include "apps/sift_options.h"
 #include "synth/features/image_size.h"
 #include "synth/format_error.h"
@@ -98,6 +102,7 @@ struct PoseGap {
 
 struct MapInput {
   std::vector<synth::View> train, test;
+  std::vector<std::string> train_model_names, test_model_names;  // relative to DIR/images, as the model has them
   synth::Intrinsics camera;
   PoseGap gap;
 };
@@ -133,6 +138,7 @@ MapInput read_input(const fs::path& dir) {
     v.keypoints.clear();
     v.train = true;
     v.test = false;
+    in.train_model_names.push_back(model.views[index.find(e.name).value()].name);
     in.train.push_back(std::move(v));
   }
   in.camera = in.train.front().intrinsics;
@@ -143,6 +149,7 @@ MapInput read_input(const fs::path& dir) {
     v.intrinsics = in.camera;  // the scene camera, as a query image would be read
     v.pose = e.pose;           // the list's pose: honest protocols keep test poses out of the map's source
     v.test = true;
+    in.test_model_names.push_back(model.views[index.find(e.name).value()].name);
     in.test.push_back(std::move(v));
   }
   return in;
@@ -190,20 +197,83 @@ std::string scene_name(const fs::path& dir) {
   return name.empty() ? "scene" : name;
 }
 
+// Observations per point and the median reprojection error of a map built elsewhere (COLMAP).
+void measure_map(const synth::Map& map, synth::mapping::MapperCounts& counts) {
+  std::vector<double> errors;
+  for (const synth::MapPoint& p : map.points) {
+    for (const synth::Observation& o : p.track) {
+      const synth::View& v = map.views[o.view];
+      const auto px = synth::project(v.intrinsics, v.pose, p.xyz);
+      const synth::Keypoint& k = v.keypoints[o.keypoint];
+      errors.push_back(px ? std::hypot(px->x() - k.x, px->y() - k.y) : std::numeric_limits<double>::infinity());
+    }
+  }
+  counts.points = map.points.size();
+  counts.observations = errors.size();
+  counts.mean_track_length = counts.points ? double(counts.observations) / double(counts.points) : 0;
+  if (!errors.empty()) {
+    const auto mid = errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2);
+    std::nth_element(errors.begin(), mid, errors.end());
+    counts.median_reprojection_px = *mid;
+  }
+}
+
+// The scratch folder of a COLMAP run, removed however the run ends.
+struct ScratchDir {
+  fs::path path;
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+// --colmap: COLMAP's keypoints, matches and points; the views keep the lists' names.
+synth::Map map_with_colmap(const fs::path& dir, MapInput& in, const MapOptions& options,
+                           synth::mapping::MapperCounts& counts) {
+  ColmapMapInput c;
+  c.images_dir = (dir / "images").string();
+  c.train = in.train;
+  c.test = in.test;
+  for (std::size_t i = 0; i < c.train.size(); ++i) c.train[i].name = in.train_model_names[i];
+  for (std::size_t i = 0; i < c.test.size(); ++i) c.test[i].name = in.test_model_names[i];
+  std::vector<synth::Pose> poses;
+  for (const synth::View& v : in.train) poses.push_back(v.pose);
+  synth::mapping::PairSelectionOptions pairs;
+  pairs.neighbours = options.neighbours;
+  c.pairs = synth::mapping::select_pairs(poses, pairs);
+  c.sift = options.sift;
+  const ScratchDir scratch{fs::temp_directory_path() / ("sppnet-map-colmap-" + std::to_string(::getpid()))};
+  c.work_dir = scratch.path.string();
+  ColmapMapResult r = build_map_with_colmap(c, options.print);
+  for (std::size_t i = 0; i < r.map.views.size(); ++i) r.map.views[i].name = in.train[i].name;
+  for (std::size_t i = 0; i < in.test.size(); ++i) in.test[i].keypoints = std::move(r.test_keypoints[i]);
+  counts.pairs = c.pairs.size();
+  measure_map(r.map, counts);
+  return std::move(r.map);
+}
+
 void print_summary(const MapOptions& options, const synth::Workspace& ws, const MapSummary& s,
                    const PoseGap& gap) {
   std::printf("mapped %s into %s\n", options.input.c_str(), options.output.c_str());
   for (const std::string& line : synth::describe_workspace(ws)) std::printf("%s\n", line.c_str());
   std::printf("image pairs matched: %zu (each training image with its %d nearest, views within 60 deg)\n", s.pairs,
               options.neighbours);
-  std::printf("matches: %zu putative, %zu within %.0f px of the epipolar lines\n", s.putative_matches,
-              s.verified_matches, synth::mapping::kEpipolarThresholdPx);
-  std::printf("tracks: %zu (dropped, two keypoints of one view: %zu)\n", s.tracks, s.inconsistent_tracks);
+  if (options.colmap) {
+    std::printf("built with: colmap feature_extractor, matches_importer, point_triangulator (known poses)\n");
+  } else {
+    std::printf("matches: %zu putative, %zu within %.0f px of the epipolar lines\n", s.putative_matches,
+                s.verified_matches, synth::mapping::kEpipolarThresholdPx);
+    std::printf("tracks: %zu (dropped, two keypoints of one view: %zu)\n", s.tracks, s.inconsistent_tracks);
+  }
   std::printf("mean track length: %.2f\n", s.mean_track_length);
   std::printf("median reprojection error: %.3f px\n", s.median_reprojection_px);
   std::printf("list vs model poses: largest gap %.3g units, %.3g deg\n", gap.position, gap.rotation_deg);
-  std::printf("time: %.1f s (SIFT %.1f s, matching %.1f s, tracks and triangulation %.1f s)\n", s.seconds,
-              s.sift_seconds, s.matching_seconds, s.triangulation_seconds);
+  if (options.colmap) {
+    std::printf("time: %.1f s\n", s.seconds);
+  } else {
+    std::printf("time: %.1f s (SIFT %.1f s, matching %.1f s, tracks and triangulation %.1f s)\n", s.seconds,
+                s.sift_seconds, s.matching_seconds, s.triangulation_seconds);
+  }
 }
 
 }  // namespace
@@ -228,21 +298,27 @@ MapSummary build_map(const MapOptions& options) {
   all.insert(all.end(), in.test.begin(), in.test.end());
   check_images(dir, all);
 
-  const auto image_path = [&dir](const synth::View& v) { return (dir / v.name).string(); };
-  const auto sift_start = std::chrono::steady_clock::now();
-  std::vector<std::vector<synth::Keypoint>> keypoints = synth::extract_sift_for_views(
-      all, image_path, options.sift, options.print ? progress_bar("SIFT") : synth::ProgressFn{});
-  for (std::size_t i = 0; i < in.train.size(); ++i) in.train[i].keypoints = std::move(keypoints[i]);
-  for (std::size_t i = 0; i < in.test.size(); ++i) in.test[i].keypoints = std::move(keypoints[in.train.size() + i]);
-  const double sift_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sift_start).count();
-
-  synth::mapping::MapperOptions mapper;
-  mapper.pairs.neighbours = options.neighbours;
-  mapper.threads = options.sift.threads;
   synth::mapping::MapperCounts counts;
-  synth::Map map = synth::mapping::map_known_poses(std::move(in.train), mapper, &counts,
-                                                   options.print ? progress_bar("matching", "pairs") : synth::ProgressFn{});
-  if (options.print) {
+  double sift_seconds = 0;
+  synth::Map map;
+  if (options.colmap) {
+    map = map_with_colmap(dir, in, options, counts);
+  } else {
+    const auto image_path = [&dir](const synth::View& v) { return (dir / v.name).string(); };
+    const auto sift_start = std::chrono::steady_clock::now();
+    std::vector<std::vector<synth::Keypoint>> keypoints = synth::extract_sift_for_views(
+        all, image_path, options.sift, options.print ? progress_bar("SIFT") : synth::ProgressFn{});
+    for (std::size_t i = 0; i < in.train.size(); ++i) in.train[i].keypoints = std::move(keypoints[i]);
+    for (std::size_t i = 0; i < in.test.size(); ++i) in.test[i].keypoints = std::move(keypoints[in.train.size() + i]);
+    sift_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sift_start).count();
+
+    synth::mapping::MapperOptions mapper;
+    mapper.pairs.neighbours = options.neighbours;
+    mapper.threads = options.sift.threads;
+    map = synth::mapping::map_known_poses(std::move(in.train), mapper, &counts,
+                                          options.print ? progress_bar("matching", "pairs") : synth::ProgressFn{});
+  }
+  if (options.print && !options.colmap) {
     std::fprintf(stderr, "tracks: %zu\npoints: %zu (%zu tracks too few views, %zu too small an angle)\n",
                  counts.tracks, counts.points, counts.rejected_few_views, counts.rejected_small_angle);
   }
@@ -255,8 +331,9 @@ MapSummary build_map(const MapOptions& options) {
   ws.scene.grid = synth::default_grid(ws.scene.kind);
   ws.scene.intrinsics = in.camera;
   ws.scene.source = "map " + options.input;
-  ws.scene.features = synth::kFeaturesSift;
-  ws.scene.max_features = options.sift.max_features;
+  // COLMAP's own SIFT is recorded as a database's, so `localize` knows its keypoints are not sppnet's.
+  ws.scene.features = options.colmap ? synth::kFeaturesColmapDatabase : synth::kFeaturesSift;
+  ws.scene.max_features = options.colmap ? 0 : options.sift.max_features;
   ws.scene.metres_per_unit = render.metres_per_unit;
   ws.map = std::move(map);
   ws.test = std::move(in.test);
@@ -291,6 +368,8 @@ void add_map_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", options->output, "workspace folder to create (replaced if it is a workspace)")
       ->required();
+  cmd->add_flag("--colmap", options->colmap,
+                "build the map with COLMAP (on PATH): its SIFT, matching and point_triangulator with the known poses");
   cmd->add_flag("--force", options->force, "replace the workspace even if it holds models/, reports/ or synth.views");
   cmd->add_option("--kind", options->kind, "indoor (grid 16) or outdoor (grid 32); default: render.json's, else outdoor")
       ->check(CLI::IsMember({"indoor", "outdoor"}));

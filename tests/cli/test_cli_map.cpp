@@ -3,6 +3,7 @@
 // the test views with their own keypoints and the lists' poses, referenced by no point. Bad input is one clear
 // error naming the file, with nothing written.
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -31,6 +32,19 @@ void expect_bad_input(const RunResult& r, const std::vector<std::string>& pieces
   EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
   const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
   for (const std::string& p : pieces) EXPECT_NE(line.find(p), std::string::npos) << "missing " << p << " in " << line;
+}
+
+// `sppnet` run with another PATH (what it finds of colmap).
+RunResult sppnet_with_path(const std::string& path, const std::string& args) {
+  const std::string cmd = "PATH='" + path + "' " + std::string(SPPNET_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
 }
 
 class CliMap : public ::testing::Test {
@@ -162,6 +176,46 @@ TEST_F(CliMap, BadInputIsOneErrorNamingTheFileAndWritesNothing) {
 
   EXPECT_FALSE(fs::exists(dir.file("ws")));
   expect_bad_input(sppnet("map " + q("nowhere") + " -o " + q("ws")), {"nowhere"});
+}
+
+bool colmap_on_path() { return std::system("command -v colmap >/dev/null 2>&1") == 0; }
+
+TEST_F(CliMap, ColmapBuildsTheSameKindOfMapWithTheKnownPoses) {
+  const KnownPoseScene scene(dir.file("scene"), 4, 1);
+  // Without colmap on PATH: one clear error, nothing written.
+  const RunResult missing = sppnet_with_path("/nonexistent", "map " + q("scene") + " -o " + q("ws") + " --colmap");
+  expect_bad_input(missing, {"--colmap", "colmap is not on PATH"});
+  EXPECT_FALSE(fs::exists(dir.file("ws")));
+  if (!colmap_on_path()) GTEST_SKIP() << "colmap is not on PATH: apt-get install colmap (scripts/install-deps.sh does)";
+
+  const RunResult r = sppnet("map " + q("scene") + " -o " + q("ws") + " --colmap --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  EXPECT_EQ(ws.scene.features, synth::kFeaturesColmapDatabase);
+  ASSERT_EQ(ws.map.views.size(), 4u);
+  ASSERT_EQ(ws.test.size(), 1u);
+  EXPECT_EQ(ws.test[0].name, KnownPoseScene::test_name(0));
+  EXPECT_GT(ws.test[0].keypoints.size(), 100u);
+  for (std::size_t i = 0; i < ws.map.views.size(); ++i) {
+    EXPECT_EQ(ws.map.views[i].name, KnownPoseScene::train_name(static_cast<int>(i)));
+    EXPECT_LT(synth::position_error(ws.map.views[i].pose, scene.train_poses[i]), 1e-9);
+  }
+  ASSERT_GT(ws.map.points.size(), 200u) << r.output;
+  std::vector<double> distances;
+  for (const synth::MapPoint& p : ws.map.points) {
+    EXPECT_GE(p.track.size(), 2u);
+    for (const synth::Observation& o : p.track) {
+      ASSERT_LT(o.view, ws.map.views.size());
+      const synth::View& v = ws.map.views[o.view];
+      const auto px = synth::project(v.intrinsics, v.pose, p.xyz);
+      ASSERT_TRUE(px.has_value());
+      // COLMAP's own limit (Mapper.filter_max_reproj_error, 4 px).
+      EXPECT_LT(std::hypot(px->x() - v.keypoints[o.keypoint].x, px->y() - v.keypoints[o.keypoint].y), 4.0);
+    }
+    distances.push_back(scene.distance_to_scene(p.xyz));
+  }
+  std::sort(distances.begin(), distances.end());
+  EXPECT_LT(distances[distances.size() / 2], 0.03);
 }
 
 }  // namespace
