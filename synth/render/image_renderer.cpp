@@ -107,23 +107,27 @@ std::size_t ImageRenderer::texel_count() const {
   return n;
 }
 
-Eigen::Vector3f ImageRenderer::shade_pixel(const Eigen::Vector3f& origin, const Eigen::Vector3f dirs[4],
-                                           float pixel_angle, int& sky) const {
-  const bool all[4] = {true, true, true, true};
-  std::optional<RayHit> hits[4];
-  const Eigen::Vector3f origins[4] = {origin, origin, origin, origin};
-  caster_.intersect4(origins, dirs, all, hits);
+void ImageRenderer::shade_pixels(const Eigen::Vector3f& origin, const Eigen::Vector3f dirs[8], bool second,
+                                 float pixel_angle, Eigen::Vector3f out[2], int& sky) const {
+  constexpr int kRays = 8;
+  bool valid[kRays];
+  for (int i = 0; i < kRays; ++i) valid[i] = i < 4 || second;
+  const Eigen::Vector3f origins[kRays] = {origin, origin, origin, origin, origin, origin, origin, origin};
+  std::optional<RayHit> hits[kRays];
+  caster_.intersect8(origins, dirs, valid, hits);
+
   const Light& L = scene_.light;
-  Eigen::Vector3f albedo[4], points[4], to_light[4];
-  float diffuse[4] = {0, 0, 0, 0}, far[4] = {0, 0, 0, 0};
-  bool shadow_ray[4] = {false, false, false, false};
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-  for (int i = 0; i < 4; ++i) {
+  Eigen::Vector3f colour[kRays], points[kRays], to_light[kRays];
+  float diffuse[kRays] = {}, far[kRays] = {};
+  bool shadow_ray[kRays] = {};
+  bool any_shadow_ray = false;
+  for (int i = 0; i < kRays; ++i) {
+    if (!valid[i]) continue;
     const Eigen::Vector3f& dir = dirs[i];
     if (!hits[i]) {
       ++sky;
       const float up = std::clamp(dir.z(), 0.f, 1.f);
-      sum += scene_.sky.horizon + (scene_.sky.zenith - scene_.sky.horizon) * std::sqrt(up);
+      colour[i] = scene_.sky.horizon + (scene_.sky.zenith - scene_.sky.horizon) * std::sqrt(up);
       continue;
     }
     const Frame& f = frames_[std::size_t(hits[i]->surface)];
@@ -135,7 +139,7 @@ Eigen::Vector3f ImageRenderer::shade_pixel(const Eigen::Vector3f& origin, const 
     const float cos_view = std::max(0.05f, -n.dot(dir));
     // The ray's footprint on the surface: between its short (d·θ) and long (d·θ/cos) axes.
     const float footprint = d * pixel_angle / std::sqrt(cos_view);
-    albedo[i] = sample(textures_[std::size_t(hits[i]->surface)], local.dot(f.u_dual), local.dot(f.v_dual), footprint);
+    colour[i] = sample(textures_[std::size_t(hits[i]->surface)], local.dot(f.u_dual), local.dot(f.v_dual), footprint);
     float light_distance = std::numeric_limits<float>::infinity();
     if (L.is_sun) {
       to_light[i] = L.direction.cast<float>();
@@ -149,19 +153,22 @@ Eigen::Vector3f ImageRenderer::shade_pixel(const Eigen::Vector3f& origin, const 
     points[i] = p + eps * n;
     far[i] = light_distance - eps;
     shadow_ray[i] = diffuse[i] > 0 && L.shadows;
+    any_shadow_ray |= shadow_ray[i];
   }
-  if (shadow_ray[0] || shadow_ray[1] || shadow_ray[2] || shadow_ray[3]) {
-    bool blocked[4];
-    caster_.occluded4(points, to_light, far, shadow_ray, blocked);
-    for (int i = 0; i < 4; ++i) {
+  if (any_shadow_ray) {
+    bool blocked[kRays];
+    caster_.occluded8(points, to_light, far, shadow_ray, blocked);
+    for (int i = 0; i < kRays; ++i) {
       if (blocked[i]) diffuse[i] = 0;
     }
   }
   const float ambient = float(L.ambient);
-  for (int i = 0; i < 4; ++i) {
-    if (hits[i]) sum += albedo[i] * (ambient + (1 - ambient) * diffuse[i]);
+  for (int i = 0; i < kRays; ++i) {
+    if (valid[i] && hits[i]) colour[i] *= ambient + (1 - ambient) * diffuse[i];
   }
-  return sum * 0.25f;
+  for (int k = 0; k < 2; ++k) {
+    out[k] = 0.25f * (colour[4 * k] + colour[4 * k + 1] + colour[4 * k + 2] + colour[4 * k + 3]);
+  }
 }
 
 RenderedImage ImageRenderer::render(const Intrinsics& K, const Pose& pose) const {
@@ -178,19 +185,26 @@ RenderedImage ImageRenderer::render(const Intrinsics& K, const Pose& pose) const
   parallel_for(K.height, threads_, [&](int y) {
     cv::Vec3b* row = out.bgr.ptr<cv::Vec3b>(y);
     int sky_count = 0;
-    for (int x = 0; x < K.width; ++x) {
-      Eigen::Vector3f dirs[kSub * kSub];
-      for (int sy = 0; sy < kSub; ++sy) {
-        for (int sx = 0; sx < kSub; ++sx) {
-          // Pixel (0, 0) is the top-left corner of the top-left pixel: samples at x + 1/4 and x + 3/4.
-          const double px = x + (sx + 0.5) / kSub, py = y + (sy + 0.5) / kSub;
-          const Eigen::Vector3f d_cam(float((px - K.cx) / K.fx), float((py - K.cy) / K.fy), 1.f);
-          dirs[sy * kSub + sx] = (Rt * d_cam).normalized();
+    for (int x = 0; x < K.width; x += 2) {
+      const bool second = x + 1 < K.width;
+      Eigen::Vector3f dirs[2 * kSub * kSub];
+      for (int k = 0; k < 2; ++k) {
+        for (int sy = 0; sy < kSub; ++sy) {
+          for (int sx = 0; sx < kSub; ++sx) {
+            // Pixel (0, 0) is the top-left corner of the top-left pixel: samples at x + 1/4 and x + 3/4.
+            const double px = x + k + (sx + 0.5) / kSub, py = y + (sy + 0.5) / kSub;
+            const Eigen::Vector3f d_cam(float((px - K.cx) / K.fx), float((py - K.cy) / K.fy), 1.f);
+            dirs[k * kSub * kSub + sy * kSub + sx] = (Rt * d_cam).normalized();
+          }
         }
       }
-      const Eigen::Vector3f c = 255.f * shade_pixel(origin, dirs, pixel_angle, sky_count);
-      row[x] = cv::Vec3b(cv::saturate_cast<uchar>(c.z()), cv::saturate_cast<uchar>(c.y()),
-                         cv::saturate_cast<uchar>(c.x()));
+      Eigen::Vector3f colour[2];
+      shade_pixels(origin, dirs, second, pixel_angle, colour, sky_count);
+      for (int k = 0; k < (second ? 2 : 1); ++k) {
+        const Eigen::Vector3f c = 255.f * colour[k];
+        row[x + k] = cv::Vec3b(cv::saturate_cast<uchar>(c.z()), cv::saturate_cast<uchar>(c.y()),
+                               cv::saturate_cast<uchar>(c.x()));
+      }
     }
     sky_rays[std::size_t(y)] = sky_count;
   });

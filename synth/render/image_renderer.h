@@ -34,9 +34,10 @@ class ImageRenderer {
   std::size_t texel_count() const;  // level-0 texels of all textures
 
  private:
-  // One pixel's 2×2 rays, shaded and averaged (RGB 0..1); `sky` counts the rays that hit nothing.
-  Eigen::Vector3f shade_pixel(const Eigen::Vector3f& origin, const Eigen::Vector3f dirs[4], float pixel_angle,
-                              int& sky) const;
+  // Two neighbouring pixels' 2×2 rays (rays 0–3 and 4–7), shaded and averaged into RGB 0..1; `second` false
+  // leaves the second pixel out (the end of an odd row). `sky` counts the rays that hit nothing.
+  void shade_pixels(const Eigen::Vector3f& origin, const Eigen::Vector3f dirs[8], bool second, float pixel_angle,
+                    Eigen::Vector3f out[2], int& sky) const;
 
   // A surface in the form the shading needs per ray: s = (p − corner)·u_dual, t = (p − corner)·v_dual.
   struct Frame {

@@ -78,32 +78,65 @@ std::optional<RayHit> RayCaster::intersect(const Eigen::Vector3f& origin, const 
   return RayHit{int(rh.hit.primID / 2), rh.ray.tfar};
 }
 
-void RayCaster::intersect4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const bool valid[4],
-                           std::optional<RayHit> hits[4]) const {
+namespace {
+
+// Embree's packet types and calls by width, so one body serves 4- and 8-wide packets.
+template <int N>
+struct Packet;
+template <>
+struct Packet<4> {
+  using RayHit = RTCRayHit4;
+  using Ray = RTCRay4;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect4(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded4(v, s, c, r); }
+};
+template <>
+struct Packet<8> {
+  using RayHit = RTCRayHit8;
+  using Ray = RTCRay8;
+  static void intersect(const int* v, RTCScene s, RTCIntersectContext* c, RayHit* r) { rtcIntersect8(v, s, c, r); }
+  static void occluded(const int* v, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded8(v, s, c, r); }
+};
+
+template <int N, typename R>
+void fill_rays(R& ray, const Eigen::Vector3f* origin, const Eigen::Vector3f* direction, const float* far) {
+  for (int i = 0; i < N; ++i) {
+    ray.org_x[i] = origin[i].x();
+    ray.org_y[i] = origin[i].y();
+    ray.org_z[i] = origin[i].z();
+    ray.dir_x[i] = direction[i].x();
+    ray.dir_y[i] = direction[i].y();
+    ray.dir_z[i] = direction[i].z();
+    ray.tnear[i] = 0;
+    ray.tfar[i] = far ? far[i] : std::numeric_limits<float>::infinity();
+    ray.time[i] = 0;
+    ray.mask[i] = ~0u;
+    ray.id[i] = unsigned(i);
+    ray.flags[i] = 0;
+  }
+}
+
+RTCIntersectContext coherent_context() {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // one pixel's samples
-  alignas(16) RTCRayHit4 rh;
-  alignas(16) int mask[4];
-  for (int i = 0; i < 4; ++i) {
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring pixels' samples
+  return context;
+}
+
+template <int N>
+void intersect_packet(RTCScene scene, const Eigen::Vector3f* origin, const Eigen::Vector3f* direction,
+                      const bool* valid, std::optional<RayHit>* hits) {
+  RTCIntersectContext context = coherent_context();
+  alignas(32) typename Packet<N>::RayHit rh;
+  alignas(32) int mask[N];
+  fill_rays<N>(rh.ray, origin, direction, nullptr);
+  for (int i = 0; i < N; ++i) {
     mask[i] = valid[i] ? -1 : 0;
-    rh.ray.org_x[i] = origin[i].x();
-    rh.ray.org_y[i] = origin[i].y();
-    rh.ray.org_z[i] = origin[i].z();
-    rh.ray.dir_x[i] = direction[i].x();
-    rh.ray.dir_y[i] = direction[i].y();
-    rh.ray.dir_z[i] = direction[i].z();
-    rh.ray.tnear[i] = 0;
-    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-    rh.ray.time[i] = 0;
-    rh.ray.mask[i] = ~0u;
-    rh.ray.id[i] = unsigned(i);
-    rh.ray.flags[i] = 0;
     rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
   }
-  rtcIntersect4(mask, scene_, &context, &rh);
-  for (int i = 0; i < 4; ++i) {
+  Packet<N>::intersect(mask, scene, &context, &rh);
+  for (int i = 0; i < N; ++i) {
     if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
       hits[i] = RayHit{int(rh.hit.primID[i] / 2), rh.ray.tfar[i]};
     } else {
@@ -112,30 +145,38 @@ void RayCaster::intersect4(const Eigen::Vector3f origin[4], const Eigen::Vector3
   }
 }
 
+template <int N>
+void occluded_packet(RTCScene scene, const Eigen::Vector3f* origin, const Eigen::Vector3f* direction, const float* far,
+                     const bool* valid, bool* occluded) {
+  RTCIntersectContext context = coherent_context();
+  alignas(32) typename Packet<N>::Ray ray;
+  alignas(32) int mask[N];
+  fill_rays<N>(ray, origin, direction, far);
+  for (int i = 0; i < N; ++i) mask[i] = valid[i] ? -1 : 0;
+  Packet<N>::occluded(mask, scene, &context, &ray);
+  for (int i = 0; i < N; ++i) occluded[i] = valid[i] && ray.tfar[i] < 0;  // −inf on any hit
+}
+
+}  // namespace
+
+void RayCaster::intersect4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const bool valid[4],
+                           std::optional<RayHit> hits[4]) const {
+  intersect_packet<4>(scene_, origin, direction, valid, hits);
+}
+
 void RayCaster::occluded4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const float far[4],
                           const bool valid[4], bool occluded[4]) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(16) RTCRay4 ray;
-  alignas(16) int mask[4];
-  for (int i = 0; i < 4; ++i) {
-    mask[i] = valid[i] ? -1 : 0;
-    ray.org_x[i] = origin[i].x();
-    ray.org_y[i] = origin[i].y();
-    ray.org_z[i] = origin[i].z();
-    ray.dir_x[i] = direction[i].x();
-    ray.dir_y[i] = direction[i].y();
-    ray.dir_z[i] = direction[i].z();
-    ray.tnear[i] = 0;
-    ray.tfar[i] = far[i];
-    ray.time[i] = 0;
-    ray.mask[i] = ~0u;
-    ray.id[i] = unsigned(i);
-    ray.flags[i] = 0;
-  }
-  rtcOccluded4(mask, scene_, &context, &ray);
-  for (int i = 0; i < 4; ++i) occluded[i] = valid[i] && ray.tfar[i] < 0;
+  occluded_packet<4>(scene_, origin, direction, far, valid, occluded);
+}
+
+void RayCaster::intersect8(const Eigen::Vector3f origin[8], const Eigen::Vector3f direction[8], const bool valid[8],
+                           std::optional<RayHit> hits[8]) const {
+  intersect_packet<8>(scene_, origin, direction, valid, hits);
+}
+
+void RayCaster::occluded8(const Eigen::Vector3f origin[8], const Eigen::Vector3f direction[8], const float far[8],
+                          const bool valid[8], bool occluded[8]) const {
+  occluded_packet<8>(scene_, origin, direction, far, valid, occluded);
 }
 
 bool RayCaster::occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float near,

@@ -36,6 +36,11 @@ class RayCaster {
                   std::optional<RayHit> hits[4]) const;
   void occluded4(const Eigen::Vector3f origin[4], const Eigen::Vector3f direction[4], const float far[4],
                  const bool valid[4], bool occluded[4]) const;
+  // Eight rays at once (two pixels' samples; AVX's width).
+  void intersect8(const Eigen::Vector3f origin[8], const Eigen::Vector3f direction[8], const bool valid[8],
+                  std::optional<RayHit> hits[8]) const;
+  void occluded8(const Eigen::Vector3f origin[8], const Eigen::Vector3f direction[8], const float far[8],
+                 const bool valid[8], bool occluded[8]) const;
 
   // Whether any surface lies on the ray within (near, far).
   bool occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float near = 0,
