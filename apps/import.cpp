@@ -32,7 +32,26 @@ struct SourceArgs {
   std::string source, images, test_list, test_poses, database, model;
   ImportOptions options;
   bool force = false;  // replace a workspace even if it holds models, reports or synthetic views
+  std::string nvm_origin = "detect";  // NVM measurements: detect, centre or corner (synth/io/nvm.h)
 };
+
+// --nvm-origin for the verbs that read an NVM file.
+void add_nvm_origin_option(CLI::App* cmd, SourceArgs& a) {
+  cmd->add_option("--nvm-origin", a.nvm_origin,
+                  "origin of the NVM measurements: centre (VisualSFM), corner (COLMAP's export) or detect "
+                  "(default: negative measurements, else the better reprojection)")
+      ->check(CLI::IsMember({"detect", "centre", "center", "corner"}));
+}
+
+// The NVM file read with the chosen origin; the summary says which origin and how well it reprojects.
+synth::Map read_nvm_reporting(const std::string& path, const synth::io::ImageSizeFn& sizes, const SourceArgs& a) {
+  synth::io::NvmReading reading;
+  synth::Map map = synth::io::read_nvm(path, sizes, synth::io::parse_nvm_origin(a.nvm_origin), &reading);
+  std::printf("NVM measurements: from the image %s (%s); median reprojection error %.3g px over %zu measurements\n",
+              reading.origin == synth::io::NvmOrigin::corner ? "corner" : "centre", reading.reason.c_str(),
+              reading.median_reprojection_px, reading.measurements);
+  return map;
+}
 
 CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, SourceArgs& a,
                           const char* source_help) {
@@ -85,7 +104,7 @@ void mark_split(synth::Map& map, const std::string& test_list) {
 
 void import_nvm(const SourceArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("import nvm: --images DIR is required");
-  synth::Map map = synth::io::read_nvm(a.source, sizes_from_images(a.images));
+  synth::Map map = read_nvm_reporting(a.source, sizes_from_images(a.images), a);
   mark_split(map, a.test_list);
   import_map(std::move(map), {scene_name(a.source), "nvm " + a.source, synth::SceneKind::outdoor, images_in(a.images)},
              a.options);
@@ -154,7 +173,7 @@ void import_cambridge(const SourceArgs& a) {
   const fs::path dir(a.source);
   const std::string nvm = (dir / "reconstruction.nvm").string();
   const std::string train_list = (dir / "dataset_train.txt").string(), test_list = (dir / "dataset_test.txt").string();
-  synth::Map map = synth::io::read_nvm(nvm, sizes_from_images(a.source));
+  synth::Map map = read_nvm_reporting(nvm, sizes_from_images(a.source), a);
   const auto train = synth::io::read_cambridge_list(train_list);
   const auto test = synth::io::read_cambridge_list(test_list);
   const synth::io::SplitReport report = synth::io::apply_cambridge_split(map, train, test, test_list);
@@ -203,6 +222,7 @@ void add_import_commands(CLI::App& app) {
                                 "the .nvm file");
   n->add_option("--images", nvm->images, "folder the NVM image names are relative to")->required();
   n->add_option("--test-list", nvm->test_list, "file naming the test images, one per line (default: none)");
+  add_nvm_origin_option(n, *nvm);
   n->callback(checked_import(nvm, import_nvm));
 
   auto* colmap = new SourceArgs;
@@ -220,6 +240,7 @@ void add_import_commands(CLI::App& app) {
   CLI::App* k = add_import_verb(import, "cambridge",
                                 "a Cambridge Landmarks scene: reconstruction.nvm, dataset_train/test.txt, seq*/ frames",
                                 *cambridge, "the scene folder");
+  add_nvm_origin_option(k, *cambridge);
   k->callback(checked_import(cambridge, import_cambridge));
 
   auto* seven = new SourceArgs;

@@ -66,13 +66,10 @@ Eigen::Vector2d pixel_to_nvm_measurement(const Eigen::Vector2d& pixel, const Eig
   return pixel - origin;
 }
 
-std::pair<double, double> nvm_radial_to_k1k2(double r, double focal) {
-  const double a = r * focal * focal;
-  return {-a, 3.0 * a * a};
-}
+std::pair<double, double> nvm_radial_to_k1k2(double r) { return {-r, 3.0 * r * r}; }
 
-Eigen::Vector2d nvm_undistort(const Eigen::Vector2d& centred, double r) {
-  return centred * (1.0 + r * centred.squaredNorm());
+Eigen::Vector2d nvm_undistort(const Eigen::Vector2d& normalised, double r) {
+  return normalised * (1.0 + r * normalised.squaredNorm());
 }
 
 bool is_unit_quaternion(const Eigen::Quaterniond& q) {

@@ -14,13 +14,14 @@ namespace sppnet::synth {
 Eigen::Vector2d nvm_measurement_to_pixel(double mx, double my, const Eigen::Vector2d& origin);
 Eigen::Vector2d pixel_to_nvm_measurement(const Eigen::Vector2d& pixel, const Eigen::Vector2d& origin);
 
-// VisualSFM's radial term undistorts measurements: p_u = p_d·(1 + r·|p_d|²), p relative to the centre, in pixels.
-// Our model distorts: u_d = u·(1 + k1|u|² + k2|u|⁴) on u = p/f. Inverting the series gives
-// k1 = −r·f², k2 = 3·r²·f⁴ (exact to the fourth order in |u|), which is what we store.
-std::pair<double, double> nvm_radial_to_k1k2(double r, double focal);
+// NVM's radial value r undistorts, on normalised coordinates (pixel offset from the principal point / focal):
+// u_u = u_d·(1 + r·|u_d|²). It is dimensionless: COLMAP's NVM export writes −k of its SIMPLE_RADIAL model, and
+// kapture's, LIMAP's and openMVS's readers take it so. Our model distorts: u_d = u·(1 + k1|u|² + k2|u|⁴).
+// Inverting the series gives k1 = −r, k2 = 3·r² (exact to the fourth order in |u|), which is what we store.
+std::pair<double, double> nvm_radial_to_k1k2(double r);
 
-// Apply VisualSFM's undistortion to a measurement relative to the centre (used by tests and diagnostics).
-Eigen::Vector2d nvm_undistort(const Eigen::Vector2d& centred, double r);
+// VisualSFM's undistortion of a normalised, distorted coordinate (used by tests and diagnostics).
+Eigen::Vector2d nvm_undistort(const Eigen::Vector2d& normalised, double r);
 
 // Quaternion from (w, x, y, z) as files write it; Eigen's constructor takes the same order, its storage does not.
 inline Eigen::Quaterniond quaternion_wxyz(double w, double x, double y, double z) {

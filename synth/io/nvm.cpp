@@ -1,6 +1,10 @@
 #include "synth/io/nvm.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "synth/conventions.h"
@@ -76,7 +80,7 @@ View read_camera(TextLines& in, const Header& h, const ImageSizeFn& image_size, 
   K.fy = f_y;
   K.cx = h.fixed ? h.fixed->cx : K.width / 2.0;
   K.cy = h.fixed ? h.fixed->cy : K.height / 2.0;
-  std::tie(K.k1, K.k2) = nvm_radial_to_k1k2(radial, 0.5 * (f_x + f_y));
+  std::tie(K.k1, K.k2) = nvm_radial_to_k1k2(radial);
   return v;
 }
 
@@ -104,11 +108,10 @@ void read_point(TextLines& in, Map& m, std::vector<std::unordered_map<int64_t, u
     auto& lookup = feature_to_keypoint[static_cast<std::size_t>(img)];
     auto [it, fresh] = lookup.try_emplace(feat, static_cast<uint32_t>(v.keypoints.size()));
     if (fresh) {
+      // The measurement as written; its origin is settled once the whole file is read (settle_origin).
       Keypoint k;
-      const Eigen::Vector2d px =
-          nvm_measurement_to_pixel(meas[0], meas[1], Eigen::Vector2d(v.intrinsics.cx, v.intrinsics.cy));
-      k.x = px.x();
-      k.y = px.y();
+      k.x = meas[0];
+      k.y = meas[1];
       v.keypoints.push_back(k);
     }
     p.track.push_back(Observation{static_cast<uint32_t>(img), it->second});
@@ -116,7 +119,96 @@ void read_point(TextLines& in, Map& m, std::vector<std::unordered_map<int64_t, u
   m.points.push_back(std::move(p));
 }
 
+// The pixel a raw measurement denotes under a reading: VisualSFM's is relative to the principal point (the image
+// centre or FixedK's, which read_camera put in cx, cy), COLMAP's export's is already a pixel.
+Eigen::Vector2d pixel_under(NvmOrigin origin, const Keypoint& raw, const Intrinsics& K) {
+  if (origin == NvmOrigin::corner) return {raw.x, raw.y};
+  return nvm_measurement_to_pixel(raw.x, raw.y, Eigen::Vector2d(K.cx, K.cy));
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// Median distance between each raw measurement, read with `origin`, and its point projected by its camera.
+double median_reprojection_px(const std::vector<Map>& models, NvmOrigin origin) {
+  std::vector<double> d;
+  for (const Map& m : models)
+    for (const MapPoint& p : m.points)
+      for (const Observation& o : p.track) {
+        const View& v = m.views[o.view];
+        if (const auto px = project(v.intrinsics, v.pose, p.xyz))
+          d.push_back((*px - pixel_under(origin, v.keypoints[o.keypoint], v.intrinsics)).norm());
+      }
+  return median_of(std::move(d));
+}
+
+std::string px_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g px", v);
+  return buf;
+}
+
+// Decides the file's origin (unless given), then moves every keypoint to our pixel convention.
+NvmReading settle_origin(std::vector<Map>& models, NvmOrigin wanted) {
+  NvmReading r;
+  bool negative = false;
+  for (const Map& m : models)
+    for (const View& v : m.views) {
+      r.measurements += v.keypoints.size();
+      for (const Keypoint& k : v.keypoints) negative = negative || k.x < 0 || k.y < 0;
+    }
+  if (wanted != NvmOrigin::detect) {
+    r.origin = wanted;
+    r.reason = "given";
+  } else if (negative) {
+    // Pixels from the corner are never negative: only VisualSFM's centred measurements can be.
+    r.origin = NvmOrigin::centre;
+    r.reason = "negative measurements";
+  } else {
+    const double centre = median_reprojection_px(models, NvmOrigin::centre);
+    const double corner = median_reprojection_px(models, NvmOrigin::corner);
+    if (std::isnan(centre) || std::isnan(corner)) {
+      r.origin = NvmOrigin::centre;  // nothing to compare: VisualSFM's convention, the format's own
+      r.reason = "no point in front of its cameras to compare readings; VisualSFM's convention";
+    } else {
+      r.origin = corner < centre ? NvmOrigin::corner : NvmOrigin::centre;
+      r.reason = "reprojection: " + px_text(corner < centre ? corner : centre) + " against " +
+                 px_text(corner < centre ? centre : corner) + " read from the " +
+                 (corner < centre ? "centre" : "corner");
+    }
+  }
+  r.median_reprojection_px = median_reprojection_px(models, r.origin);
+  for (Map& m : models)
+    for (View& v : m.views)
+      for (Keypoint& k : v.keypoints) {
+        const Eigen::Vector2d px = pixel_under(r.origin, k, v.intrinsics);
+        k.x = px.x();
+        k.y = px.y();
+      }
+  return r;
+}
+
 }  // namespace
+
+NvmOrigin parse_nvm_origin(const std::string& name) {
+  if (name == "detect") return NvmOrigin::detect;
+  if (name == "centre" || name == "center") return NvmOrigin::centre;
+  if (name == "corner") return NvmOrigin::corner;
+  throw std::invalid_argument("NVM measurement origin: expected detect, centre or corner, found '" + name + "'");
+}
+
+const char* nvm_origin_name(NvmOrigin origin) {
+  switch (origin) {
+    case NvmOrigin::detect: return "detect";
+    case NvmOrigin::centre: return "centre";
+    case NvmOrigin::corner: return "corner";
+  }
+  return "?";
+}
 
 ImageSizeFn same_size_for_all(int width, int height) {
   return [=](const std::string&) { return std::optional<std::pair<int, int>>({width, height}); };
@@ -130,7 +222,8 @@ ImageSizeFn sizes_by_name(std::map<std::string, std::pair<int, int>> sizes) {
   };
 }
 
-std::vector<Map> read_nvm_models(const std::string& path, const ImageSizeFn& image_size) {
+std::vector<Map> read_nvm_models(const std::string& path, const ImageSizeFn& image_size, NvmOrigin origin,
+                                 NvmReading* reading) {
   TextLines in(path);
   const Header header = read_header(in);
   std::vector<Map> models;
@@ -149,11 +242,13 @@ std::vector<Map> read_nvm_models(const std::string& path, const ImageSizeFn& ima
     for (int64_t i = 0; i < points; ++i) read_point(in, m, feature_to_keypoint, i, points);
     models.push_back(std::move(m));
   }
+  const NvmReading settled = settle_origin(models, origin);
+  if (reading) *reading = settled;
   return models;
 }
 
-Map read_nvm(const std::string& path, const ImageSizeFn& image_size) {
-  std::vector<Map> models = read_nvm_models(path, image_size);
+Map read_nvm(const std::string& path, const ImageSizeFn& image_size, NvmOrigin origin, NvmReading* reading) {
+  std::vector<Map> models = read_nvm_models(path, image_size, origin, reading);
   if (models.empty()) throw FormatError::whole_file(path, "at least one model", "none");
   return std::move(models.front());
 }

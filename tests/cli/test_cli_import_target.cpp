@@ -129,5 +129,25 @@ TEST_F(CliImportTarget, AWorkspaceMovedAsideByAKilledImportIsMovedBack) {
   EXPECT_FALSE(fs::exists(dir.file(aside)));
 }
 
+// Not the target, but what the same import prints first: how an NVM file's measurements were read.
+TEST_F(CliImportTarget, TheNvmOriginIsReportedAndCanBeGiven) {
+  fs::remove_all(dir.file("ws"));
+  const RunResult detected = import_nvm(q("ws"));
+  ASSERT_EQ(detected.status, 0) << detected.output;
+  EXPECT_NE(detected.output.find("NVM measurements: from the image centre (negative measurements); median "
+                                 "reprojection error "),
+            std::string::npos)
+      << detected.output;
+  const RunResult given = import_nvm(q("ws"), "--nvm-origin corner");
+  ASSERT_EQ(given.status, 0) << given.output;
+  const std::size_t at = given.output.find("NVM measurements: from the image corner (given); median reprojection "
+                                           "error ");
+  ASSERT_NE(at, std::string::npos) << given.output;
+  // Read from the wrong origin, the points land about half an image (200 px) away from their measurements.
+  EXPECT_GT(std::stod(given.output.substr(given.output.find("error ", at) + 6)), 100.0) << given.output;
+  const RunResult bad = import_nvm(q("ws"), "--nvm-origin middle");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+}
+
 }  // namespace
 }  // namespace sppnet::test

@@ -1,5 +1,7 @@
 sppnet_gtest(test_synth_conventions test_conventions.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_nvm test_nvm.cpp LIBS sppnet_synth)
+# NVM files written by COLMAP's own export (skipped without `colmap`): origin and radial conventions.
+sppnet_gtest(test_synth_nvm_colmap test_nvm_colmap.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_cambridge test_cambridge.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_colmap test_colmap.cpp colmap_writer.cpp LIBS sppnet_synth)
 sppnet_gtest(test_synth_colmap_errors test_colmap_errors.cpp colmap_writer.cpp LIBS sppnet_synth)

@@ -71,18 +71,22 @@ TEST(SynthConventions, ProjectPinholeAndRadial) {
 }
 
 TEST(SynthConventions, NvmRadialMatchesOurDistortion) {
-  // A point distorted by our (k1, k2) from NVM's r must undistort back under NVM's own formula.
-  const double focal = 1600, r = -2e-8;  // typical Cambridge magnitudes: |r·f²| ≈ 0.05
-  const auto [k1, k2] = nvm_radial_to_k1k2(r, focal);
-  Intrinsics K{1920, 1080, focal, focal, 960, 540, k1, k2};
-  const Pose id;
-  for (double x : {-0.5, -0.2, 0.1, 0.45}) {
-    const Eigen::Vector3d X(x, 0.6 * x, 1.0);
-    const Eigen::Vector2d distorted = *project(K, id, X) - Eigen::Vector2d(K.cx, K.cy);
-    const Eigen::Vector2d undistorted = nvm_undistort(distorted, r);
-    const Eigen::Vector2d pinhole = focal * X.head<2>();
-    // The series stops at k2: the remainder, about 12·|r·f²|³·|u|⁶ relative, is 0.06 px at 930 px off-centre.
-    EXPECT_LT((undistorted - pinhole).norm(), 0.1) << "x = " << x;
+  // A point distorted by our (k1, k2) from NVM's r must undistort back under NVM's own formula, which acts on
+  // normalised coordinates: the same r means the same lens whatever the focal length.
+  for (double focal : {500.0, 1600.0}) {
+    const double r = -0.05;  // dimensionless, a typical wide-angle magnitude
+    const auto [k1, k2] = nvm_radial_to_k1k2(r);
+    EXPECT_EQ(k1, 0.05);
+    EXPECT_DOUBLE_EQ(k2, 3 * 0.05 * 0.05);
+    Intrinsics K{1920, 1080, focal, focal, 960, 540, k1, k2};
+    const Pose id;
+    for (double x : {-0.5, -0.2, 0.1, 0.45}) {
+      const Eigen::Vector3d X(x, 0.6 * x, 1.0);
+      const Eigen::Vector2d normalised = (*project(K, id, X) - Eigen::Vector2d(K.cx, K.cy)) / focal;
+      const Eigen::Vector2d undistorted = nvm_undistort(normalised, r);
+      // The series stops at k2: the remainder, about 12·|r|³·|u|⁶ relative, is 3.4e-5 at |u| = 0.58.
+      EXPECT_LT((undistorted - X.head<2>()).norm(), 5e-5) << "x = " << x << ", focal " << focal;
+    }
   }
 }
 

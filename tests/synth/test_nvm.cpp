@@ -146,15 +146,88 @@ TEST(SynthNvm, FixedKGivesCalibrationAndMeasurementOrigin) {
   EXPECT_NEAR(k.y, meas.y() + 530, 1e-9);
 }
 
-TEST(SynthNvm, RadialBecomesK1K2) {
+TEST(SynthNvm, RadialIsDimensionless) {
+  // r acts on normalised coordinates: k1 = −r, k2 = 3r², whatever the focal length (not −r·f²).
   TempDir dir;
   auto l = file_lines(Scene());
-  l[3].replace(l[3].size() - 3, 3, "-2e-08 0");  // camera 0's "r 0"
+  l[3].replace(l[3].size() - 3, 3, "-0.05 0");  // camera 0's "r 0"
   const Map m = io::read_nvm(dir.write("r.nvm", join(l)), io::same_size_for_all(kW, kH));
-  const auto [k1, k2] = nvm_radial_to_k1k2(-2e-8, kFocal);
-  EXPECT_DOUBLE_EQ(m.views[0].intrinsics.k1, k1);
-  EXPECT_DOUBLE_EQ(m.views[0].intrinsics.k2, k2);
+  EXPECT_EQ(m.views[0].intrinsics.k1, 0.05);
+  EXPECT_DOUBLE_EQ(m.views[0].intrinsics.k2, 3 * 0.05 * 0.05);
   EXPECT_EQ(m.views[1].intrinsics.k1, 0.0);
+}
+
+// The scene's measurements written as absolute pixels from the corner (COLMAP's export) instead of centred.
+std::vector<std::string> corner_lines(const Scene& s) {
+  std::vector<std::string> l = file_lines(s);
+  const Eigen::Vector2d centre(kW / 2.0, kH / 2.0);
+  for (std::size_t j = 0; j < s.points.size(); ++j) {
+    std::string& line = l[2 + 1 + s.names.size() + 1 + j];
+    line = line.substr(0, line.find(" 3 ") + 2);
+    for (int v = 0; v < 3; ++v) {
+      const Eigen::Vector2d px = s.measurement(v, static_cast<int>(j)) + centre;
+      line += " " + std::to_string(v) + " " + std::to_string((j == 3 && v == 0) ? 0 : j) + " " + fmt(px.x()) + " " +
+              fmt(px.y());
+    }
+  }
+  return l;
+}
+
+TEST(SynthNvm, NegativeMeasurementsMeanTheCentredConvention) {
+  TempDir dir;
+  io::NvmReading reading;
+  const Map m = io::read_nvm(dir.write("r.nvm", join(file_lines(Scene()))), io::same_size_for_all(kW, kH),
+                             io::NvmOrigin::detect, &reading);
+  EXPECT_EQ(reading.origin, io::NvmOrigin::centre);
+  EXPECT_EQ(reading.reason, "negative measurements");
+  EXPECT_EQ(reading.measurements, 3u + 4u + 4u);
+  EXPECT_LT(reading.median_reprojection_px, 1e-6);
+}
+
+TEST(SynthNvm, AbsolutePixelsAreDetectedByReprojection) {
+  TempDir dir;
+  const std::string path = dir.write("corner.nvm", join(corner_lines(Scene())));
+  io::NvmReading reading;
+  const Map m = io::read_nvm(path, io::same_size_for_all(kW, kH), io::NvmOrigin::detect, &reading);
+  EXPECT_EQ(reading.origin, io::NvmOrigin::corner);
+  EXPECT_EQ(reading.reason.rfind("reprojection: ", 0), 0u) << reading.reason;
+  EXPECT_LT(reading.median_reprojection_px, 1e-6);
+  // Same keypoints as the centred file gives.
+  const Map centred = io::read_nvm(dir.write("centred.nvm", join(file_lines(Scene()))), io::same_size_for_all(kW, kH));
+  for (std::size_t v = 0; v < 3; ++v)
+    for (std::size_t k = 0; k < m.views[v].keypoints.size(); ++k) {
+      EXPECT_NEAR(m.views[v].keypoints[k].x, centred.views[v].keypoints[k].x, 1e-9);
+      EXPECT_NEAR(m.views[v].keypoints[k].y, centred.views[v].keypoints[k].y, 1e-9);
+    }
+  // Read as centred on purpose, the same file reprojects half an image off, and says it was told so.
+  io::NvmReading forced;
+  io::read_nvm(path, io::same_size_for_all(kW, kH), io::NvmOrigin::centre, &forced);
+  EXPECT_EQ(forced.origin, io::NvmOrigin::centre);
+  EXPECT_EQ(forced.reason, "given");
+  EXPECT_GT(forced.median_reprojection_px, 500);
+}
+
+TEST(SynthNvm, CentredMeasurementsWithoutNegativesAreDetectedByReprojection) {
+  // Every point in the lower right quarter of every image: centred measurements, none negative.
+  Scene s;
+  s.points = {{0.3, 0.2, 5}, {0.5, 0.25, 6}, {0.4, 0.3, 4.5}, {0.6, 0.35, 7}};
+  for (int v = 0; v < 3; ++v)
+    for (int p = 0; p < 4; ++p) ASSERT_GT(s.measurement(v, p).minCoeff(), 0);
+  TempDir dir;
+  io::NvmReading reading;
+  io::read_nvm(dir.write("r.nvm", join(file_lines(s))), io::same_size_for_all(kW, kH), io::NvmOrigin::detect, &reading);
+  EXPECT_EQ(reading.origin, io::NvmOrigin::centre);
+  EXPECT_EQ(reading.reason.rfind("reprojection: ", 0), 0u) << reading.reason;
+  EXPECT_LT(reading.median_reprojection_px, 1e-6);
+}
+
+TEST(SynthNvm, OriginNames) {
+  EXPECT_EQ(io::parse_nvm_origin("centre"), io::NvmOrigin::centre);
+  EXPECT_EQ(io::parse_nvm_origin("center"), io::NvmOrigin::centre);
+  EXPECT_EQ(io::parse_nvm_origin("corner"), io::NvmOrigin::corner);
+  EXPECT_EQ(io::parse_nvm_origin("detect"), io::NvmOrigin::detect);
+  EXPECT_THROW(io::parse_nvm_origin("middle"), std::invalid_argument);
+  EXPECT_STREQ(io::nvm_origin_name(io::NvmOrigin::corner), "corner");
 }
 
 TEST(SynthNvm, SizesByNameMissingImageIsAnError) {
