@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "net/pose_frame.h"
+
 namespace sppnet::apps {
 
 namespace fs = std::filesystem;
@@ -17,7 +19,16 @@ net::Checkpoint load_model(const std::string& workspace, std::string& model) {
     throw std::invalid_argument(model + ": expected a model file, found none (train one: sppnet train " + workspace +
                                 ", or name one with --model)");
   }
-  return net::read_checkpoint(model);
+  if (fs::is_directory(model)) {
+    throw std::invalid_argument(model + ": expected a model file, found a folder");
+  }
+  net::Checkpoint c = net::read_checkpoint(model);
+  if (!net::has_finite_weights(c.state)) {
+    throw net::CheckpointError(model, "finite parameters", "NaN or infinite values (training diverged; retrain it)");
+  }
+  net::fold_pose_frame(c.config, c.state.params, c.frame);
+  c.frame = {};
+  return c;
 }
 
 void print_model(FILE* out, const std::string& path, const net::Checkpoint& model, int workspace_grid) {

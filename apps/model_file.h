@@ -14,8 +14,11 @@ namespace sppnet::apps {
 // WS/models/model.sppc: where `train` writes a workspace's model unless told otherwise.
 std::string default_model_path(const std::string& workspace);
 
-// Reads the model `model` names, default_model_path(workspace) when empty (`model` is then set to it). No file is
-// std::invalid_argument advising `sppnet train` or --model; a bad file is net::CheckpointError naming it.
+// Reads the model `model` names, default_model_path(workspace) when empty (`model` is then set to it), for
+// prediction. No file is std::invalid_argument advising `sppnet train` or --model; a bad file, and one whose
+// parameters or batch-norm statistics are not all finite (a diverged run), is net::CheckpointError naming it.
+// The model's regression frame is folded into its translation output (net::fold_pose_frame; the returned frame is
+// then the identity), so any Predictor built from it predicts world coordinates.
 net::Checkpoint load_model(const std::string& workspace, std::string& model);
 
 // "model: PATH (grid 16, width 1, pooling spp; trained 3 epochs)", and a note when the model's grid, which is the

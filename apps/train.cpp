@@ -2,16 +2,23 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "apps/bad_input.h"
+#include "apps/loss_curve.h"
 #include "apps/model_file.h"
+#include "apps/model_lock.h"
+#include "apps/synthetic_views.h"
+#include "apps/text_report.h"
 #include "net/checkpoint.h"
 #include "net/model_config.h"
-#include "net/trainer.h"
+#include "net/pose_frame.h"
+#include "net/view_source.h"
 #include "runtime/context.h"
 #include "synth/format_error.h"
 #include "synth/workspace.h"
@@ -22,88 +29,181 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TrainArgs {
-  std::string workspace, model, pooling = "spp";
-  int grid = 0;  // 0: the workspace's
-  double width = 1.0;
-  net::TrainOptions train;
-};
-
 std::string with_commas(int64_t n) {
   std::string s = std::to_string(n);
   for (int i = int(s.size()) - 3; i > 0; i -= 3) s.insert(size_t(i), ",");
   return s;
 }
 
-void progress(uint32_t epoch, uint32_t done, uint32_t batches) {
-  constexpr int kWidth = 30;
-  const int filled = int(uint64_t(done) * kWidth / batches);
-  std::printf("\repoch %u [%s%s] %u/%u", epoch, std::string(size_t(filled), '#').c_str(),
-              std::string(size_t(kWidth - filled), ' ').c_str(), done, batches);
-  std::fflush(stdout);
+void print(std::FILE* out, const char* format, auto... args) {
+  if (!out) return;
+  std::fprintf(out, format, args...);
+  std::fflush(out);
 }
 
-void train(TrainArgs& a) {
-  const synth::Workspace ws = synth::read_workspace(a.workspace);
-  const std::vector<synth::View>& views = ws.map.views;  // the training views
-
-  net::TrainOptions& o = a.train;
-  o.config.grid = a.grid ? a.grid : ws.scene.grid;
-  o.config.width = a.width;
-  o.config.pooling = net::parse_pooling(a.pooling);
-  o.config.validate();
-  const fs::path root(a.workspace);
-  o.checkpoint = a.model.empty() ? default_model_path(a.workspace) : a.model;
-  o.log_csv = (root / "reports" / "train.csv").string();
-  if (views.size() < o.batch) {
-    if (views.empty()) throw std::invalid_argument(a.workspace + ": expected training views, found none");
-    std::printf("note: batch lowered from %u to %zu, the workspace's training views\n", o.batch, views.size());
-    o.batch = uint32_t(views.size());
+// The trainer's options from a request (budget defaults, paths), before any workspace is read.
+net::TrainOptions train_options(const TrainRequest& r) {
+  net::TrainOptions o;
+  o.config.width = r.width;
+  o.config.pooling = net::parse_pooling(r.pooling);
+  o.epochs = r.epochs;
+  o.max_steps = r.steps;
+  if (!std::isfinite(r.minutes) || r.minutes < 0) {
+    throw std::invalid_argument("train: expected --minutes of 0 (none) or more, found " + std::to_string(r.minutes));
   }
-  if (o.resume && !fs::exists(o.checkpoint)) {
-    throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");
-  }
-  const fs::path model_dir = fs::path(o.checkpoint).parent_path();
-  if (!model_dir.empty()) fs::create_directories(model_dir);
-  fs::create_directories(root / "reports");
+  o.max_seconds = r.minutes * 60;
+  if (o.epochs == 0 && o.max_steps == 0 && o.max_seconds == 0) o.epochs = 100;
+  o.batch = r.batch;
+  o.lr = r.lr;
+  o.lr_step_epochs = r.lr_step_epochs;
+  o.lr_factor = r.lr_factor;
+  o.dropout = r.dropout;
+  o.weight_decay = r.weight_decay;
+  o.seed = r.seed;
+  o.raw_targets = r.raw_targets;
+  o.resume = r.resume;
+  o.allow_changes = r.allow_changes;
+  o.checkpoint_seconds = r.checkpoint_seconds;
+  o.checkpoint = r.model.empty() ? default_model_path(r.workspace) : r.model;
+  o.log_csv = fs::path(o.checkpoint).replace_extension(".train.csv").string();
+  return o;
+}
 
-  std::printf("parameters: %s (%s)\n", with_commas(net::parameter_count(o.config)).c_str(),
-              net::describe_config(o.config).c_str());
-  rt::Context ctx;
-  net::Trainer trainer(ctx, o, views);
-  std::printf("training views: %zu, batch %u, %u batches per epoch, epochs %u to %u on %s\n", views.size(), o.batch,
-              trainer.batches_per_epoch(), trainer.start_epoch() + 1, o.epochs, ctx.info().name.c_str());
-  std::fflush(stdout);
-
-  const bool tty = ::isatty(STDOUT_FILENO) != 0;  // a progress bar only where \r redraws it
-  uint32_t current = trainer.start_epoch() + 1;
-  double seconds = 0;
-  const auto logs = trainer.run(
-      [&](const net::EpochLog& e) {
-        if (tty) std::printf("\r\033[K");
-        std::printf("epoch %u/%u  loss %.5f  t %.4f  q %.4f  lr %g  %.2f s\n", e.epoch, o.epochs, e.loss, e.t_term,
-                    e.q_term, double(e.lr), e.seconds);
-        std::fflush(stdout);
-        seconds += e.seconds;
-        current = e.epoch + 1;
-      },
-      [&](uint32_t done, uint32_t batches) {
-        if (tty) progress(current, done, batches);
-      });
-  if (logs.empty()) {
-    std::printf("nothing to do: the checkpoint has %u of %u epochs\n", trainer.start_epoch(), o.epochs);
-    return;
+std::string budget_text(const net::TrainOptions& o, uint32_t batches) {
+  std::string parts;
+  auto add = [&](const std::string& p) { parts += (parts.empty() ? "" : ", ") + p; };
+  if (o.epochs) add(std::to_string(o.epochs) + " epochs (" + std::to_string(uint64_t(o.epochs) * batches) + " steps)");
+  if (o.max_steps) add(std::to_string(o.max_steps) + " steps");
+  if (o.max_seconds > 0) {
+    char m[32];
+    std::snprintf(m, sizeof m, "%g minutes", o.max_seconds / 60);
+    add(m);
   }
-  const net::EpochLog& last = logs.back();
-  std::printf("trained %zu epochs (%u steps in all) in %.1f s; final loss %.5f (t %.4f, q %.4f)\n", logs.size(),
-              last.step, seconds, last.loss, last.t_term, last.q_term);
-  std::printf("model: %s\nlog: %s\n", o.checkpoint.c_str(), o.log_csv.c_str());
+  return parts;
+}
+
+const char* reason_text(net::StopReason r) {
+  switch (r) {
+    case net::StopReason::Epochs: return "epoch budget reached";
+    case net::StopReason::Steps: return "step budget reached";
+    case net::StopReason::Time: return "time budget reached";
+    case net::StopReason::AlreadyDone: return "nothing to do";
+  }
+  return "";
+}
+
+void write_loss_curve(const std::string& csv, const std::string& svg, const std::string& model) {
+  write_text_atomically(svg, loss_curve_svg(read_loss_log(csv), "training loss of " + fs::path(model).filename().string()));
 }
 
 }  // namespace
 
+TrainSummary run_train(const TrainRequest& r) {
+  net::TrainOptions o = train_options(r);
+  // Options first (a NaN rate is refused before any file is read), with the grid checked once it is known.
+  o.config.grid = r.grid ? r.grid : 16;
+  net::validate(o);
+
+  const synth::Workspace ws = synth::read_workspace(r.workspace);
+  o.config.grid = r.grid ? r.grid : ws.scene.grid;
+  o.config.validate();
+  const net::InMemoryViews real(ws.map.views);
+  std::unique_ptr<net::ViewSource> synthetic;
+  std::unique_ptr<net::ConcatenatedViews> both;
+  const net::ViewSource* views = &real;
+  if (r.synthetic) {
+    synthetic = open_synthetic_views(r.workspace, ws);
+    both = std::make_unique<net::ConcatenatedViews>(real, *synthetic);
+    views = both.get();
+  }
+  if (real.size() == 0) throw std::invalid_argument(r.workspace + ": expected training views, found none");
+  if (views->size() < o.batch) {
+    print(r.out, "note: batch lowered from %u to %zu, the number of training views\n", o.batch, views->size());
+    o.batch = uint32_t(views->size());
+  }
+  // The frame comes from the real cameras only: synthetic views lie around them, and the frame must not change
+  // when synthetic views are added.
+  if (!o.raw_targets) o.frame = net::fit_pose_frame(real);
+
+  TrainSummary s;
+  s.model = o.checkpoint;
+  s.log_csv = o.log_csv;
+  s.loss_svg = fs::path(o.checkpoint).replace_extension(".train.svg").string();
+  s.real_views = real.size();
+  s.synthetic_views = synthetic ? synthetic->size() : 0;
+  if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
+  const fs::path model_dir = fs::path(o.checkpoint).parent_path();
+  if (!model_dir.empty()) fs::create_directories(model_dir);
+  const ModelLock lock(o.checkpoint);  // before reading a checkpoint to resume: no other run may replace it meanwhile
+  if (o.resume && !fs::exists(o.checkpoint)) {
+    throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");
+  }
+
+  print(r.out, "parameters: %s (%s)\n", with_commas(net::parameter_count(o.config)).c_str(),
+        net::describe_config(o.config).c_str());
+  rt::Context ctx;
+  net::Trainer trainer(ctx, o, *views);
+  const net::PoseFrame& frame = trainer.frame();
+  s.batches_per_epoch = trainer.batches_per_epoch();
+  print(r.out, "training views: %zu real + %zu synthetic, batch %u, %u step%s per epoch, on %s\n", s.real_views,
+        s.synthetic_views, o.batch, trainer.batches_per_epoch(), trainer.batches_per_epoch() == 1 ? "" : "s",
+        ctx.info().name.c_str());
+  print(r.out, "targets: %s\n",
+        o.raw_targets ? "raw world coordinates (--raw-targets)"
+                      : ("normalised, " + net::describe_frame(frame)).c_str());
+  print(r.out, "budget: %s, whichever ends first; from step %u%s\n", budget_text(o, trainer.batches_per_epoch()).c_str(),
+        trainer.start_step(), o.resume ? " (resumed)" : "");
+  if (trainer.log_epochs() == 1) {
+    print(r.out, "log: one line per epoch\n");
+  } else {
+    print(r.out, "log: one line per %u epochs (%u steps), epochs being short\n", trainer.log_epochs(),
+          trainer.log_epochs() * trainer.batches_per_epoch());
+  }
+
+  net::Trainer::Callbacks cb;
+  const bool tty = r.out == stdout && ::isatty(STDOUT_FILENO) != 0;  // a live step counter only where \r redraws
+  cb.on_step = [&](uint32_t step, const net::LossValues&) {
+    if (tty && step % 10 == 0) print(r.out, "\rstep %u", step);
+  };
+  cb.on_log = [&](const net::TrainLog& e) {
+    if (tty) print(r.out, "\r\033[K");
+    std::string epochs = o.epochs ? "/" + std::to_string(o.epochs) : "";
+    std::string steps = o.max_steps ? "/" + std::to_string(o.max_steps) : "";
+    char epoch[32];
+    std::snprintf(epoch, sizeof epoch, "%.6g", e.epoch);
+    print(r.out, "epoch %s%s  step %u%s  loss %.5f  t %.4f (%.4g world units)  q %.4f  lr %g  %.2f s\n", epoch,
+          epochs.c_str(), e.step, steps.c_str(), e.loss, e.t_term, e.t_term * frame.scale, e.q_term, double(e.lr),
+          e.seconds);
+    if (r.on_log) r.on_log(e);
+  };
+  cb.on_saved = [&](uint32_t) { write_loss_curve(o.log_csv, s.loss_svg, o.checkpoint); };
+  const net::TrainResult result = trainer.run(cb);
+
+  s.first_step = result.first_step;
+  s.last_step = result.last_step;
+  s.epochs = double(result.last_step) / trainer.batches_per_epoch();
+  s.seconds = result.seconds;
+  s.reason = result.reason;
+  if (result.logs.empty()) {
+    print(r.out, "nothing to do: the checkpoint has %u steps (%u epochs), the budget ends there\n", trainer.start_step(),
+          trainer.start_epoch());
+    return s;
+  }
+  const net::TrainLog& last = result.logs.back();
+  s.loss = last.loss;
+  s.t_term = last.t_term;
+  s.q_term = last.q_term;
+  s.t_world = last.t_term * frame.scale;
+  print(r.out, "trained %u steps (%u in all, %.3g epochs) in %.1f s, %s; final loss %.5f (t %.4f, q %.4f)\n",
+        result.last_step - result.first_step, result.last_step, s.epochs, s.seconds, reason_text(s.reason), s.loss,
+        s.t_term, s.q_term);
+  print(r.out, "model: %s (%u checkpoint%s written)\nlog: %s\nloss curve: %s\n", s.model.c_str(), result.checkpoints,
+        result.checkpoints == 1 ? "" : "s", s.log_csv.c_str(), s.loss_svg.c_str());
+  return s;
+}
+
 void add_train_command(CLI::App& app) {
-  auto* a = new TrainArgs;  // lives as long as the App (the process)
+  auto* a = new TrainRequest;  // lives as long as the App (the process)
   CLI::App* cmd = app.add_subcommand("train", "train SPP-Net on a workspace's training views");
   cmd->add_option("workspace", a->workspace, "the workspace folder")->required();
   cmd->add_option("--grid", a->grid, "grid size (default: the workspace's)")->check(CLI::IsMember({16, 32}));
@@ -111,16 +211,28 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(0.01, 16.0));
   cmd->add_option("--pooling", a->pooling, "pyramid levels feeding fc6")
       ->check(CLI::IsMember({"spp", "single", "multi"}));
-  cmd->add_option("--epochs", a->train.epochs, "total epochs (a resumed run counts those already done)")
+  cmd->add_option("--epochs", a->epochs, "total epochs, counted from the start (default 100 without --steps/--minutes)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--batch", a->train.batch, "views per batch")->check(CLI::Range(1, 4096));
-  cmd->add_option("--lr", a->train.lr, "initial learning rate")->check(CLI::PositiveNumber);
-  cmd->add_option("--lr-step", a->train.lr_step_epochs, "epochs between learning-rate drops (×0.1)");
-  cmd->add_option("--seed", a->train.seed, "seed of parameters, dropout, shuffling and encoding");
-  cmd->add_flag("--resume", a->train.resume, "continue from the model file (same configuration)");
+  cmd->add_option("--steps", a->steps, "total optimizer steps, counted from the start")->check(CLI::Range(1, 1 << 30));
+  cmd->add_option("--minutes", a->minutes, "wall-clock budget of this run")->check(CLI::Range(0.001, 1e6));
+  cmd->add_option("--batch", a->batch, "views per batch")->check(CLI::Range(1, 4096));
+  cmd->add_option("--lr", a->lr, "initial learning rate, in (0, 1]");
+  cmd->add_option("--lr-step", a->lr_step_epochs, "epochs between learning-rate drops");
+  cmd->add_option("--lr-factor", a->lr_factor, "learning-rate factor at each drop, in (0, 1]");
+  cmd->add_option("--dropout", a->dropout, "dropout probability of fc6/fc7, in [0, 1)");
+  cmd->add_option("--weight-decay", a->weight_decay, "Adam's weight decay");
+  cmd->add_option("--seed", a->seed, "seed of parameters, dropout, shuffling and encoding");
+  cmd->add_flag("--synthetic", a->synthetic, "train on the real and the synthetic views (run `sppnet synth` first)");
+  cmd->add_flag("--raw-targets", a->raw_targets,
+                "regress world coordinates as the paper does (default: a frame normalised to the training cameras)");
+  cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds,
+                  "write the checkpoint at most this often (and always at the end)")
+      ->check(CLI::Range(0.0, 1e9));
+  cmd->add_flag("--resume", a->resume, "continue from the model file (same configuration and settings)");
+  cmd->add_flag("--override", a->allow_changes, "with --resume: continue although the training settings changed");
   cmd->add_option("-o,--output", a->model, "model file (default: WS/models/model.sppc)");
   // Bad workspaces, checkpoints and a diverging run end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a] { train(*a); }));
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a] { run_train(*a); }));
 }
 
 }  // namespace sppnet::apps

@@ -1,9 +1,61 @@
 #pragma once
-// `sppnet train WS …`: trains SPP-Net on a workspace's training views, a checkpoint after every epoch.
+// `sppnet train WS …`: trains SPP-Net on a workspace's training views (and, with --synthetic, its synthetic views,
+// as the paper does), within a budget of epochs, steps or minutes (whichever ends first). The model file
+// (default WS/models/model.sppc) is locked while training; its log MODEL.train.csv and loss curve MODEL.train.svg
+// lie beside it. run_train is the verb as a function (for `sppnet demo`); add_train_command is the CLI on top.
 // Registered by the `sppnet` executable only (it reads workspaces, which sppnet-bench does not link).
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
+#include "net/trainer.h"
+
 namespace sppnet::apps {
+
+struct TrainRequest {
+  std::string workspace;
+  std::string model;             // empty: WS/models/model.sppc
+  int grid = 0;                  // 0: the workspace's
+  double width = 1.0;
+  std::string pooling = "spp";
+  // Budget, whichever ends first; all 0: 100 epochs. Epochs and steps count from the start of training.
+  uint32_t epochs = 0;
+  uint64_t steps = 0;
+  double minutes = 0;            // this run's wall clock
+  uint32_t batch = 300;          // lowered to the number of views when there are fewer
+  float lr = 1e-3f;
+  uint32_t lr_step_epochs = 100;
+  float lr_factor = 0.1f;
+  float dropout = 0.5f;
+  float weight_decay = 1e-5f;
+  uint64_t seed = 1;
+  bool synthetic = false;        // real + the workspace's synthetic views (run `sppnet synth` first)
+  bool raw_targets = false;      // the paper's world-coordinate targets instead of the normalised frame
+  bool resume = false;
+  bool allow_changes = false;    // resume although training settings differ from the checkpoint's
+  double checkpoint_seconds = 60;
+  std::FILE* out = stdout;       // progress and summary lines; nullptr: quiet
+  std::function<void(const net::TrainLog&)> on_log;  // every log line, as it is computed
+};
+
+struct TrainSummary {
+  std::string model, log_csv, loss_svg;
+  std::size_t real_views = 0, synthetic_views = 0;
+  uint32_t batches_per_epoch = 0;
+  uint32_t first_step = 0, last_step = 0;  // steps done before and after this run
+  double epochs = 0;                       // epochs done after it (fractional when a budget ended mid-epoch)
+  double seconds = 0;                      // this run's training time
+  double loss = 0, t_term = 0, q_term = 0;  // the last log line (t in the regression frame's units)
+  double t_world = 0;                      // its position term in world units (t_term × the frame's scale)
+  net::StopReason reason = net::StopReason::AlreadyDone;
+};
+
+// Trains as the request says. Bad input (workspace, options, checkpoint, a held lock, a diverging run) is
+// std::invalid_argument, synth::FormatError, net::CheckpointError or net::DivergedError, each naming what was wrong.
+TrainSummary run_train(const TrainRequest& request);
 
 void add_train_command(CLI::App& app);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -19,7 +20,9 @@ namespace sppnet::net {
 namespace {
 
 constexpr char kMagic[4] = {'S', 'P', 'P', 'C'};
-constexpr std::size_t kHeaderBytes = 64, kChecksumBytes = 4, kSizeOffset = 8;
+constexpr std::size_t kChecksumBytes = 4, kSizeOffset = 8;
+constexpr std::size_t header_bytes(uint32_t version) { return version == 1 ? 64 : 128; }
+constexpr uint32_t kNormalisedTargets = 1;
 
 uint32_t crc32_of(const unsigned char* p, std::size_t n) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -158,8 +161,19 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u32(c.epoch);
   w.u32(c.step);
   w.u64(c.seed);
-  w.f32(c.lr);
+  w.f32(c.training.lr);
   w.u32(0);
+  const TrainingSettings& t = c.training;
+  for (int i = 0; i < 3; ++i) w.f64(c.frame.centre[i]);
+  w.f64(c.frame.scale);
+  w.u32(t.lr_step_epochs);
+  w.f32(t.lr_factor);
+  w.u32(t.batch);
+  w.f32(t.dropout);
+  w.f32(t.weight_decay);
+  w.u32(t.normalised_targets ? kNormalisedTargets : 0);
+  w.u64(t.views);
+  if (w.bytes.size() != header_bytes(kCheckpointVersion)) throw std::logic_error("checkpoint header size");
   for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.floats(*v);
   w.patch_u64(kSizeOffset, w.bytes.size() + kChecksumBytes);
   w.u32(crc32_of(w.bytes.data(), w.bytes.size()));
@@ -171,17 +185,20 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (d.size() < 4 || std::memcmp(d.data(), kMagic, 4) != 0) {
     throw CheckpointError(path, "an SPP-Net checkpoint (magic SPPC)", "another kind of file");
   }
-  if (d.size() < kHeaderBytes + kChecksumBytes) {
-    throw CheckpointError(path, "at least " + std::to_string(kHeaderBytes + kChecksumBytes) + " bytes",
+  if (d.size() < 8) throw CheckpointError(path, "at least 8 bytes", std::to_string(d.size()) + " (truncated)");
+  uint32_t version = 0;
+  for (int i = 0; i < 4; ++i) version |= uint32_t(d[4 + i]) << (8 * i);
+  if (version != 1 && version != 2) {
+    throw CheckpointError(path, "checkpoint version 1 or 2", "version " + std::to_string(version));
+  }
+  const std::size_t header = header_bytes(version);
+  if (d.size() < header + kChecksumBytes) {
+    throw CheckpointError(path, "at least " + std::to_string(header + kChecksumBytes) + " bytes",
                           std::to_string(d.size()) + " (truncated)");
   }
   Reader in(d, d.size() - kChecksumBytes);
-  in.u32();  // the magic, checked above
-  const uint32_t version = in.u32();
-  if (version != kCheckpointVersion) {
-    throw CheckpointError(path, "checkpoint version " + std::to_string(kCheckpointVersion),
-                          "version " + std::to_string(version));
-  }
+  in.u32();  // the magic and the version, checked above
+  in.u32();
   const uint64_t size = in.u64();
   if (size != d.size()) {
     throw CheckpointError(path, std::to_string(size) + " bytes (the size its header gives)",
@@ -197,6 +214,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   }
 
   Checkpoint c;
+  c.version = version;
   c.config.grid = static_cast<int32_t>(in.u32());
   const uint32_t pooling = in.u32();
   c.config.width = in.f64();
@@ -215,7 +233,7 @@ Checkpoint read_checkpoint(const std::string& path) {
                               " statistics (the layout of " + describe_config(c.config) + ")",
                           std::to_string(floats) + " and " + std::to_string(stat_floats));
   }
-  const uint64_t want = kHeaderBytes + (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
+  const uint64_t want = header + (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
   if (size != want) {
     throw CheckpointError(path, std::to_string(want) + " bytes for " + describe_config(c.config),
                           std::to_string(size));
@@ -223,8 +241,27 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.epoch = in.u32();
   c.step = in.u32();
   c.seed = in.u64();
-  c.lr = in.f32();
+  c.training.lr = in.f32();
   in.u32();  // reserved
+  if (version == 1) {
+    c.training.normalised_targets = false;  // version 1 regressed world coordinates; its other settings are unknown
+  } else {
+    for (int i = 0; i < 3; ++i) c.frame.centre[i] = in.f64();
+    c.frame.scale = in.f64();
+    TrainingSettings& t = c.training;
+    t.lr_step_epochs = in.u32();
+    t.lr_factor = in.f32();
+    t.batch = in.u32();
+    t.dropout = in.f32();
+    t.weight_decay = in.f32();
+    const uint32_t flags = in.u32();
+    t.views = in.u64();
+    if (flags > kNormalisedTargets) throw CheckpointError(path, "flags 0 or 1", std::to_string(flags));
+    t.normalised_targets = (flags & kNormalisedTargets) != 0;
+    if (!c.frame.centre.allFinite() || !std::isfinite(c.frame.scale) || c.frame.scale <= 0) {
+      throw CheckpointError(path, "a regression frame of finite centre and positive scale", describe_frame(c.frame));
+    }
+  }
   c.state.params = in.floats(floats);
   c.state.adam_m = in.floats(floats);
   c.state.adam_v = in.floats(floats);
@@ -237,6 +274,39 @@ void require_config(const Checkpoint& c, const ModelConfig& expected, const std:
   if (c.config.grid != expected.grid || c.config.width != expected.width || c.config.pooling != expected.pooling) {
     throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
   }
+}
+
+std::vector<std::string> training_changes(const Checkpoint& c, const TrainingSettings& wanted) {
+  std::vector<std::string> changes;
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  auto differs = [&](const char* name, double was, double now) {
+    if (was != now) changes.push_back(std::string(name) + " " + num(was) + " (now " + num(now) + ")");
+  };
+  const TrainingSettings& t = c.training;
+  differs("lr", t.lr, wanted.lr);
+  if (t.normalised_targets != wanted.normalised_targets) {
+    changes.push_back(std::string("targets ") + (t.normalised_targets ? "normalised" : "raw") + " (now " +
+                      (wanted.normalised_targets ? "normalised" : "raw") + ")");
+  }
+  if (c.version == 1) return changes;
+  differs("lr step", t.lr_step_epochs, wanted.lr_step_epochs);
+  differs("lr factor", t.lr_factor, wanted.lr_factor);
+  differs("batch", t.batch, wanted.batch);
+  differs("dropout", t.dropout, wanted.dropout);
+  differs("weight decay", t.weight_decay, wanted.weight_decay);
+  differs("training views", double(t.views), double(wanted.views));
+  return changes;
+}
+
+bool has_finite_weights(const NetworkState& s) {
+  auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  return finite(s.params) && finite(s.running_mean) && finite(s.running_var);
 }
 
 }  // namespace sppnet::net

@@ -21,13 +21,15 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "net/model_config.h"
 #include "net/network.h"
+#include "net/pose_frame.h"
 
 namespace sppnet::net {
 
-inline constexpr uint32_t kCheckpointVersion = 1;
+inline constexpr uint32_t kCheckpointVersion = 2;  // written; versions 1 and 2 are read
 
 // Bad checkpoint files; the message names the file, what was expected and what was found.
 class CheckpointError : public std::runtime_error {
@@ -35,12 +37,27 @@ class CheckpointError : public std::runtime_error {
   CheckpointError(const std::string& path, const std::string& expected, const std::string& found);
 };
 
+// How a checkpoint was trained: what a resumed run must continue with (TrainOptions holds the same fields).
+struct TrainingSettings {
+  float lr = 1e-3f;               // base learning rate
+  uint32_t lr_step_epochs = 100;  // epochs between drops
+  float lr_factor = 0.1f;
+  uint32_t batch = 300;
+  float dropout = 0.5f;
+  float weight_decay = 1e-5f;
+  bool normalised_targets = true;  // false: the paper's raw world coordinates
+  uint64_t views = 0;              // size of the view source trained on
+  bool operator==(const TrainingSettings&) const = default;
+};
+
 struct Checkpoint {
+  uint32_t version = kCheckpointVersion;  // as read; a version 1 file knows only training.lr of its settings
   ModelConfig config;
-  uint32_t epoch = 0;
-  uint32_t step = 0;
+  uint32_t epoch = 0;  // completed epochs
+  uint32_t step = 0;   // completed optimizer steps (a run that stopped on a step budget may end mid-epoch)
   uint64_t seed = 1;
-  float lr = 1e-3f;
+  TrainingSettings training;
+  PoseFrame frame;     // positions were regressed as (c − centre) / scale; identity for raw targets
   NetworkState state;
 };
 
@@ -55,5 +72,12 @@ Checkpoint read_checkpoint(const std::string& path);
 void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path);
 
 std::string describe_config(const ModelConfig& c);  // "grid 16, width 1, pooling spp"
+
+// The settings in which `wanted` differs from what checkpoint `c` was trained with, as "lr 0.001 (now 0.002)",
+// "batch 300 (now 10)", …; empty when they agree. A version 1 checkpoint is compared on its lr and raw targets only.
+std::vector<std::string> training_changes(const Checkpoint& c, const TrainingSettings& wanted);
+
+// Whether every parameter and batch-norm statistic is finite (the Adam moments are not needed to predict).
+bool has_finite_weights(const NetworkState& s);
 
 }  // namespace sppnet::net

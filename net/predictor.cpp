@@ -35,6 +35,11 @@ Predictor::Predictor(rt::Context& ctx, const ModelConfig& config, const NetworkS
   q_zero_.assign(size_t(opt_.batch) * 4, 0.f);
 }
 
+Predictor::Predictor(rt::Context& ctx, const Checkpoint& model, const PredictOptions& options)
+    : Predictor(ctx, model.config, model.state, options) {
+  frame_ = model.frame;
+}
+
 Predictor::~Predictor() = default;
 
 int64_t Predictor::units_per_view() const {
@@ -77,7 +82,7 @@ std::vector<Prediction> Predictor::predict(std::span<const synth::View* const> v
       Eigen::Quaterniond q(q_[i * 4], q_[i * 4 + 1], q_[i * 4 + 2], q_[i * 4 + 3]);
       if (q.w() < 0) q.coeffs() = -q.coeffs();
       p.pose.q = q.norm() > 0 ? q.normalized() : Eigen::Quaterniond::Identity();
-      p.pose.c = Eigen::Vector3d(t_[i * 3], t_[i * 3 + 1], t_[i * 3 + 2]);
+      p.pose.c = frame_.to_world(Eigen::Vector3d(t_[i * 3], t_[i * 3 + 1], t_[i * 3 + 2]));
       const int32_t* chosen = &chosen_[i * cells];
       for (uint32_t c = 0; c < cells; ++c) p.filled_cells += chosen[c] >= 0;
       if (opt_.contributions) {

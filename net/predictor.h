@@ -7,13 +7,19 @@
 //
 // The grid encoder keeps one random keypoint per cell. Its seed for a view derives from PredictOptions::seed and
 // the view's name, so a view's prediction does not depend on the batch size or on the other views of a call.
+//
+// Positions come out in world coordinates: a model trained in a normalised frame (net/pose_frame.h) has its
+// outputs mapped back, in double precision, when built from its checkpoint; a bare NetworkState is taken to
+// regress world coordinates (as a raw-target model, or one whose frame apps' load_model folded into its weights).
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "net/checkpoint.h"
 #include "net/model_config.h"
 #include "net/network.h"
+#include "net/pose_frame.h"
 #include "runtime/context.h"
 #include "synth/scene.h"
 
@@ -37,6 +43,8 @@ class Predictor {
   // `state` as a checkpoint holds it (only the parameters and running statistics are used). Throws
   // std::invalid_argument when its arrays do not fit `config`.
   Predictor(rt::Context& ctx, const ModelConfig& config, const NetworkState& state, const PredictOptions& options = {});
+  // The model of a checkpoint, its regression frame undone on every prediction.
+  Predictor(rt::Context& ctx, const Checkpoint& model, const PredictOptions& options = {});
   ~Predictor();
 
   std::vector<Prediction> predict(std::span<const synth::View* const> views);
@@ -48,6 +56,7 @@ class Predictor {
  private:
   PredictOptions opt_;
   ModelConfig config_;
+  PoseFrame frame_;  // identity: the network regresses world coordinates
   std::unique_ptr<Network> net_;
   std::vector<float> cells_, t_zero_, q_zero_, t_, q_;
   std::vector<int32_t> chosen_;

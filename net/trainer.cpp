@@ -4,9 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numeric>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
 
 #include "net/checkpoint.h"
 #include "net/grid_encoder.h"
@@ -15,12 +21,76 @@ namespace sppnet::net {
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
 // SplitMix64 of a distinct start per purpose, so shuffles and encoder choices never share a stream.
 uint64_t mix(uint64_t seed, uint64_t purpose, uint64_t a, uint64_t b) {
   SplitMix64 g{seed};
   g.state ^= SplitMix64{purpose * 0xD1B54A32D192ED03ull + a}.next();
   g.state ^= SplitMix64{b ^ 0x8CB92BA72F3D8DD7ull}.next();
   return g.next();
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+void require(bool ok, const std::string& what, double value) {
+  if (!ok) throw std::invalid_argument("train: expected " + what + ", found " + num(value));
+}
+
+std::string log_line(const TrainLog& e) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%u,%.6g,%.9g,%.9g,%.9g,%.9g,%.3f", e.step, e.epoch, e.loss, e.t_term, e.q_term,
+                double(e.lr), e.seconds);
+  return line;
+}
+
+// The lines of an existing log that a checkpoint of `steps` steps covers: its header names the step column (a
+// log of the first format led with the epoch, then the step), and a line past the checkpoint is dropped.
+std::vector<std::string> log_lines_up_to(const std::string& path, uint32_t steps) {
+  std::ifstream in(path);
+  std::string header, line;
+  if (!in || !std::getline(in, header)) return {};
+  std::vector<std::string> columns;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) columns.push_back(c);
+  const auto at = std::find(columns.begin(), columns.end(), "step");
+  if (at == columns.end()) return {};
+  const size_t step_column = size_t(at - columns.begin());
+  std::vector<std::string> kept;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string field;
+    for (size_t i = 0; i <= step_column && std::getline(ls, field, ','); ++i) {}
+    char* end = nullptr;
+    const unsigned long step = std::strtoul(field.c_str(), &end, 10);
+    if (end == field.c_str() || step > steps) break;  // lines are in step order: the rest is past the checkpoint
+    kept.push_back(line);
+  }
+  // Lines of the first format keep their own header, so a reader still finds its columns.
+  if (header != kTrainLogHeader) kept.clear();
+  return kept;
+}
+
+// Writes `text` to `path` through a temporary file and a rename: a kill leaves the old log or the new one.
+void replace_file(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw std::runtime_error(path + ": expected a writable training log, found a write error");
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    throw std::runtime_error(path + ": expected a training log that can be replaced, found " + ec.message());
+  }
 }
 
 }  // namespace
@@ -33,44 +103,95 @@ float lr_of(const TrainOptions& o, uint32_t epoch) {
   return static_cast<float>(double(o.lr) * std::pow(double(o.lr_factor), double(drops)));
 }
 
-DivergedError::DivergedError(uint32_t epoch_, uint32_t step_, float loss)
-    : std::runtime_error("training diverged: loss " + std::to_string(loss) + " at epoch " + std::to_string(epoch_) +
-                         ", step " + std::to_string(step_) + " (the last checkpoint is kept as it was)"),
+void validate(const TrainOptions& o) {
+  o.config.validate();
+  require(o.batch >= 1, "a batch of at least 1 view", o.batch);
+  require(std::isfinite(o.lr) && o.lr > 0 && o.lr <= 1, "a learning rate in (0, 1]", o.lr);
+  require(std::isfinite(o.lr_factor) && o.lr_factor > 0 && o.lr_factor <= 1, "an lr factor in (0, 1]", o.lr_factor);
+  require(std::isfinite(o.dropout) && o.dropout >= 0 && o.dropout < 1, "a dropout in [0, 1)", o.dropout);
+  require(std::isfinite(o.weight_decay) && o.weight_decay >= 0 && o.weight_decay < 1, "a weight decay in [0, 1)",
+          o.weight_decay);
+  require(std::isfinite(o.max_seconds) && o.max_seconds >= 0, "a time budget of 0 (none) or more seconds",
+          o.max_seconds);
+  require(std::isfinite(o.checkpoint_seconds) && o.checkpoint_seconds >= 0,
+          "a checkpoint interval of 0 or more seconds", o.checkpoint_seconds);
+  if (o.epochs == 0 && o.max_steps == 0 && o.max_seconds == 0) {
+    throw std::invalid_argument("train: expected a budget (epochs, steps or time), found none");
+  }
+  if (o.frame && (!o.frame->centre.allFinite() || !std::isfinite(o.frame->scale) || o.frame->scale <= 0)) {
+    throw std::invalid_argument("train: expected a regression frame of finite centre and positive scale, found " +
+                                describe_frame(*o.frame));
+  }
+  if (o.resume && o.checkpoint.empty()) throw std::invalid_argument("train: resume needs a checkpoint path");
+}
+
+TrainingSettings training_settings(const TrainOptions& o, uint64_t views) {
+  TrainingSettings t;
+  t.lr = o.lr;
+  t.lr_step_epochs = o.lr_step_epochs;
+  t.lr_factor = o.lr_factor;
+  t.batch = o.batch;
+  t.dropout = o.dropout;
+  t.weight_decay = o.weight_decay;
+  t.normalised_targets = !o.raw_targets;
+  t.views = views;
+  return t;
+}
+
+DivergedError::DivergedError(uint32_t epoch_, uint32_t step_, const std::string& what)
+    : std::runtime_error("training diverged: " + what + " at epoch " + std::to_string(epoch_) + ", step " +
+                         std::to_string(step_) + " (the last checkpoint is kept as it was)"),
       epoch(epoch_),
       step(step_) {}
 
-Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const std::vector<synth::View>& views)
+Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource& views)
     : ctx_(ctx), opt_(options), views_(views) {
-  opt_.config.validate();
-  if (opt_.batch == 0) throw std::invalid_argument("train: batch must be at least 1 view");
+  validate(opt_);
   if (views_.size() < opt_.batch) {
     throw std::invalid_argument("train: " + std::to_string(views_.size()) + " training views are fewer than one batch of " +
                                 std::to_string(opt_.batch));
   }
-  if (opt_.resume && opt_.checkpoint.empty()) throw std::invalid_argument("train: resume needs a checkpoint path");
+  if (views_.size() > std::numeric_limits<uint32_t>::max()) {
+    throw std::invalid_argument("train: expected at most 2^32 - 1 training views, found " +
+                                std::to_string(views_.size()));
+  }
   batches_ = static_cast<uint32_t>(views_.size() / opt_.batch);
+  log_epochs_ = opt_.log_epochs ? opt_.log_epochs : std::max(1u, (10 + batches_ - 1) / batches_);
 
   Checkpoint resumed;
   if (opt_.resume) {
     resumed = read_checkpoint(opt_.checkpoint);
     require_config(resumed, opt_.config, opt_.checkpoint);
+    const TrainingSettings wanted = training_settings(opt_, views_.size());
+    if (resumed.training.normalised_targets != wanted.normalised_targets) {
+      // Not a setting to change mid-run: the network's outputs would suddenly mean other coordinates.
+      throw CheckpointError(opt_.checkpoint,
+                            std::string("the targets it was trained on (") +
+                                (resumed.training.normalised_targets ? "normalised" : "raw, --raw-targets") + ")",
+                            wanted.normalised_targets ? "normalised targets" : "raw targets");
+    }
+    const std::vector<std::string> changes = training_changes(resumed, wanted);
+    if (!changes.empty() && !opt_.allow_changes) {
+      std::string list;
+      for (const std::string& c : changes) list += (list.empty() ? "" : ", ") + c;
+      throw CheckpointError(opt_.checkpoint, "the training settings it was trained with",
+                            list + " (continue with changed settings only when asked: train --override)");
+    }
     opt_.seed = resumed.seed;  // shuffles, encoder choices and dropout masks continue the same streams
-    start_epoch_ = resumed.epoch;
-    step_count_ = resumed.step;
+    start_step_ = resumed.step;
+    frame_ = resumed.frame;
+    kept_log_ = opt_.log_csv.empty() ? std::vector<std::string>{} : log_lines_up_to(opt_.log_csv, start_step_);
+  } else if (!opt_.raw_targets) {
+    frame_ = opt_.frame ? *opt_.frame : fit_pose_frame(views_);
   }
-
-  for (const synth::View& v : views_) {
-    t_gt_.insert(t_gt_.end(), {float(v.pose.c.x()), float(v.pose.c.y()), float(v.pose.c.z())});
-    Eigen::Quaterniond q = v.pose.q.normalized();
-    if (q.w() < 0) q.coeffs() = -q.coeffs();
-    q_gt_.insert(q_gt_.end(), {float(q.w()), float(q.x()), float(q.y()), float(q.z())});
-  }
+  opt_.frame = frame_;
 
   NetworkOptions no;
   no.config = opt_.config;
   no.batch = opt_.batch;
   no.seed = opt_.seed;
   no.dropout = opt_.dropout;
+  no.adam.weight_decay = opt_.weight_decay;
   net_ = std::make_unique<Network>(ctx_, no);
   if (opt_.resume) net_->upload_state(resumed.state);
 
@@ -78,89 +199,181 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const std::vecto
   cells_.resize(size_t(opt_.batch) * grid * grid * Network::kInputStride);
   batch_t_.resize(size_t(opt_.batch) * 3);
   batch_q_.resize(size_t(opt_.batch) * 4);
+  scratch_.resize(opt_.batch);
 }
 
 Trainer::~Trainer() = default;
 
-std::vector<EpochLog> Trainer::run(const EpochFn& on_epoch, const BatchFn& on_batch) {
-  if (!opt_.log_csv.empty() && !opt_.resume) std::filesystem::remove(opt_.log_csv);  // a fresh run, a fresh log
-  std::vector<EpochLog> logs;
-  for (uint32_t epoch = start_epoch_; epoch < opt_.epochs; ++epoch) {
-    EpochLog e = run_epoch(epoch, on_batch);
-    // Checkpoint first: a log line never names an epoch whose checkpoint was not written.
-    save(epoch + 1);
-    append_csv(e);
-    logs.push_back(e);
-    if (on_epoch) on_epoch(e);
-  }
-  return logs;
-}
+TrainResult Trainer::run(const Callbacks& cb) {
+  TrainResult r;
+  r.first_step = r.last_step = start_step_;
+  const auto t0 = Clock::now();
+  auto last_save = t0;
+  // The step budget: epochs and steps both count from the start of training.
+  uint64_t total = opt_.epochs ? uint64_t(opt_.epochs) * batches_ : std::numeric_limits<uint32_t>::max();
+  if (opt_.max_steps) total = std::min<uint64_t>(total, opt_.max_steps);
+  total = std::min<uint64_t>(total, std::numeric_limits<uint32_t>::max());
+  if (start_step_ >= total) return r;
 
-EpochLog Trainer::run_epoch(uint32_t epoch, const BatchFn& on_batch) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
-  // Fisher–Yates with the encoder's exact integer generator: the same order on every machine.
+  const uint32_t window = log_epochs_ * batches_;
   std::vector<uint32_t> order(views_.size());
-  std::iota(order.begin(), order.end(), 0u);
-  SplitMix64 rng{shuffle_seed(opt_.seed, epoch)};
-  for (uint32_t i = static_cast<uint32_t>(order.size()); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  uint32_t order_epoch = std::numeric_limits<uint32_t>::max();
+  TrainLog line;
+  auto line_t0 = t0;
+  for (uint32_t s = start_step_; s < total;) {
+    const uint32_t epoch = s / batches_;
+    if (epoch != order_epoch) {
+      // Fisher–Yates with the encoder's exact integer generator: the same order on every machine.
+      std::iota(order.begin(), order.end(), 0u);
+      SplitMix64 rng{shuffle_seed(opt_.seed, epoch)};
+      for (uint32_t i = static_cast<uint32_t>(order.size()); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+      order_epoch = epoch;
+    }
+    LossValues l;
+    step(s + 1, order, l);
+    ++s;
+    line.loss += l.loss;
+    line.t_term += l.t_term;
+    line.q_term += l.q_term;
+    ++line.steps;
+    line.lr = lr_of(opt_, epoch);
+    if (cb.on_step) cb.on_step(s, l);
 
-  EpochLog e;
-  e.epoch = epoch + 1;
-  e.lr = lr_of(opt_, epoch);
-  std::vector<const synth::View*> batch_views(opt_.batch);
-  std::vector<uint64_t> seeds(opt_.batch);
-  for (uint32_t b = 0; b < batches_; ++b) {
-    for (uint32_t i = 0; i < opt_.batch; ++i) {
-      const uint32_t v = order[size_t(b) * opt_.batch + i];
-      batch_views[i] = &views_[v];
-      seeds[i] = encoder_seed(opt_.seed, epoch, v);
-      std::copy_n(&t_gt_[size_t(v) * 3], 3, &batch_t_[size_t(i) * 3]);
-      std::copy_n(&q_gt_[size_t(v) * 4], 4, &batch_q_[size_t(i) * 4]);
+    const bool out_of_time = opt_.max_seconds > 0 && seconds_since(t0) >= opt_.max_seconds;
+    const bool done = s >= total || out_of_time;
+    if (s % window == 0 || done) {
+      line.loss /= line.steps;
+      line.t_term /= line.steps;
+      line.q_term /= line.steps;
+      line.step = s;
+      line.epoch = double(s) / batches_;
+      line.seconds = seconds_since(line_t0);
+      pending_log_.push_back(line);
+      r.logs.push_back(line);
+      if (cb.on_log) cb.on_log(line);
+      line = {};
+      line_t0 = Clock::now();
     }
-    encode_batch(std::span<const synth::View* const>(batch_views), grid, seeds, cells_.data(), nullptr);
-    net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
-    net_->set_step(++step_count_, e.lr);
-    net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
-    const LossValues l = net_->download_loss();
-    if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {
-      throw DivergedError(epoch + 1, step_count_, l.loss);
+    const bool save_now = !opt_.checkpoint.empty() &&
+                          (done || std::chrono::duration<double>(Clock::now() - last_save).count() >= opt_.checkpoint_seconds);
+    if (save_now) {
+      save(s);
+      ++r.checkpoints;
+      last_save = Clock::now();
     }
-    e.loss += l.loss;
-    e.t_term += l.t_term;
-    e.q_term += l.q_term;
-    if (on_batch) on_batch(b + 1, batches_);
+    if (save_now || opt_.checkpoint.empty()) {
+      flush_log();  // after its checkpoint: a log line never names a step the checkpoint does not hold
+      if (save_now && cb.on_saved) cb.on_saved(s);
+    }
+    r.last_step = s;
+    if (done) {
+      r.reason = out_of_time && s < total ? StopReason::Time
+                 : opt_.max_steps && s == opt_.max_steps && (!opt_.epochs || s < uint64_t(opt_.epochs) * batches_)
+                     ? StopReason::Steps
+                     : StopReason::Epochs;
+      break;
+    }
   }
-  e.loss /= batches_;
-  e.t_term /= batches_;
-  e.q_term /= batches_;
-  e.step = step_count_;
-  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return e;
+  r.seconds = seconds_since(t0);
+  return r;
 }
 
-void Trainer::save(uint32_t epochs_done) const {
-  if (opt_.checkpoint.empty()) return;
+void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& order, uint32_t first, uint32_t begin,
+                               uint32_t end) {
+  if (begin >= end) return;
+  const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
+  std::vector<const synth::View*> views(end - begin);
+  std::vector<uint64_t> seeds(end - begin);
+  for (uint32_t i = begin; i < end; ++i) {
+    const uint32_t v = order[first + i];
+    views[i - begin] = &views_.view(v, scratch_[i]);
+    seeds[i - begin] = encoder_seed(opt_.seed, epoch, v);
+  }
+  // Each view's rows are its own encoding (encode_batch stacks them), so halves encode independently.
+  float* out = cells_.data() + size_t(begin) * grid * grid * Network::kInputStride;
+  encode_batch(std::span<const synth::View* const>(views), grid, seeds, out, nullptr);
+}
+
+void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& l) {
+  const uint32_t epoch = (global_step - 1) / batches_, b = (global_step - 1) % batches_;
+  const uint32_t first = b * opt_.batch;
+  for (uint32_t i = 0; i < opt_.batch; ++i) {
+    const synth::Pose pose = views_.pose(order[first + i]);
+    const Eigen::Vector3d t = opt_.raw_targets ? pose.c : frame_.to_frame(pose.c);
+    float* bt = &batch_t_[size_t(i) * 3];
+    for (int k = 0; k < 3; ++k) bt[k] = float(t[k]);
+    Eigen::Quaterniond q = pose.q.normalized();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    float* bq = &batch_q_[size_t(i) * 4];
+    bq[0] = float(q.w()), bq[1] = float(q.x()), bq[2] = float(q.y()), bq[3] = float(q.z());
+  }
+  // Views are fetched (a synthetic source builds them) and encoded on two threads, half the batch each.
+  const uint32_t half = opt_.batch / 2;
+  std::exception_ptr failed;
+  std::thread helper;
+  if (half > 0) {
+    helper = std::thread([&] {
+      try {
+        fetch_and_encode(epoch, order, first, half, opt_.batch);
+      } catch (...) {
+        failed = std::current_exception();
+      }
+    });
+  }
+  try {
+    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : opt_.batch);
+  } catch (...) {
+    if (helper.joinable()) helper.join();
+    throw;
+  }
+  if (helper.joinable()) helper.join();
+  if (failed) std::rethrow_exception(failed);
+
+  net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
+  net_->set_step(global_step, lr_of(opt_, epoch));
+  net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
+  l = net_->download_loss();
+  if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {
+    throw DivergedError(epoch + 1, global_step, "loss " + num(l.loss));
+  }
+}
+
+void Trainer::save(uint32_t steps_done) {
   Checkpoint c;
   c.config = opt_.config;
-  c.epoch = epochs_done;
-  c.step = step_count_;
+  c.epoch = steps_done / batches_;
+  c.step = steps_done;
   c.seed = opt_.seed;
-  c.lr = opt_.lr;
+  c.training = training_settings(opt_, views_.size());
+  c.frame = frame_;
   c.state = net_->download_state();
+  // A step whose loss was finite can still leave non-finite parameters (a huge update): never write those.
+  const auto finite = [](const std::vector<float>& v) {
+    return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+  };
+  if (!has_finite_weights(c.state) || !finite(c.state.adam_m) || !finite(c.state.adam_v)) {
+    pending_log_.clear();
+    throw DivergedError((steps_done - 1) / batches_ + 1, steps_done, "non-finite parameters");
+  }
   write_checkpoint(opt_.checkpoint, c);
 }
 
-void Trainer::append_csv(const EpochLog& e) const {
-  if (opt_.log_csv.empty()) return;
-  const bool fresh = !std::filesystem::exists(opt_.log_csv) || std::filesystem::file_size(opt_.log_csv) == 0;
-  std::ofstream out(opt_.log_csv, std::ios::app);
-  if (fresh) out << "epoch,step,loss,t_term,q_term,lr,seconds\n";
-  char line[256];
-  std::snprintf(line, sizeof line, "%u,%u,%.9g,%.9g,%.9g,%.9g,%.3f\n", e.epoch, e.step, e.loss, e.t_term, e.q_term,
-                double(e.lr), e.seconds);
-  out << line;
-  if (!out.flush()) throw std::runtime_error(opt_.log_csv + ": expected a writable training log, found a write error");
+void Trainer::flush_log() {
+  if (opt_.log_csv.empty() || pending_log_.empty()) return;
+  if (!log_started_) {
+    // The first lines of this run replace the log: a fresh run's log starts anew, a resumed run's keeps only the
+    // lines its checkpoint covers. Until now the log on disk was left as it was.
+    std::string text = std::string(kTrainLogHeader) + "\n";
+    for (const std::string& l : kept_log_) text += l + "\n";
+    for (const TrainLog& e : pending_log_) text += log_line(e) + "\n";
+    replace_file(opt_.log_csv, text);
+    log_started_ = true;
+  } else {
+    std::ofstream out(opt_.log_csv, std::ios::app);
+    for (const TrainLog& e : pending_log_) out << log_line(e) << '\n';
+    if (!out.flush()) throw std::runtime_error(opt_.log_csv + ": expected a writable training log, found a write error");
+  }
+  pending_log_.clear();
 }
 
 }  // namespace sppnet::net

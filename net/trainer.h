@@ -1,24 +1,36 @@
 #pragma once
 // The training loop: the training step recorded once (per row plan: Network skips empty cells) and replayed for
 // every batch (DESIGN.md, kernel style).
-// Per epoch the views are shuffled (seeded), each batch is grid-encoded with a new encoder seed per (epoch, view),
-// uploaded and stepped; the last partial batch is dropped because the recording has a fixed batch. After each
-// epoch a checkpoint is written (atomically), a CSV line appended and the caller told.
+// Per epoch the views of the source are shuffled (seeded); each batch is fetched (a synthetic source rebuilds its
+// views into per-slot scratch views) and grid-encoded on two threads with a new encoder seed per (epoch, view),
+// uploaded and stepped; the last partial batch is dropped because the recording has a fixed batch.
 //
-// Targets: t = the camera centre c (world coordinates), q = the world→camera rotation with w ≥ 0 (q and −q are
-// one rotation; one hemisphere keeps the regression target continuous).
+// Budgets: training stops at the first of `epochs`, `max_steps` (both counted from the start, so a resumed run
+// stops there too) and `max_seconds` (this run's wall clock), possibly mid-epoch. A checkpoint is written
+// (atomically) at most every `checkpoint_seconds` and always at the end, after the parameters are checked to be
+// finite. Log lines (means over a window of whole epochs) are kept back until the checkpoint covering them is
+// written, so the log never names a step the checkpoint does not hold; a resumed run truncates the log to the
+// checkpoint's step.
+//
+// Targets: t = the camera centre in the regression frame (net/pose_frame.h: (c − centre) / scale, or raw world
+// coordinates), q = the world→camera rotation with w ≥ 0 (q and −q are one rotation; one hemisphere keeps the
+// regression target continuous).
 //
 // Repeatability: the same views, options and device give the same losses bit for bit, and a run resumed from
-// the checkpoint of epoch k gives exactly the losses an uninterrupted run has after epoch k.
+// any checkpoint gives exactly the per-step losses an uninterrupted run has.
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "net/checkpoint.h"
 #include "net/model_config.h"
 #include "net/network.h"
+#include "net/pose_frame.h"
+#include "net/view_source.h"
 #include "runtime/context.h"
 #include "synth/scene.h"
 
@@ -26,68 +38,115 @@ namespace sppnet::net {
 
 struct TrainOptions {
   ModelConfig config;
-  uint32_t epochs = 100;          // total epochs, counted from the start (a resumed run stops there too)
+  uint32_t epochs = 100;          // total epochs, counted from the start; 0: no epoch limit
+  uint64_t max_steps = 0;         // total optimizer steps, counted from the start; 0: no step limit
+  double max_seconds = 0;         // wall-clock budget of this run; 0: none
   uint32_t batch = 300;
   float lr = 1e-3f;               // learning rate of the first lr_step_epochs epochs
   uint32_t lr_step_epochs = 100;  // every this many epochs the learning rate is multiplied by lr_factor
   float lr_factor = 0.1f;
   uint64_t seed = 1;              // parameters, dropout, shuffling, encoder choices; a resumed run uses its checkpoint's
   float dropout = 0.5f;
-  std::string checkpoint;         // written after every epoch; empty: none
-  bool resume = false;            // continue from `checkpoint` (its configuration must be `config`)
-  std::string log_csv;            // epoch lines; a fresh run starts it anew, a resumed one appends; empty: none
+  float weight_decay = 1e-5f;     // Adam's (decoupled) weight decay
+  bool raw_targets = false;       // the paper's world coordinates instead of the normalised frame
+  // The normalised frame; unset: fitted to every view of the source. A resumed run uses its checkpoint's.
+  std::optional<PoseFrame> frame;
+  std::string checkpoint;          // empty: none
+  double checkpoint_seconds = 60;  // at most one checkpoint per this many seconds (0: after every step), and at the end
+  bool resume = false;             // continue from `checkpoint` (its model configuration must be `config`)
+  bool allow_changes = false;      // resume even where the training settings differ from the checkpoint's
+  std::string log_csv;             // one line per log window; empty: none
+  uint32_t log_epochs = 0;         // epochs per log line; 0: enough whole epochs for at least 10 steps
 };
 
 // Learning rate of 0-based `epoch`: lr · lr_factor^⌊epoch / lr_step_epochs⌋.
 float lr_of(const TrainOptions& o, uint32_t epoch);
 
-struct EpochLog {
-  uint32_t epoch = 0;         // 1-based: the epoch just completed
-  uint32_t step = 0;          // optimizer steps completed so far
-  double loss = 0, t_term = 0, q_term = 0;  // means over the epoch's batches
-  float lr = 0;
-  double seconds = 0;
+// Refuses (std::invalid_argument naming the option) what cannot train: non-finite or absurd rates (lr outside
+// (0, 1], lr_factor outside (0, 1]), dropout outside [0, 1), weight decay outside [0, 1), a negative or non-finite
+// budget or checkpoint interval, a zero batch, no budget at all.
+void validate(const TrainOptions& o);
+
+// The settings a checkpoint of a run with these options records (`views`: the size of its view source).
+TrainingSettings training_settings(const TrainOptions& o, uint64_t views);
+
+// One line of the log: the means of a window of steps (whole epochs, or what the budget left of one).
+struct TrainLog {
+  uint32_t step = 0;        // optimizer steps completed so far
+  double epoch = 0;         // epochs completed so far (fractional when a budget ended mid-epoch)
+  uint32_t steps = 0;       // steps this line averages
+  double loss = 0, t_term = 0, q_term = 0;  // means over the window's steps (t in the regression frame's units)
+  float lr = 0;             // learning rate of the window's last step
+  double seconds = 0;       // wall clock of the window
 };
 
-// A non-finite loss: training stopped, the last checkpoint (of the previous epoch) is left as it was.
+// Why run() returned.
+enum class StopReason { Epochs, Steps, Time, AlreadyDone };
+
+struct TrainResult {
+  std::vector<TrainLog> logs;  // the lines this run logged
+  uint32_t first_step = 0;     // steps completed before run() (non-zero when resumed)
+  uint32_t last_step = 0;      // steps completed when it returned
+  double seconds = 0;
+  uint32_t checkpoints = 0;    // checkpoints written
+  StopReason reason = StopReason::AlreadyDone;
+};
+
+// A non-finite loss or parameter: training stopped, the last checkpoint written is left as it was.
 class DivergedError : public std::runtime_error {
  public:
-  DivergedError(uint32_t epoch, uint32_t step, float loss);
-  uint32_t epoch, step;
+  DivergedError(uint32_t epoch, uint32_t step, const std::string& what);
+  uint32_t epoch, step;  // 1-based epoch of the step; the step that diverged
 };
 
 class Trainer {
  public:
-  // `views` must outlive the trainer. Throws std::invalid_argument when there are fewer views than one batch,
+  // `views` must outlive the trainer. Throws std::invalid_argument for bad options or fewer views than one batch,
   // CheckpointError for a bad or mismatching checkpoint to resume from.
-  Trainer(rt::Context& ctx, const TrainOptions& options, const std::vector<synth::View>& views);
+  Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource& views);
   ~Trainer();
 
-  uint32_t start_epoch() const { return start_epoch_; }  // completed epochs before run() (non-zero when resumed)
+  uint32_t start_step() const { return start_step_; }     // completed steps before run() (non-zero when resumed)
+  uint32_t start_epoch() const { return start_step_ / batches_; }
   uint32_t batches_per_epoch() const { return batches_; }
+  uint32_t log_epochs() const { return log_epochs_; }     // epochs per log line
+  const PoseFrame& frame() const { return frame_; }       // identity for raw targets
+  const TrainOptions& options() const { return opt_; }    // as used: a resumed run's seed and frame are its checkpoint's
   const Network& network() const { return *net_; }
 
-  using EpochFn = std::function<void(const EpochLog&)>;
-  using BatchFn = std::function<void(uint32_t done, uint32_t batches)>;  // progress within an epoch
-  // Trains up to options.epochs; returns the logs of the epochs run. Throws DivergedError on a NaN/Inf loss.
-  std::vector<EpochLog> run(const EpochFn& on_epoch = {}, const BatchFn& on_batch = {});
+  struct Callbacks {
+    std::function<void(uint32_t step, const LossValues&)> on_step;  // after every step (1-based global step)
+    std::function<void(const TrainLog&)> on_log;                    // a log line, when it is computed
+    std::function<void(uint32_t step)> on_saved;                    // a checkpoint and the log lines it covers written
+  };
+  // Trains until a budget ends. Throws DivergedError on a non-finite loss or parameters.
+  TrainResult run(const Callbacks& callbacks = {});
 
  private:
-  EpochLog run_epoch(uint32_t epoch, const BatchFn& on_batch);  // 0-based epoch
-  void save(uint32_t epochs_done) const;
-  void append_csv(const EpochLog& e) const;
+  void step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& loss);
+  void fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& order, uint32_t first, uint32_t begin,
+                        uint32_t end);
+  void save(uint32_t steps_done);
+  void flush_log();
 
   rt::Context& ctx_;
   TrainOptions opt_;
-  const std::vector<synth::View>& views_;
-  std::vector<float> t_gt_, q_gt_;  // per view, in the network's layout
+  const ViewSource& views_;
+  PoseFrame frame_;
   std::unique_ptr<Network> net_;
-  uint32_t batches_ = 0, start_epoch_ = 0, step_count_ = 0;
+  uint32_t batches_ = 0, start_step_ = 0, log_epochs_ = 1;
   std::vector<float> cells_, batch_t_, batch_q_;
+  std::vector<synth::View> scratch_;  // one per batch slot
+  std::vector<std::string> kept_log_;  // a resumed run's log lines up to its checkpoint, rewritten on first flush
+  std::vector<TrainLog> pending_log_;  // lines not yet covered by a checkpoint
+  bool log_started_ = false;
 };
 
 // The seeds the trainer derives from its one seed (public so tests and tools can reproduce an epoch).
 uint64_t shuffle_seed(uint64_t seed, uint32_t epoch);
 uint64_t encoder_seed(uint64_t seed, uint32_t epoch, uint32_t view);
+
+// The training log's header line.
+inline constexpr const char* kTrainLogHeader = "step,epoch,loss,t_term,q_term,lr,seconds";
 
 }  // namespace sppnet::net

@@ -1,9 +1,14 @@
 // `sppnet train` as a user runs it: import a tiny workspace, train two epochs, resume for a third; the parameter
-// count comes first, one line per epoch, the model and the CSV land in the workspace; bad resumes are refused.
+// count comes first, then the views, targets, budget and log cadence, log lines, the model with its log and loss
+// curve beside it; budgets in steps; bad resumes, bad options and a second run on a locked model are refused.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -39,18 +44,75 @@ TEST_F(CliTrain, TrainsThenResumes) {
   const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --seed 3");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.rfind("parameters: ", 0), 0u) << r.output;
-  EXPECT_NE(r.output.find("epoch 1/2  loss "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("epoch 2/2  loss "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("training views: 3 real + 0 synthetic, batch 2, 1 step per epoch"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("targets: normalised, centre ("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("budget: 2 epochs (2 steps), whichever ends first; from step 0"), std::string::npos)
+      << r.output;
+  // Epochs of one step are logged ten at a time, and the run's end is always logged.
+  EXPECT_NE(r.output.find("log: one line per 10 epochs (10 steps)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("epoch 2/2  step 2  loss "), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find('\r'), std::string::npos) << "no progress bar when stdout is not a terminal";
-  const std::string model = dir.file("ws/models/model.sppc"), csv = dir.file("ws/reports/train.csv");
+  const std::string model = dir.file("ws/models/model.sppc"), csv = dir.file("ws/models/model.train.csv");
+  const std::string svg = dir.file("ws/models/model.train.svg");
   EXPECT_TRUE(fs::exists(model));
-  EXPECT_EQ(lines_of(csv), 3);  // header + 2 epochs
+  EXPECT_EQ(lines_of(csv), 2);  // header + the line of step 2
+  std::ifstream plot(svg);
+  const std::string text{std::istreambuf_iterator<char>(plot), {}};
+  EXPECT_EQ(text.rfind("<svg", 0), 0u) << text.substr(0, 80);
+  EXPECT_NE(text.find("data-series=\"t term\""), std::string::npos);
 
   const RunResult more = sppnet("train " + ws() + kTiny + " --epochs 3 --resume");
   ASSERT_EQ(more.status, 0) << more.output;
-  EXPECT_EQ(more.output.find("epoch 2/3"), std::string::npos) << more.output;
-  EXPECT_NE(more.output.find("epoch 3/3  loss "), std::string::npos) << more.output;
-  EXPECT_EQ(lines_of(csv), 4);
+  EXPECT_NE(more.output.find("from step 2 (resumed)"), std::string::npos) << more.output;
+  EXPECT_NE(more.output.find("epoch 3/3  step 3  loss "), std::string::npos) << more.output;
+  EXPECT_EQ(lines_of(csv), 3);
+
+  // A step budget ends before the epochs do; the checkpoint holds exactly the steps done.
+  const RunResult steps = sppnet("train " + ws() + kTiny + " --epochs 100 --steps 5 --resume");
+  ASSERT_EQ(steps.status, 0) << steps.output;
+  EXPECT_NE(steps.output.find("trained 2 steps (5 in all"), std::string::npos) << steps.output;
+  EXPECT_NE(steps.output.find("step budget reached"), std::string::npos) << steps.output;
+}
+
+TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
+  for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf"}) {
+    const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir.file("ws/models/model.sppc"))) << bad;
+  }
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --epochs 1").status, 0);
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume --lr 0.01");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("lr 0.001 (now 0.01)"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume --lr 0.01 --override");
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --raw-targets --override");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("normalised"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTrain, ASecondRunOnALockedModelIsRefusedNamingTheHolder) {
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --epochs 1").status, 0);
+  const std::string model = dir.file("ws/models/model.sppc");
+  const auto before = fs::last_write_time(model);
+  // Hold the lock as a running `train` does: an exclusive flock on MODEL.lock, which holds the holder's PID.
+  const int fd = ::open((model + ".lock").c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string pid = std::to_string(::getpid());
+  ASSERT_EQ(::ftruncate(fd, 0), 0);
+  ASSERT_EQ(::pwrite(fd, pid.data(), pid.size(), 0), ssize_t(pid.size()));
+  const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + model + ": expected no other training of this model, found one running (PID " +
+                          pid + ","),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(fs::last_write_time(model), before);
+  ::close(fd);  // released: training goes on
+  EXPECT_EQ(sppnet("train " + ws() + kTiny + " --epochs 2 --resume").status, 0);
 }
 
 TEST_F(CliTrain, ModelPathAndBadResumes) {

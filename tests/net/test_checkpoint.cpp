@@ -1,11 +1,13 @@
-// Checkpoints: a round trip gives every float back bit for bit; each kind of damage (foreign file, unknown
-// version, truncation, a flipped byte, arrays of another layout) is refused with a message naming the file.
+// Checkpoints: a round trip gives every float and setting back bit for bit; a version 1 file is still read (raw
+// targets, its settings unknown); each kind of damage (foreign file, unknown version, truncation, a flipped byte,
+// arrays of another layout) is refused with a message naming the file; changed training settings are listed.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include <zlib.h>
 
@@ -24,7 +26,16 @@ net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
   c.epoch = 7;
   c.step = 1234;
   c.seed = 0xDEADBEEFCAFEull;
-  c.lr = 3e-4f;
+  c.training.lr = 3e-4f;
+  c.training.lr_step_epochs = 40;
+  c.training.lr_factor = 0.5f;
+  c.training.batch = 17;
+  c.training.dropout = 0.25f;
+  c.training.weight_decay = 2e-5f;
+  c.training.normalised_targets = true;
+  c.training.views = 1234567;
+  c.frame.centre = Eigen::Vector3d(1e5 + 0.125, -3.5, 7.25);
+  c.frame.scale = 2.75;
   c.state.params = random_vector<float>(layout.floats, seed);
   c.state.adam_m = random_vector<float>(layout.floats, seed + 1);
   c.state.adam_v = random_vector<float>(layout.floats, seed + 2, 0.f, 1.f);
@@ -92,7 +103,9 @@ TEST_F(CheckpointTest, RoundTripIsBitExact) {
   EXPECT_EQ(b.epoch, a.epoch);
   EXPECT_EQ(b.step, a.step);
   EXPECT_EQ(b.seed, a.seed);
-  EXPECT_EQ(std::memcmp(&b.lr, &a.lr, 4), 0);
+  EXPECT_EQ(b.version, net::kCheckpointVersion);
+  EXPECT_TRUE(b.training == a.training);
+  EXPECT_EQ(b.frame, a.frame);
   auto same_bits = [](const std::vector<float>& x, const std::vector<float>& y) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 4) == 0;
   };
@@ -103,6 +116,67 @@ TEST_F(CheckpointTest, RoundTripIsBitExact) {
   EXPECT_TRUE(same_bits(b.state.running_var, a.state.running_var));
   // Written atomically: nothing but the checkpoint is left in the folder.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
+}
+
+// Version 1 (no training settings, raw targets): the version 2 file without its settings block (bytes 64–127).
+std::vector<unsigned char> as_version_1(std::vector<unsigned char> d) {
+  d.erase(d.begin() + 64, d.begin() + 128);
+  d[4] = 1;
+  const uint64_t size = d.size();
+  for (int i = 0; i < 8; ++i) d[8 + i] = static_cast<unsigned char>(size >> (8 * i));
+  reseal(d);
+  return d;
+}
+
+TEST_F(CheckpointTest, VersionOneIsStillRead) {
+  put(path, as_version_1(bytes_of(path)));
+  const net::Checkpoint a = sample(tiny_config(), 11), b = net::read_checkpoint(path);
+  EXPECT_EQ(b.version, 1u);
+  EXPECT_EQ(b.step, a.step);
+  EXPECT_EQ(b.training.lr, a.training.lr);
+  EXPECT_FALSE(b.training.normalised_targets);
+  EXPECT_TRUE(b.frame.is_identity());
+  EXPECT_EQ(b.state.params, a.state.params);
+  EXPECT_EQ(b.state.running_var, a.state.running_var);
+  // Only what version 1 knows is compared: its lr and its raw targets.
+  net::TrainingSettings wanted = a.training;
+  wanted.normalised_targets = false;
+  EXPECT_TRUE(net::training_changes(b, wanted).empty());
+  wanted.lr = 1e-3f;
+  EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr 0.0003 (now 0.001)"});
+}
+
+TEST_F(CheckpointTest, ChangedTrainingSettingsAreListed) {
+  const net::Checkpoint c = net::read_checkpoint(path);
+  EXPECT_TRUE(net::training_changes(c, c.training).empty());
+  net::TrainingSettings wanted = c.training;
+  wanted.batch = 10;
+  wanted.lr_step_epochs = 100;
+  wanted.normalised_targets = false;
+  const std::vector<std::string> changes = net::training_changes(c, wanted);
+  EXPECT_EQ(changes, (std::vector<std::string>{"targets normalised (now raw)", "lr step 40 (now 100)",
+                                               "batch 17 (now 10)"}));
+}
+
+TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {
+  auto d = bytes_of(path);
+  const double zero = 0;
+  std::memcpy(&d[88], &zero, 8);
+  reseal(d);
+  put(path, d);
+  expect_refused("positive scale");
+}
+
+TEST_F(CheckpointTest, NonFiniteWeightsAreDetected) {
+  net::Checkpoint c = sample(tiny_config(), 5);
+  EXPECT_TRUE(net::has_finite_weights(c.state));
+  c.state.adam_v[3] = std::numeric_limits<float>::quiet_NaN();  // the optimizer state does not predict
+  EXPECT_TRUE(net::has_finite_weights(c.state));
+  c.state.params[c.state.params.size() / 2] = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(net::has_finite_weights(c.state));
+  c = sample(tiny_config(), 5);
+  c.state.running_var[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(net::has_finite_weights(c.state));
 }
 
 TEST_F(CheckpointTest, ForeignFileIsRefused) {

@@ -1,6 +1,7 @@
-// The trainer on a dozen synthetic views (random keypoints in a 640×480 image, random poses): the loss falls,
-// a seed repeats its losses exactly, a resumed run continues exactly, and a NaN stops training without
-// touching the last good checkpoint.
+// The trainer on a dozen synthetic views (random keypoints in a 640×480 image, random poses): the position term
+// falls, a seed repeats its losses exactly, a resumed run continues exactly (also from mid-epoch), budgets of
+// steps end where they say, checkpoints are written only as often as asked and the log never runs ahead of them,
+// bad options and settings are refused, and a NaN stops training without touching the last good checkpoint.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,10 +12,12 @@
 #include <iterator>
 #include <limits>
 #include <random>
+#include <sstream>
 
 #include "net/checkpoint.h"
 #include "net/trainer.h"
 #include "tests/support/random_views.h"
+#include "tests/support/room_views.h"
 #include "tests/support/vulkan_test.h"
 #include "tests/synth/temp_dir.h"
 
@@ -29,6 +32,7 @@ net::TrainOptions tiny(uint32_t epochs) {
   o.epochs = epochs;
   o.lr = 3e-3f;
   o.seed = 21;
+  o.checkpoint_seconds = 0;  // after every step unless a test asks otherwise
   return o;
 }
 
@@ -37,15 +41,39 @@ std::vector<unsigned char> bytes_of(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Bit-for-bit equality of the loss terms of two runs' epochs.
-void expect_same_losses(const std::vector<net::EpochLog>& a, const std::vector<net::EpochLog>& b) {
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+// Every step's loss terms, in order.
+struct StepLosses {
+  std::vector<net::LossValues> steps;
+  net::Trainer::Callbacks callbacks() {
+    net::Trainer::Callbacks cb;
+    cb.on_step = [this](uint32_t, const net::LossValues& l) { steps.push_back(l); };
+    return cb;
+  }
+};
+
+void expect_same_steps(const std::vector<net::LossValues>& a, const std::vector<net::LossValues>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].epoch, b[i].epoch);
+    EXPECT_EQ(std::memcmp(&a[i], &b[i], sizeof(net::LossValues)), 0)
+        << "step " << i + 1 << ": " << a[i].loss << " vs " << b[i].loss;
+  }
+}
+
+// Bit-for-bit equality of the loss terms of two runs' log lines.
+void expect_same_logs(const std::vector<net::TrainLog>& a, const std::vector<net::TrainLog>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].step, b[i].step);
     EXPECT_EQ(std::memcmp(&a[i].loss, &b[i].loss, sizeof(double)), 0) << a[i].loss << " vs " << b[i].loss;
-    EXPECT_EQ(std::memcmp(&a[i].t_term, &b[i].t_term, sizeof(double)), 0) << "epoch " << a[i].epoch;
-    EXPECT_EQ(std::memcmp(&a[i].q_term, &b[i].q_term, sizeof(double)), 0) << "epoch " << a[i].epoch;
+    EXPECT_EQ(std::memcmp(&a[i].t_term, &b[i].t_term, sizeof(double)), 0) << "step " << a[i].step;
+    EXPECT_EQ(std::memcmp(&a[i].q_term, &b[i].q_term, sizeof(double)), 0) << "step " << a[i].step;
   }
 }
 
@@ -53,86 +81,214 @@ class TrainerTest : public VulkanTest {
  protected:
   TempDir dir;
   std::vector<synth::View> views = random_views(12, 4);
+  net::InMemoryViews source{views};
 };
 
-TEST_F(TrainerTest, LossFallsOverEpochs) {
-  net::TrainOptions o = tiny(8);
+TEST_F(TrainerTest, PositionTermFallsOverEpochs) {
+  // The total loss alone proves nothing: s_q lowers it with nothing learnt. The position term must fall well
+  // below what predicting the cameras' centre scores, so the views must tell poses apart: a room's walls seen
+  // from an ellipse (random keypoints, as above, can only be memorised). No dropout: a network this small (fc
+  // layers of 128) learns too noisily with it for 30 epochs to show anything.
+  const std::vector<synth::View> room = room_views(12, 4);
+  const net::InMemoryViews room_source(room);
+  net::TrainOptions o = tiny(30);
+  o.dropout = 0;
   o.log_csv = dir.file("train.csv");
-  net::Trainer trainer(ctx, o, views);
+  o.log_epochs = 1;
+  const net::PoseFrame frame = net::fit_pose_frame(room_source);
+  double centre_error = 0;  // the position term of predicting the centre for every view
+  for (const synth::View& v : room) centre_error += frame.to_frame(v.pose.c).norm() / double(room.size());
+  net::Trainer trainer(ctx, o, room_source);
   EXPECT_EQ(trainer.batches_per_epoch(), 3u);
   int told = 0;
-  const auto logs = trainer.run([&](const net::EpochLog&) { ++told; });
-  ASSERT_EQ(logs.size(), 8u);
-  EXPECT_EQ(told, 8);
-  EXPECT_EQ(logs.back().step, 24u);
-  EXPECT_LT(logs.back().loss, logs.front().loss);
-  EXPECT_LT(logs.back().t_term, logs.front().t_term);
-  // The CSV: a header and one line per epoch.
-  std::ifstream csv(o.log_csv);
-  std::string line;
-  std::getline(csv, line);
-  EXPECT_EQ(line, "epoch,step,loss,t_term,q_term,lr,seconds");
-  int lines = 0;
-  while (std::getline(csv, line)) ++lines;
-  EXPECT_EQ(lines, 8);
+  const net::TrainResult r = trainer.run({.on_log = [&](const net::TrainLog&) { ++told; }});
+  ASSERT_EQ(r.logs.size(), 30u);
+  EXPECT_EQ(told, 30);
+  EXPECT_EQ(r.last_step, 90u);
+  EXPECT_EQ(r.reason, net::StopReason::Epochs);
+  const double last = (r.logs[27].t_term + r.logs[28].t_term + r.logs[29].t_term) / 3;  // epochs are noisy
+  EXPECT_LT(last, 0.75 * centre_error) << "position term " << r.logs.front().t_term << " → " << last
+                                       << "; the centre scores " << centre_error;
+  EXPECT_LT(r.logs.back().loss, r.logs.front().loss);
+  // The CSV: a header and one line per epoch, the last at step 90.
+  const auto csv = lines_of(o.log_csv);
+  ASSERT_EQ(csv.size(), 31u);
+  EXPECT_EQ(csv[0], net::kTrainLogHeader);
+  EXPECT_EQ(csv.back().rfind("90,30,", 0), 0u) << csv.back();
 }
 
 TEST_F(TrainerTest, SameSeedGivesIdenticalLosses) {
   const net::TrainOptions o = tiny(2);
-  const auto a = net::Trainer(ctx, o, views).run();
-  const auto b = net::Trainer(ctx, o, views).run();
-  expect_same_losses(a, b);
+  const auto a = net::Trainer(ctx, o, source).run();
+  const auto b = net::Trainer(ctx, o, source).run();
+  expect_same_logs(a.logs, b.logs);
   net::TrainOptions other = o;
   other.seed = 22;
-  const auto c = net::Trainer(ctx, other, views).run();
-  EXPECT_NE(c[0].loss, a[0].loss);
+  const auto c = net::Trainer(ctx, other, source).run();
+  EXPECT_NE(c.logs[0].loss, a.logs[0].loss);
+}
+
+TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
+  // Far from the origin the frame moves the targets to the cameras' centre and spread.
+  std::vector<synth::View> far = views;
+  for (synth::View& v : far) v.pose.c = 50.0 * v.pose.c + Eigen::Vector3d(1000, -2000, 30);
+  const net::InMemoryViews far_source(far);
+  const net::PoseFrame f = net::fit_pose_frame(far_source);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const synth::View& v : far) mean += v.pose.c / double(far.size());
+  EXPECT_LT((f.centre - mean).norm(), 1e-9);
+  double rms = 0;
+  for (const synth::View& v : far) rms += f.to_frame(v.pose.c).squaredNorm() / double(far.size());
+  EXPECT_NEAR(rms, 1.0, 1e-12);
+  net::TrainOptions o = tiny(1);
+  net::Trainer trainer(ctx, o, far_source);
+  EXPECT_EQ(trainer.frame(), f);
+  // The first step's position term is of order one regressed unit, not of the 2 km offset.
+  const auto r = trainer.run();
+  EXPECT_LT(r.logs[0].t_term, 5.0);
+  o.raw_targets = true;
+  net::Trainer raw(ctx, o, far_source);
+  EXPECT_TRUE(raw.frame().is_identity());
+  EXPECT_GT(raw.run().logs[0].t_term, 1000.0);
 }
 
 TEST_F(TrainerTest, ResumingContinuesExactlyAsAnUninterruptedRun) {
-  const auto whole = net::Trainer(ctx, tiny(4), views).run();
+  StepLosses whole;
+  const auto whole_run = net::Trainer(ctx, tiny(4), source).run(whole.callbacks());
 
-  net::TrainOptions first = tiny(2);
+  // Stop mid-epoch on a step budget (5 of 12 steps), then resume to the end.
+  net::TrainOptions first = tiny(4);
+  first.max_steps = 5;
   first.checkpoint = dir.file("model.sppc");
   first.log_csv = dir.file("train.csv");
-  const auto head = net::Trainer(ctx, first, views).run();
-  net::TrainOptions rest = first;
-  rest.epochs = 4;
+  StepLosses joined;
+  const auto head = net::Trainer(ctx, first, source).run(joined.callbacks());
+  EXPECT_EQ(head.reason, net::StopReason::Steps);
+  EXPECT_EQ(head.last_step, 5u);
+  EXPECT_EQ(net::read_checkpoint(first.checkpoint).step, 5u);
+  EXPECT_EQ(net::read_checkpoint(first.checkpoint).epoch, 1u);
+  net::TrainOptions rest = tiny(4);
+  rest.checkpoint = first.checkpoint;
+  rest.log_csv = first.log_csv;
   rest.resume = true;
   rest.seed = 999;  // ignored: a resumed run continues its checkpoint's streams
-  net::Trainer resumed(ctx, rest, views);
-  EXPECT_EQ(resumed.start_epoch(), 2u);
-  const auto tail = resumed.run();
-
-  std::vector<net::EpochLog> joined = head;
-  joined.insert(joined.end(), tail.begin(), tail.end());
-  expect_same_losses(joined, whole);
+  net::Trainer resumed(ctx, rest, source);
+  EXPECT_EQ(resumed.start_step(), 5u);
+  EXPECT_EQ(resumed.start_epoch(), 1u);
+  const auto tail = resumed.run(joined.callbacks());
+  EXPECT_EQ(tail.first_step, 5u);
+  EXPECT_EQ(tail.last_step, 12u);
+  expect_same_steps(joined.steps, whole.steps);
   EXPECT_EQ(net::read_checkpoint(first.checkpoint).epoch, 4u);
-  std::ifstream csv(first.log_csv);
-  const auto lines = std::count(std::istreambuf_iterator<char>(csv), {}, '\n');
-  EXPECT_EQ(lines, 5);  // header + 4 epochs
+  // The log: tiny epochs (3 steps) are logged 4 at a time (12 steps); the run that stopped at 5 logged its part.
+  const auto csv = lines_of(first.log_csv);
+  ASSERT_EQ(csv.size(), 3u);
+  EXPECT_EQ(csv[1].rfind("5,", 0), 0u) << csv[1];
+  EXPECT_EQ(csv[2].rfind("12,4,", 0), 0u) << csv[2];
+  ASSERT_EQ(whole_run.logs.size(), 1u);
+  EXPECT_EQ(whole_run.logs[0].step, 12u);
+  // Nothing is left to do once the budget is reached.
+  const auto again = net::Trainer(ctx, rest, source).run();
+  EXPECT_EQ(again.reason, net::StopReason::AlreadyDone);
+  EXPECT_TRUE(again.logs.empty());
 }
 
-TEST_F(TrainerTest, ResumingWithAnotherConfigurationIsRefused) {
+TEST_F(TrainerTest, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
+  net::TrainOptions o = tiny(3);
+  o.checkpoint = dir.file("model.sppc");
+  o.log_csv = dir.file("train.csv");
+  o.log_epochs = 1;
+  o.checkpoint_seconds = 1e6;  // never within the run: only the final one
+  std::vector<uint32_t> saved;
+  std::vector<size_t> log_lines_when_saved;
+  const auto r = net::Trainer(ctx, o, source).run({.on_saved = [&](uint32_t step) {
+    saved.push_back(step);
+    log_lines_when_saved.push_back(lines_of(o.log_csv).size());
+  }});
+  EXPECT_EQ(r.checkpoints, 1u);
+  EXPECT_EQ(saved, std::vector<uint32_t>{9});
+  EXPECT_EQ(log_lines_when_saved, std::vector<size_t>{4});  // header + 3 epochs, written after the checkpoint
+
+  // A resumed run truncates the log to its checkpoint: here a checkpoint of step 3 with a log of 3 epochs.
+  net::TrainOptions short_run = tiny(1);
+  short_run.checkpoint = dir.file("short.sppc");
+  net::Trainer(ctx, short_run, source).run();
+  net::TrainOptions more = o;
+  more.checkpoint = short_run.checkpoint;
+  more.resume = true;
+  more.epochs = 2;
+  net::Trainer(ctx, more, source).run();
+  const auto csv = lines_of(o.log_csv);
+  ASSERT_EQ(csv.size(), 3u);  // header, epoch 1 (of the first run), epoch 2 (of the resumed one)
+  EXPECT_EQ(csv[1].rfind("3,1,", 0), 0u) << csv[1];
+  EXPECT_EQ(csv[2].rfind("6,2,", 0), 0u) << csv[2];
+}
+
+TEST_F(TrainerTest, ResumingWithAnotherConfigurationOrSettingsIsRefused) {
   net::TrainOptions o = tiny(1);
   o.checkpoint = dir.file("model.sppc");
-  net::Trainer(ctx, o, views).run();
+  net::Trainer(ctx, o, source).run();
   o.epochs = 2;
   o.resume = true;
-  o.config.pooling = net::Pooling::Single;
-  EXPECT_THROW(net::Trainer(ctx, o, views), net::CheckpointError);
+  net::TrainOptions other = o;
+  other.config.pooling = net::Pooling::Single;
+  EXPECT_THROW(net::Trainer(ctx, other, source), net::CheckpointError);
+
+  other = o;
+  other.lr = 1e-4f;
+  other.dropout = 0.25f;
+  try {
+    net::Trainer(ctx, other, source);
+    FAIL() << "a changed learning rate was accepted";
+  } catch (const net::CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("lr 0.003 (now 0.0001)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("dropout 0.5 (now 0.25)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("--override"), std::string::npos) << msg;
+  }
+  other.allow_changes = true;
+  EXPECT_NO_THROW(net::Trainer(ctx, other, source));
+  // The targets cannot change, asked or not: the outputs would mean other coordinates.
+  other.raw_targets = true;
+  EXPECT_THROW(net::Trainer(ctx, other, source), net::CheckpointError);
+  // Nor can the views (their number is recorded) without asking.
+  const std::vector<synth::View> fewer(views.begin(), views.end() - 4);
+  const net::InMemoryViews fewer_source(fewer);
+  EXPECT_THROW(net::Trainer(ctx, o, fewer_source), net::CheckpointError);
+}
+
+TEST_F(TrainerTest, NonFiniteOrAbsurdOptionsAreRefused) {
+  auto refused = [&](auto edit) {
+    net::TrainOptions o = tiny(1);
+    edit(o);
+    EXPECT_THROW(net::Trainer(ctx, o, source), std::invalid_argument);
+  };
+  refused([](net::TrainOptions& o) { o.lr = std::numeric_limits<float>::quiet_NaN(); });
+  refused([](net::TrainOptions& o) { o.lr = 1e30f; });
+  refused([](net::TrainOptions& o) { o.lr = 0; });
+  refused([](net::TrainOptions& o) { o.lr_factor = std::numeric_limits<float>::infinity(); });
+  refused([](net::TrainOptions& o) { o.dropout = 1; });
+  refused([](net::TrainOptions& o) { o.weight_decay = -1; });
+  refused([](net::TrainOptions& o) { o.max_seconds = std::numeric_limits<double>::quiet_NaN(); });
+  refused([](net::TrainOptions& o) { o.epochs = 0; });  // no budget at all
+  refused([](net::TrainOptions& o) { o.batch = 13; });  // more than the 12 views
 }
 
 TEST_F(TrainerTest, NanLossStopsAndKeepsTheLastGoodCheckpoint) {
   net::TrainOptions o = tiny(1);
   o.checkpoint = dir.file("model.sppc");
-  net::Trainer(ctx, o, views).run();
+  o.log_csv = dir.file("train.csv");
+  net::Trainer(ctx, o, source).run();
   const auto good = bytes_of(o.checkpoint);
+  const auto good_log = lines_of(o.log_csv);
 
   std::vector<synth::View> poisoned = views;
   poisoned[5].pose.c.x() = std::numeric_limits<double>::quiet_NaN();
+  const net::InMemoryViews poisoned_source(poisoned);
   o.epochs = 3;
   o.resume = true;
-  net::Trainer trainer(ctx, o, poisoned);
+  o.checkpoint_seconds = 1e6;
+  net::Trainer trainer(ctx, o, poisoned_source);
   try {
     trainer.run();
     FAIL() << "a NaN target trained without complaint";
@@ -143,12 +299,31 @@ TEST_F(TrainerTest, NanLossStopsAndKeepsTheLastGoodCheckpoint) {
     EXPECT_NE(std::string(e.what()).find("epoch 2"), std::string::npos) << e.what();
   }
   EXPECT_EQ(bytes_of(o.checkpoint), good);
+  EXPECT_EQ(lines_of(o.log_csv), good_log);
 }
 
-TEST_F(TrainerTest, FewerViewsThanOneBatchAreRefused) {
+TEST_F(TrainerTest, NonFiniteParametersAreNeverCheckpointed) {
+  // A NaN in Adam's second moment turns the next update into NaN parameters while that step's loss (computed
+  // before the update) is still finite: the check before writing must catch it.
   net::TrainOptions o = tiny(1);
-  o.batch = 13;
-  EXPECT_THROW(net::Trainer(ctx, o, views), std::invalid_argument);
+  o.checkpoint = dir.file("model.sppc");
+  net::Trainer(ctx, o, source).run();
+  net::Checkpoint c = net::read_checkpoint(o.checkpoint);
+  std::fill(c.state.adam_v.begin(), c.state.adam_v.end(), std::numeric_limits<float>::quiet_NaN());
+  net::write_checkpoint(o.checkpoint, c);
+  const auto before = bytes_of(o.checkpoint);
+  o.resume = true;
+  o.epochs = 0;
+  o.max_steps = 4;  // one step
+  net::Trainer trainer(ctx, o, source);
+  try {
+    trainer.run();
+    FAIL() << "NaN parameters were accepted";
+  } catch (const net::DivergedError& e) {
+    EXPECT_EQ(e.step, 4u);
+    EXPECT_NE(std::string(e.what()).find("non-finite parameters"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(bytes_of(o.checkpoint), before);
 }
 
 }  // namespace
