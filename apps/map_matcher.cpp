@@ -61,6 +61,27 @@ MapMatcher::MapMatcher(const synth::Map& map, const MatcherOptions& options) : o
 
 MapMatcher::~MapMatcher() = default;
 
+double MapMatcher::nearest_other_point(const cv::Mat& query, uint32_t point, cv::Mat indices, cv::Mat squared,
+                                       int total) const {
+  // A point seen in many views can fill all k neighbours with its own descriptors: search again with more, up to
+  // kMaxNeighbours. A map of one point has no rival at all; past the limit the last distance bounds the rival's
+  // from below, which keeps the test conservative.
+  constexpr int kMaxNeighbours = 256;
+  for (;;) {
+    const int k = indices.cols;
+    for (int j = 1; j < k; ++j) {
+      const int i = indices.at<int>(0, j);
+      if (i >= 0 && point_of_[std::size_t(i)] != point) return squared.at<float>(0, j);
+    }
+    if (k >= total) return std::numeric_limits<double>::infinity();
+    if (k >= kMaxNeighbours) return squared.at<float>(0, k - 1);
+    const int more = std::min({k * 4, total, kMaxNeighbours});
+    indices = cv::Mat(1, more, CV_32S);
+    squared = cv::Mat(1, more, CV_32F);
+    index_->knnSearch(query, indices, squared, more, cv::flann::SearchParams(std::max(opt_.checks, 2 * more)));
+  }
+}
+
 std::vector<DescriptorMatch> MapMatcher::match(const synth::View& view) const {
   std::vector<uint32_t> queried;  // keypoints with a descriptor
   for (std::size_t i = 0; i < view.keypoints.size(); ++i) {
@@ -69,7 +90,8 @@ std::vector<DescriptorMatch> MapMatcher::match(const synth::View& view) const {
   if (queried.empty()) return {};
   cv::Mat queries(int(queried.size()), kDescriptorSize, CV_32F);
   for (std::size_t i = 0; i < queried.size(); ++i) copy_descriptor(view.keypoints[queried[i]], queries.ptr<float>(int(i)));
-  const int k = std::min<int>(opt_.neighbours, int(point_of_.size()));
+  const int total = int(point_of_.size());
+  const int k = std::min(opt_.neighbours, total);
   cv::Mat indices(queries.rows, k, CV_32S), squared(queries.rows, k, CV_32F);
   index_->knnSearch(queries, indices, squared, k, cv::flann::SearchParams(opt_.checks));
 
@@ -78,21 +100,12 @@ std::vector<DescriptorMatch> MapMatcher::match(const synth::View& view) const {
   std::unordered_map<uint32_t, std::size_t> slot_of_point;  // point → its match in `best`
   const double ratio2 = opt_.ratio * opt_.ratio;
   for (int q = 0; q < queries.rows; ++q) {
-    const int* idx = indices.ptr<int>(q);
-    const float* d2 = squared.ptr<float>(q);
-    if (idx[0] < 0) continue;  // FLANN found nothing (cannot happen with a non-empty index, kept for safety)
-    const uint32_t point = point_of_[std::size_t(idx[0])];
-    // The nearest other point's distance; when all k neighbours are the first point's, it is at least the k-th
-    // distance, a bound that keeps the test conservative. A map of one point has no rival at all.
-    double other2 = k == int(point_of_.size()) ? std::numeric_limits<double>::infinity() : double(d2[k - 1]);
-    for (int j = 1; j < k; ++j) {
-      if (idx[j] >= 0 && point_of_[std::size_t(idx[j])] != point) {
-        other2 = d2[j];
-        break;
-      }
-    }
-    if (!(double(d2[0]) < ratio2 * other2)) continue;
-    const DescriptorMatch m{queried[std::size_t(q)], point, std::sqrt(std::max(d2[0], 0.0f))};
+    if (indices.at<int>(q, 0) < 0) continue;  // FLANN found nothing (not with a non-empty index; kept for safety)
+    const uint32_t point = point_of_[std::size_t(indices.at<int>(q, 0))];
+    const float nearest2 = squared.at<float>(q, 0);
+    const double other2 = nearest_other_point(queries.row(q), point, indices.row(q), squared.row(q), total);
+    if (!(double(nearest2) < ratio2 * other2)) continue;
+    const DescriptorMatch m{queried[std::size_t(q)], point, std::sqrt(std::max(nearest2, 0.0f))};
     const auto [slot, first] = slot_of_point.try_emplace(point, best.size());
     if (first) {
       best.push_back(m);

@@ -4,7 +4,7 @@
 // its SIFT descriptor (the map's tracks point into the training views' keypoints), so a point seen in five views
 // has five descriptors in one FLANN kd-tree (L2 on floats). A keypoint matches a point when its nearest descriptor
 // belongs to that point and is closer than `ratio` × the nearest descriptor of any OTHER point (Lowe's test; two
-// descriptors of the same point are not rivals). Each point keeps only its closest keypoint.
+// descriptors of the same point are not rivals, however many there are). Each point keeps only its closest keypoint.
 //
 // Descriptors that are all zeros (views imported without SIFT) take no part, on either side. Building the tree is
 // seeded, and a search has no randomness, so the matches depend on the map, the view and the options only; `match`
@@ -25,7 +25,7 @@ struct MatcherOptions {
   double ratio = 0.8;       // Lowe's ratio of the distances to the nearest and the nearest other point
   int trees = 4;            // randomised kd-trees
   int checks = 64;          // leaves a search visits: more is closer to exact and slower
-  int neighbours = 8;       // descriptors a search returns, among which the nearest other point is looked for
+  int neighbours = 8;       // descriptors a search returns first, among which the nearest other point is looked for
   uint64_t seed = 0;        // of the trees' random split choices
 };
 
@@ -47,6 +47,10 @@ class MapMatcher {
   std::size_t descriptors() const { return point_of_.size(); }
 
  private:
+  // Squared distance from `query` to the nearest descriptor of a point other than `point`, given its first
+  // neighbours (one row each; `total` descriptors in all); searches further when they are all `point`'s.
+  double nearest_other_point(const cv::Mat& query, uint32_t point, cv::Mat indices, cv::Mat squared, int total) const;
+
   MatcherOptions opt_;
   cv::Mat descriptors_;              // one row per indexed observation, CV_32F, 128 columns
   std::vector<uint32_t> point_of_;   // row → map point

@@ -58,6 +58,17 @@ TEST(PnpBaseline, RatioTestRivalsAreOtherPointsOnly) {
   EXPECT_EQ(m[0].point, 3u);
   EXPECT_EQ(m[0].keypoint, 2u) << "the exact copy is closer than the noisy one";
 
+  // A point seen in many views fills every first neighbour with its own descriptors: still no rival of itself.
+  for (int i = 0; i < 14; ++i) {
+    s.map.points[7].track.push_back({0, uint32_t(s.map.views[0].keypoints.size())});
+    s.map.views[0].keypoints.push_back(s.keypoint({5, 5}, s.seen(s.descriptors[7])));
+  }
+  const MapMatcher long_track(s.map);
+  v.keypoints = {s.keypoint({1, 1}, s.seen(s.descriptors[7]))};
+  m = long_track.match(v);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].point, 7u);
+
   // Keypoints without descriptors take no part.
   v.keypoints = {s.keypoint({1, 1}, Descriptor{})};
   EXPECT_TRUE(matcher.match(v).empty());
