@@ -85,6 +85,27 @@ TEST(RenderRayCaster, HitsTheKnownFaceAtTheKnownDepth) {
   EXPECT_FALSE(hits[1]);
   EXPECT_EQ(hits[2]->surface, from_above->surface);
   EXPECT_FALSE(hits[3]);
+  // And the 8-wide ones, shadow rays included.
+  const Eigen::Vector3f o8[8] = {o[0], o[1], o[2], o[3], o[0], o[1], o[2], o[3]};
+  const Eigen::Vector3f d8[8] = {dir[0], dir[1], dir[2], dir[3], dir[0], dir[1], dir[2], dir[3]};
+  const bool valid8[8] = {true, true, true, false, true, true, false, true};
+  std::optional<RayHit> hits8[8];
+  caster.intersect8(o8, d8, valid8, hits8);
+  ASSERT_TRUE(hits8[0] && hits8[2] && hits8[4]);
+  EXPECT_EQ(hits8[0]->distance, hits8[4]->distance);
+  EXPECT_EQ(hits8[2]->surface, from_above->surface);
+  EXPECT_FALSE(hits8[1] || hits8[3] || hits8[5] || hits8[6]);
+  EXPECT_TRUE(hits8[7]);  // valid here, unlike ray 3 of the 4-wide packet
+  const float far8[8] = {8.5f, 20, 100, 100, 100, 100, 100, 100};
+  bool blocked[8];
+  caster.occluded8(o8, d8, far8, valid8, blocked);
+  EXPECT_FALSE(blocked[0]);  // stops short of the cube
+  EXPECT_FALSE(blocked[1]);
+  EXPECT_TRUE(blocked[2]);
+  EXPECT_FALSE(blocked[3]);  // not valid
+  EXPECT_TRUE(blocked[4]);
+  EXPECT_FALSE(blocked[6]);  // not valid
+  EXPECT_TRUE(blocked[7]);
 }
 
 TEST(RenderImage, FlatQuadAndSkyWhereExpected) {
