@@ -12,6 +12,17 @@ set_tests_properties(cli_bench_train_json PROPERTIES PASS_REGULAR_EXPRESSION
 add_test(NAME cli_bench_infer_json COMMAND sppnet bench infer --json --steps 1 --fill 0.5 --width 0.0625 --no-peer)
 set_tests_properties(cli_bench_infer_json PROPERTIES PASS_REGULAR_EXPRESSION
   "\"infer_ms_per_image\"[^~]*\"layer_ms\"[^~]*\"fc6\"[^~]*\"skip_speedup\"")
+# The project's PyTorch reference: the paper's 3,055,569 parameters at scale 1 (skipped without python3-torch), and
+# bench's lookup of it honouring SPPNET_TORCH_REFERENCE (the error names the path it was given).
+add_test(NAME torch_reference_params COMMAND sh -c
+  "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77; exec /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1"
+  ${PROJECT_SOURCE_DIR}/scripts/torch_reference.py)
+set_tests_properties(torch_reference_params PROPERTIES SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "\"params\": 3055569[^~]*\"samples_per_s\"[^~]*\"infer_ms_per_image\"")
+add_test(NAME cli_bench_reference_override COMMAND sppnet bench infer --json --steps 1 --width 0.0625)
+set_tests_properties(cli_bench_reference_override PROPERTIES
+  ENVIRONMENT "SPPNET_TORCH_REFERENCE=no-such-folder/torch_reference.py"
+  PASS_REGULAR_EXPRESSION "no-such-folder/torch_reference.py")
 add_test(NAME cli_bad_flag COMMAND sppnet bench gemm --grid 17)
 set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_device COMMAND sppnet --device 99 selfcheck)
