@@ -132,24 +132,28 @@ MapInput read_input(const fs::path& dir) {
     in.gap.rotation_deg = std::max(in.gap.rotation_deg, synth::rotation_error_deg(m.pose, e.pose));
     return *i;
   };
+  // Views are named relative to DIR (images/…, as the lists spell them in the layout above), whichever way a
+  // list spelt the name, so every image is found at DIR/name.
+  const auto dataset_name = [](const std::string& model_name) { return (fs::path("images") / model_name).generic_string(); };
   for (const auto& e : train_entries) {
-    synth::View v = model.views[resolve(e, train_list, 1)];
-    v.name = e.name;  // as the dataset spells it, relative to DIR
+    const std::size_t i = resolve(e, train_list, 1);
+    synth::View v = model.views[i];
+    v.name = dataset_name(model.views[i].name);
     v.keypoints.clear();
     v.train = true;
     v.test = false;
-    in.train_model_names.push_back(model.views[index.find(e.name).value()].name);
+    in.train_model_names.push_back(model.views[i].name);
     in.train.push_back(std::move(v));
   }
   in.camera = in.train.front().intrinsics;
   for (const auto& e : test_entries) {
-    resolve(e, test_list, 2);
+    const std::size_t i = resolve(e, test_list, 2);
     synth::View v;
-    v.name = e.name;
+    v.name = dataset_name(model.views[i].name);
     v.intrinsics = in.camera;  // the scene camera, as a query image would be read
     v.pose = e.pose;           // the list's pose: honest protocols keep test poses out of the map's source
     v.test = true;
-    in.test_model_names.push_back(model.views[index.find(e.name).value()].name);
+    in.test_model_names.push_back(model.views[i].name);
     in.test.push_back(std::move(v));
   }
   return in;

@@ -10,7 +10,8 @@
 //   DIR/render.json         optional: {"kind": "outdoor"|"indoor", "metres_per_unit": x}
 //
 // Training views take their poses and cameras from the model; test views take their poses from the test list
-// and the scene camera (the first training view's).
+// and the scene camera (the first training view's). Views are named relative to DIR (images/train/…), the lists
+// may name them so or as the model does.
 #include <cstddef>
 #include <string>
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <regex>
 #include <set>
 #include <string>
@@ -136,10 +137,19 @@ TEST_F(CliMap, KindFlagOverridesRenderJsonAndForceReplacesWork) {
   ASSERT_EQ(forced.status, 0) << forced.output;
   EXPECT_FALSE(fs::exists(dir.file("ws/models")));
 
+  // No render.json: outdoor. A list may name its images as the model does (relative to images/): the views are
+  // named relative to the scene folder all the same.
   fs::remove(dir.file("scene/render.json"));
+  {
+    std::ifstream in(dir.file("scene/dataset_train.txt"));
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(dir.file("scene/dataset_train.txt")) << std::regex_replace(text, std::regex("images/train/"), "train/");
+  }
   const RunResult plain = sppnet("map " + q("scene") + " -o " + q("ws2") + " --max-features 500");
   ASSERT_EQ(plain.status, 0) << plain.output;
   ws = synth::read_workspace(dir.file("ws2"));
+  ASSERT_EQ(ws.map.views.size(), 3u);
+  EXPECT_EQ(ws.map.views[2].name, KnownPoseScene::train_name(2));
   EXPECT_EQ(ws.scene.kind, synth::SceneKind::outdoor);
   EXPECT_EQ(ws.scene.grid, 32);
   EXPECT_DOUBLE_EQ(ws.scene.metres_per_unit, 1.0);
