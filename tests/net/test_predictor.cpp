@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "net/checkpoint.h"
 #include "net/grid_encoder.h"
+#include "net/pose_frame.h"
 #include "net/predictor.h"
 #include "tests/support/random_views.h"
 #include "tests/support/vulkan_test.h"
@@ -128,6 +130,29 @@ TEST_F(PredictorTest, EveryUnitIsCreditedToOneKeypointOrToTheEmptyCells) {
   EXPECT_EQ(preds[2].filled_cells, 0u);
   EXPECT_EQ(preds[2].empty_cell_units, predictor.units_per_view());
   EXPECT_LT(preds[0].empty_cell_units, predictor.units_per_view());
+}
+
+TEST_F(PredictorTest, ACheckpointsRegressionFrameIsUndone) {
+  // A model trained in a normalised frame predicts world coordinates: centre + scale · output, in double on the
+  // host when built from the checkpoint, or from the frame folded into the translation layer (what apps do).
+  auto views = random_views(3, 12, 80);
+  net::Checkpoint model;
+  model.config = tiny_config();
+  model.state = trained_state(ctx, views);
+  model.frame.centre = Eigen::Vector3d(1000.25, -250.5, 12.0);
+  model.frame.scale = 3.5;
+  net::Predictor raw(ctx, model.config, model.state), framed(ctx, model);
+  net::NetworkState folded_state = model.state;
+  net::fold_pose_frame(model.config, folded_state.params, model.frame);
+  net::Predictor folded(ctx, model.config, folded_state);
+  for (const synth::View& v : views) {
+    const net::Prediction r = raw.predict(v), f = framed.predict(v), g = folded.predict(v);
+    EXPECT_EQ(f.pose.c, model.frame.to_world(r.pose.c)) << v.name;
+    EXPECT_EQ(f.pose.q.coeffs(), r.pose.q.coeffs()) << v.name;
+    // Folded: float32 outputs of about 1000 round at ~1e-4.
+    EXPECT_LE((g.pose.c - f.pose.c).norm(), 5e-4) << v.name;
+    EXPECT_EQ(g.pose.q.coeffs(), r.pose.q.coeffs()) << v.name;
+  }
 }
 
 TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
