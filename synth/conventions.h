@@ -1,5 +1,5 @@
 #pragma once
-// Every conversion between a file format's conventions and ours (see DESIGN.md, "Conventions").
+// Every conversion between a file format's conventions and ours (see docs/DESIGN.md, "Conventions").
 // Pose member functions declared in scene.h are implemented in conventions.cpp too.
 #include <utility>
 
