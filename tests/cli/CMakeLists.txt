@@ -44,7 +44,7 @@ add_dependencies(test_cli_import_target sppnet)
 
 # Train: a gtest that imports the tiny dataset and trains on it.
 sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features)
+  LIBS sppnet_synth_features sppnet_net)
 target_compile_definitions(test_cli_train PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_train sppnet)
 

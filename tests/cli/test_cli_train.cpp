@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "../synth/temp_dir.h"
+#include "net/checkpoint.h"
 #include "run_sppnet.h"
 #include "tiny_dataset.h"
 
@@ -91,6 +93,21 @@ TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --raw-targets --override");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("normalised"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTrain, PredictingVerbsRefuseAModelWithNonFiniteWeights) {
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --epochs 1").status, 0);
+  const std::string model = dir.file("ws/models/model.sppc");
+  ASSERT_EQ(sppnet("eval " + ws() + " --views train").status, 0);
+  net::Checkpoint c = net::read_checkpoint(model);
+  c.state.params[c.state.params.size() / 3] = std::numeric_limits<float>::quiet_NaN();
+  net::write_checkpoint(model, c);  // a well-formed file of a diverged model
+  for (const std::string verb : {"eval " + ws() + " --views train", "localize " + ws() + " " + q("seq1/frame00001.png")}) {
+    const RunResult r = sppnet(verb);
+    EXPECT_EQ(r.status, 2) << verb << ": " << r.output;
+    EXPECT_NE(r.output.find("error: " + model + ": expected finite parameters, found NaN"), std::string::npos)
+        << r.output;
+  }
 }
 
 TEST_F(CliTrain, ASecondRunOnALockedModelIsRefusedNamingTheHolder) {
