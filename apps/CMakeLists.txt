@@ -18,7 +18,10 @@ target_link_libraries(sppnet_import PUBLIC sppnet_synth_features sppnet_stale_fi
 
 # The synthetic views of a workspace as a trainer's view source (rebuilt from synth.views on demand).
 add_library(sppnet_synthetic_views STATIC synthetic_views.cpp)
-target_link_libraries(sppnet_synthetic_views PUBLIC sppnet_net sppnet_synth)
+target_link_libraries(sppnet_synthetic_views PUBLIC sppnet_net sppnet_synthesis)
+# `sppnet synth WS`: makes them.
+add_library(sppnet_synth_verb STATIC synth.cpp bench_synth.cpp)
+target_link_libraries(sppnet_synth_verb PUBLIC sppnet_synthesis CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # Training reads workspaces (sppnet_synth): `sppnet` only.
 add_library(sppnet_train STATIC train.cpp loss_curve.cpp model_lock.cpp)
@@ -51,8 +54,12 @@ target_link_libraries(sppnet_map PUBLIC sppnet_import sppnet_synth_mapping CLI11
 add_library(sppnet_scene_render STATIC scene_render.cpp)
 target_link_libraries(sppnet_scene_render PUBLIC sppnet_render sppnet_stale_files CLI11::CLI11)
 
+# `sppnet demo`: every verb above, in order, on the rendered courtyard.
+add_library(sppnet_demo STATIC demo.cpp)
+target_link_libraries(sppnet_demo PUBLIC sppnet_scene_render sppnet_map sppnet_synth_verb sppnet_train sppnet_eval)
+
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_scene_render sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
+target_link_libraries(sppnet PRIVATE sppnet_demo sppnet_scene_render sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)

@@ -1,0 +1,189 @@
+#include "apps/demo.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/bad_input.h"
+#include "apps/eval.h"
+#include "apps/map_build.h"
+#include "apps/scene_render.h"
+#include "apps/synth.h"
+#include "apps/text_report.h"
+#include "apps/train.h"
+#include "net/checkpoint.h"
+#include "synth/format_error.h"
+
+namespace sppnet::apps {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// What one run of the demo does, fixed per setting so that its numbers can be compared between machines.
+struct DemoSettings {
+  const char* name;
+  int train_frames, test_frames;  // 0: the preset's
+  int grid;
+  double width;
+  uint32_t batch;
+  uint32_t per_pose;
+  uint64_t steps;
+  int max_features;
+};
+
+DemoSettings settings_for(const DemoOptions& o) {
+  DemoSettings s{"demo", 0, 0, 16, 0.25, 50, 50, 300, 4000};
+  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 3000, 8192};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 8, 4, 16, 0.0625, 4, 3, 30, 1000};
+  if (o.steps) s.steps = o.steps;
+  return s;
+}
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void stage(int n, const char* what) {
+  std::printf("\n[%d/6] %s\n", n, what);
+  std::fflush(stdout);
+}
+
+// The same step budget and learning-rate schedule for both models: one drop ×0.1 after two thirds of the steps,
+// whatever the number of steps per epoch (the trainer counts its schedule in epochs).
+uint32_t lr_step_epochs(uint64_t steps, std::size_t views, uint32_t batch) {
+  const double per_epoch = std::max<double>(1.0, std::floor(double(views) / batch));
+  return uint32_t(std::max(1.0, std::round(2.0 * double(steps) / 3.0 / per_epoch)));
+}
+
+TrainSummary train_model(const std::string& ws, const std::string& model, const DemoSettings& s, uint64_t seed,
+                         bool synthetic, std::size_t views) {
+  TrainRequest t;
+  t.workspace = ws;
+  t.model = model;
+  t.grid = s.grid;
+  t.width = s.width;
+  t.steps = s.steps;
+  t.batch = s.batch;
+  t.seed = seed;
+  t.synthetic = synthetic;
+  t.lr_step_epochs = lr_step_epochs(s.steps, views, s.batch);
+  t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
+  return run_train(t);
+}
+
+double reduction(const nlohmann::json& real, const nlohmann::json& synthetic, const char* key) {
+  if (!real[key].is_number() || !synthetic[key].is_number()) return NAN;
+  const double r = real[key].get<double>(), s = synthetic[key].get<double>();
+  return r > 0 ? 1.0 - s / r : NAN;
+}
+
+}  // namespace
+
+int run_demo(const DemoOptions& o) {
+  if (o.full && o.tiny) throw std::invalid_argument("demo: --full and --tiny exclude each other");
+  const DemoSettings s = settings_for(o);
+  const fs::path root(o.output);
+  const std::string scene = (root / "scene").string(), ws = (root / "workspace").string();
+  const fs::path reports = root / "reports";
+  std::error_code ec;
+  if (fs::exists(root, ec) && !fs::is_empty(root, ec) && !fs::exists(reports / "demo.json", ec)) {
+    throw std::invalid_argument(o.output + ": expected a new folder or an earlier demo's, found other files");
+  }
+  const auto t0 = Clock::now();
+  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, %u candidates per pose\n",
+              s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, s.per_pose);
+
+  stage(1, "rendering the place: a training path and a test path that leaves it");
+  fs::remove_all(scene, ec);
+  RenderOptions r;
+  r.preset = o.preset;
+  r.output = scene;
+  r.train = s.train_frames;
+  r.test = s.test_frames;
+  r.seed = o.seed;
+  const RenderSummary rendered = render_scene(r);
+
+  stage(2, "building the map from the training images (SIFT, matching, triangulation with the known poses)");
+  MapOptions m;
+  m.input = scene;
+  m.output = ws;
+  m.force = true;
+  m.sift.max_features = s.max_features;
+  const MapSummary mapped = build_map(m);
+
+  stage(3, "synthesising views from the map (paper §4, with occlusion)");
+  SynthRequest sr;
+  sr.workspace = ws;
+  sr.options.augmentation.per_pose = s.per_pose;
+  sr.options.seed = o.seed;
+  const synth::SynthesisSummary synthesised = run_synth(sr);
+
+  const std::string real_model = (fs::path(ws) / "models" / "real.sppc").string();
+  const std::string synth_model = (fs::path(ws) / "models" / "synthetic.sppc").string();
+  stage(4, "training on the real views only");
+  const TrainSummary real = train_model(ws, real_model, s, o.seed, false, mapped.train_views);
+  stage(5, "training on the real and the synthetic views");
+  const TrainSummary synthetic =
+      train_model(ws, synth_model, s, o.seed, true, mapped.train_views + synthesised.kept);
+
+  stage(6, "evaluating both on the test path, next to the PnP baseline");
+  fs::create_directories(reports);
+  EvalRequest e;
+  e.workspace = ws;
+  e.models = {real_model, synth_model};
+  e.baseline = kBaselinePnp;
+  e.csv = (reports / "eval.csv").string();
+  nlohmann::json doc = run_eval(e);
+
+  const nlohmann::json& mr = doc["models"][0];
+  const nlohmann::json& ms = doc["models"][1];
+  const double dm = reduction(mr, ms, "median_m"), dd = reduction(mr, ms, "median_deg");
+  doc["demo"] = {{"setting", s.name},
+                 {"preset", o.preset},
+                 {"grid", s.grid},
+                 {"width", s.width},
+                 {"batch", s.batch},
+                 {"steps", s.steps},
+                 {"per_pose", s.per_pose},
+                 {"seed", o.seed},
+                 {"train_frames", rendered.train},
+                 {"test_frames", rendered.test},
+                 {"map_points", mapped.points},
+                 {"synthetic_views", synthesised.kept},
+                 {"median_position_reduction", std::isfinite(dm) ? nlohmann::json(dm) : nlohmann::json()},
+                 {"median_rotation_reduction", std::isfinite(dd) ? nlohmann::json(dd) : nlohmann::json()},
+                 {"seconds", {{"render", rendered.seconds},
+                              {"map", mapped.seconds},
+                              {"synth", synthesised.seconds},
+                              {"train_real", real.seconds},
+                              {"train_synthetic", synthetic.seconds},
+                              {"total", since(t0)}}}};
+  const std::string json_path = (reports / "demo.json").string();
+  write_text_atomically(json_path, doc.dump(2) + "\n");
+
+  std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
+              "rotation error %+.0f %%\n",
+              std::isfinite(dm) ? -100 * dm : NAN, std::isfinite(dd) ? -100 * dd : NAN);
+  std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
+              synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), since(t0));
+  return 0;
+}
+
+void add_demo_command(CLI::App& app) {
+  auto* o = new DemoOptions;  // lives as long as the App (the process)
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "the whole system on a rendered place: real-only against real+synthetic, next to PnP");
+  cmd->add_option("-o,--output", o->output, "output folder (default: demo)");
+  cmd->add_option("--preset", o->preset, "the place")->check(CLI::IsMember({"courtyard", "room"}));
+  cmd->add_flag("--full", o->full, "the paper's settings (grid 32, width 1, batch 300; hours on a CPU)");
+  cmd->add_flag("--tiny", o->tiny, "a few frames and steps: checks that everything runs, measures nothing");
+  cmd->add_option("--steps", o->steps, "optimizer steps per model (default: the setting's)")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--seed", o->seed, "seed of the rendering, synthesis and training");
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([o] { run_demo(*o); }));
+}
+
+}  // namespace sppnet::apps

@@ -1,0 +1,29 @@
+#pragma once
+// `sppnet demo [-o DIR] [--full]`: the whole system on the built-in courtyard, as the paper's Table 2 and Fig. 3
+// do it — render the place (a training path and a test path that leaves it), build the map from the training
+// images, synthesise views from the map, train a real-only and a real+synthetic model with the same budget,
+// evaluate both next to the PnP baseline, print the table and write DIR/reports/demo.json.
+//
+// The default settings fit a 2-core machine with lavapipe in about ten minutes (grid 16, width 0.25, a step
+// budget); `--full` uses the paper's (grid 32, width 1, batch 300, 50 candidates per pose, more steps), and
+// `--tiny` a few frames and steps (what the CI test runs).
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+
+namespace sppnet::apps {
+
+struct DemoOptions {
+  std::string output = "demo";   // -o DIR
+  std::string preset = "courtyard";
+  bool full = false, tiny = false;
+  uint64_t steps = 0;            // 0: the setting's default
+  uint64_t seed = 1;
+};
+
+// Returns the process status (0). Bad options are std::invalid_argument.
+int run_demo(const DemoOptions& options);
+
+void add_demo_command(CLI::App& app);
+
+}  // namespace sppnet::apps
