@@ -34,9 +34,10 @@ RenderSummary render_scene(const RenderOptions& o) {
   const synth::render::SceneDescription scene = load_description(o);
   // A killed render leaves DIR.tmp-PID (hundreds of images) behind; clear those of dead processes.
   {
-    const std::filesystem::path target = std::filesystem::path(o.output).lexically_normal();
+    std::error_code ec;
+    const std::filesystem::path target = std::filesystem::absolute(o.output, ec).lexically_normal();
     const std::filesystem::path dir = target.filename().empty() ? target.parent_path() : target;
-    remove_stale_leftovers(dir.has_parent_path() ? dir.parent_path().string() : ".", dir.filename().string());
+    if (!ec && dir.has_parent_path()) remove_stale_leftovers(dir.parent_path().string(), dir.filename().string());
   }
   synth::render::RenderSettings s;
   s.preset = o.scene_file.empty() ? o.preset : scene.name;

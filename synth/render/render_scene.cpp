@@ -101,9 +101,10 @@ std::string frame_name(const std::string& split, int index) {
 RenderReport render_dataset(const SceneDescription& scene, const RenderSettings& s, const std::string& output,
                             const FrameProgress& progress) {
   const Clock::time_point start = Clock::now();
-  const fs::path out = fs::path(output).lexically_normal();
   if (output.empty()) throw std::invalid_argument("no output folder given (-o DIR)");
-  const fs::path target = out.filename().empty() ? out.parent_path() : out;  // "dir/" names "dir"
+  // Absolute, so "." and "dir/" name a folder that can be renamed.
+  const fs::path out = fs::absolute(fs::path(output)).lexically_normal();
+  const fs::path target = out.filename().empty() ? out.parent_path() : out;
   check_output(target);
   if (s.train_frames < 0 || s.test_frames < 0) throw std::invalid_argument("frame counts must be positive");
   const Intrinsics K = demo_intrinsics(s.width, s.height);
@@ -167,7 +168,11 @@ RenderReport render_dataset(const SceneDescription& scene, const RenderSettings&
       f.close();
       if (!f) throw FormatError::whole_file((tmp / kRenderFile).string(), "a file that can be written", "a write error");
     }
-    commit(tmp, target);
+    try {
+      commit(tmp, target);
+    } catch (const fs::filesystem_error& e) {
+      throw FormatError::whole_file(target.string(), "a folder the render can be moved into", e.code().message());
+    }
     report.output = target.string();
     report.train = n_train;
     report.test = n_test;

@@ -1,5 +1,6 @@
 #include "synth/render/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>

@@ -1,7 +1,7 @@
 // `sppnet scene render` as a user runs it, at tiny sizes: the folder it writes (images, COLMAP model, pose lists,
-// render.json), its progress and summary lines, a re-render over its own output, and bad input — an unknown
-// preset, an output that is a file or a foreign folder, a bad description file — ending in one `error:` line,
-// status 2 and nothing written.
+// render.json), its progress and summary lines, a killed run's leftovers cleared, a re-render over its own output,
+// and bad input — an unknown preset, an output that is a file or a foreign folder, a bad description file — ending
+// in one `error:` line, status 2 and nothing written.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +33,8 @@ class CliSceneRender : public ::testing::Test {
 constexpr const char* kTiny = " --train 4 --test 2 --width 160 --height 120 --threads 2";
 
 TEST_F(CliSceneRender, WritesTheLayoutTheMapBuilderReads) {
+  // What a killed render leaves behind (its process long gone) is cleared.
+  fs::create_directories(dir.file("place.tmp-999999/images"));
   const RunResult r = sppnet("scene render --preset courtyard -o " + q("place") + kTiny + " --seed 4");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("courtyard (outdoor)"), std::string::npos) << r.output;
