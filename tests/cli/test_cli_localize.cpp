@@ -141,7 +141,8 @@ TEST_F(CliLocalize, BadImagesAreNamed) {
   expect_bad_input(sppnet("localize " + ws()), "no images given");
   dir.write("file", "");
   expect_bad_input(sppnet("localize " + ws() + " " + good + " --csv " + q("file/poses.csv")),
-                   dir.file("file/poses.csv") + ": expected a folder that can be created");
+                   dir.file("file/poses.csv") + ": expected a path through folders, found " + dir.file("file") +
+                       " being a file");  // found before SIFT runs
 }
 
 TEST_F(CliLocalize, CsvFolderAndNegativeSeedAreRefusedBeforeAnyWork) {
