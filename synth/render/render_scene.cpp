@@ -168,6 +168,7 @@ RenderReport render_dataset(const SceneDescription& scene, const RenderSettings&
       f.close();
       if (!f) throw FormatError::whole_file((tmp / kRenderFile).string(), "a file that can be written", "a write error");
     }
+    check_output(target);  // again: something may have moved in while we rendered
     try {
       commit(tmp, target);
     } catch (const fs::filesystem_error& e) {
