@@ -27,7 +27,8 @@ class Gemm {
   explicit Gemm(rt::Context& ctx) : ctx_(ctx) {}
 
   // C = op(A)·op(B) [+bias] [+C] [ReLU]. Leading dimensions and offsets must be multiples of 4 (dims with zero
-  // leading dimensions get the tight value rounded up to 4). `bias` is required iff epilogue.bias.
+  // leading dimensions get the tight value rounded up to 4); the padding they leave may hold anything, Inf and NaN
+  // included, and never reaches C. `bias` is required iff epilogue.bias.
   void record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt::Buffer& a, const rt::Buffer& b,
               const rt::Buffer& c, const rt::Buffer* bias = nullptr, GemmEpilogue epilogue = {},
               std::string label = {}, const rt::Buffer* affine = nullptr);
