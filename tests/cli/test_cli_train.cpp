@@ -2,6 +2,7 @@
 // count comes first, then the views, targets, budget and log cadence, log lines, the model with its log and loss
 // curve beside it; budgets in steps; bad resumes, bad options and a second run on a locked model are refused.
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -93,6 +94,23 @@ TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --raw-targets --override");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("normalised"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 --synthetic");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("synth.views"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sppnet synth"), std::string::npos) << r.output;
+  // The tiny map (12 points) gives few or no synthetic views; the count train prints must be synth's.
+  r = sppnet("synth " + ws() + " --per-pose 4 --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const size_t made = r.output.find("synthetic views: ");
+  ASSERT_NE(made, std::string::npos) << r.output;
+  const int count = std::atoi(r.output.c_str() + made + 17);
+  r = sppnet("train " + ws() + kTiny + " --epochs 1 --synthetic");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("training views: 3 real + " + std::to_string(count) + " synthetic"), std::string::npos)
+      << r.output;
 }
 
 TEST_F(CliTrain, PredictingVerbsRefuseAModelWithNonFiniteWeights) {

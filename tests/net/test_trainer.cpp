@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -126,6 +127,51 @@ TEST_F(TrainerTest, SameSeedGivesIdenticalLosses) {
   other.seed = 22;
   const auto c = net::Trainer(ctx, other, source).run();
   EXPECT_NE(c.logs[0].loss, a.logs[0].loss);
+}
+
+// A source that builds every view into the caller's scratch (as synthetic views are rebuilt from their records),
+// counting the views it built; safe on several threads as each call has its own scratch.
+class RebuiltViews final : public net::ViewSource {
+ public:
+  explicit RebuiltViews(const std::vector<synth::View>& v) : views_(v) {}
+  std::size_t size() const override { return views_.size(); }
+  synth::Pose pose(std::size_t i) const override { return views_[i].pose; }
+  const synth::View& view(std::size_t i, synth::View& scratch) const override {
+    scratch = views_[i];
+    ++built;
+    return scratch;
+  }
+  mutable std::atomic<int> built{0};
+
+ private:
+  const std::vector<synth::View>& views_;
+};
+
+TEST_F(TrainerTest, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
+  const net::TrainOptions o = tiny(2);
+  StepLosses in_memory, rebuilt, joined;
+  net::Trainer(ctx, o, source).run(in_memory.callbacks());
+  RebuiltViews rebuilding(views);
+  net::Trainer(ctx, o, rebuilding).run(rebuilt.callbacks());
+  EXPECT_EQ(rebuilding.built.load(), 24);  // 2 epochs of 3 batches of 4
+  expect_same_steps(rebuilt.steps, in_memory.steps);
+  // Real views first, then the rest: the same twelve views in the same order.
+  const std::vector<synth::View> first(views.begin(), views.begin() + 5), rest(views.begin() + 5, views.end());
+  const net::InMemoryViews a(first);
+  const RebuiltViews b(rest);
+  const net::ConcatenatedViews both(a, b);
+  net::Trainer(ctx, o, both).run(joined.callbacks());
+  expect_same_steps(joined.steps, in_memory.steps);
+}
+
+TEST_F(TrainerTest, ATimeBudgetEndsTheRun) {
+  net::TrainOptions o = tiny(1000);
+  o.max_seconds = 1e-9;  // over after the first step
+  const auto r = net::Trainer(ctx, o, source).run();
+  EXPECT_EQ(r.reason, net::StopReason::Time);
+  EXPECT_EQ(r.last_step, 1u);
+  ASSERT_EQ(r.logs.size(), 1u);  // the run's end is always logged
+  EXPECT_EQ(r.logs[0].steps, 1u);
 }
 
 TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
