@@ -9,3 +9,6 @@ sppnet_gtest(test_pnp_baseline test_pnp_baseline.cpp LIBS sppnet_pnp_baseline)
 
 # Leftovers of killed runs: which names are whose, and that only those of gone processes are removed.
 sppnet_gtest(test_stale_files test_stale_files.cpp LIBS sppnet_stale_files)
+
+# The training log's loss curve (read back from the CSV, drawn as SVG; no Vulkan).
+sppnet_gtest(test_loss_curve test_loss_curve.cpp LIBS sppnet_train)
