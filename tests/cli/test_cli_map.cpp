@@ -183,6 +183,10 @@ TEST_F(CliMap, BadInputIsOneErrorNamingTheFileAndWritesNothing) {
 
   std::ofstream(dir.file("scene/render.json")) << "{\"kind\": \"attic\"}";
   expect_bad_input(sppnet(run), {"render.json", "attic"});
+  std::ofstream(dir.file("scene/render.json")) << "{\"kind\": \"indoor\", \"metres_per_unit\": -2}";
+  expect_bad_input(sppnet(run), {"render.json", "metres_per_unit", "-2"});
+  std::ofstream(dir.file("scene/render.json")) << "{\"kind\": ";
+  expect_bad_input(sppnet(run), {"render.json", "JSON"});
 
   EXPECT_FALSE(fs::exists(dir.file("ws")));
   expect_bad_input(sppnet("map " + q("nowhere") + " -o " + q("ws")), {"nowhere"});

@@ -176,6 +176,10 @@ TEST(MappingMapper, RecoversAKnownCloudFromDescriptorsAndPoses) {
   }
   EXPECT_LT(counts.median_reprojection_px, 1e-6);
   EXPECT_GT(counts.mean_track_length, 5.5);
+
+  // The same map whatever the number of threads.
+  options.threads = 1;
+  EXPECT_EQ(synth::mapping::map_known_poses(views, options), map);
 }
 
 }  // namespace
