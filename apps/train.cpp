@@ -133,7 +133,9 @@ TrainSummary run_train(const TrainRequest& r) {
   s.synthetic_views = synthetic ? synthetic->size() : 0;
   if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
   const fs::path model_dir = fs::path(o.checkpoint).parent_path();
-  if (!model_dir.empty()) fs::create_directories(model_dir);
+  std::error_code ec;
+  if (!model_dir.empty()) fs::create_directories(model_dir, ec);
+  if (ec) throw std::invalid_argument(model_dir.string() + ": expected a folder for the model, found " + ec.message());
   const ModelLock lock(o.checkpoint);  // before reading a checkpoint to resume: no other run may replace it meanwhile
   if (o.resume && !fs::exists(o.checkpoint)) {
     throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");

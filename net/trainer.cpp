@@ -72,7 +72,7 @@ std::vector<std::string> log_lines_up_to(const std::string& path, uint32_t steps
     if (end == field.c_str() || step > steps) break;  // lines are in step order: the rest is past the checkpoint
     kept.push_back(line);
   }
-  // Lines of the first format keep their own header, so a reader still finds its columns.
+  // A log of the first format (epoch before step) is started anew: its lines do not fit the header written now.
   if (header != kTrainLogHeader) kept.clear();
   return kept;
 }

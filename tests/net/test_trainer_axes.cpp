@@ -7,7 +7,8 @@
 // What the investigation found (lavapipe, width 1/16, 24 views, batch 8): in world coordinates 90 steps leave the
 // mean 0.3 m off and correlations at 0.94; in the normalised frame the mean is right from the start and both axes
 // reach 0.98. With the paper's dropout of 0.5 a network this small does not learn the short axis in such a budget
-// at all (spread 0.03 m, and at batch 20 a translation output constant over all views: its 40 ReLU units dead),
+// at all (spread 0.03 m; at batch 20 a translation output constant over all views, as if every ReLU of the 40-D
+// translation head were inactive — not checked unit by unit),
 // whichever the frame — so this test trains without dropout; a constant axis is a matter of training noise and
 // length, not of an index.
 #include <gtest/gtest.h>
