@@ -14,10 +14,10 @@ namespace {
 std::vector<PairMatches> match_pairs(const std::vector<View>& views, const std::vector<ImagePair>& pairs,
                                      const MapperOptions& options, MapperCounts& counts,
                                      const MapperProgress& progress) {
-  std::vector<DescriptorSet> descriptors(views.size());
+  // Float descriptors are made per pair, not kept per view: 8192 keypoints are 4 MB a view as floats, and the
+  // conversion costs nothing next to the pair's distance product.
   std::vector<std::vector<Eigen::Vector2d>> pixels(views.size());
   parallel_for(views.size(), options.threads, [&](std::size_t v) {
-    descriptors[v] = prepare_descriptors(views[v].keypoints);
     pixels[v].reserve(views[v].keypoints.size());
     for (const Keypoint& k : views[v].keypoints) {
       pixels[v].push_back(undistorted_pixel(views[v].intrinsics, {k.x, k.y}));
@@ -30,8 +30,8 @@ std::vector<PairMatches> match_pairs(const std::vector<View>& views, const std::
       pairs.size(), options.threads,
       [&](std::size_t i) {
         const ImagePair p = pairs[i];
-        const std::vector<FeatureMatch> candidates =
-            match_descriptors(descriptors[p.a], descriptors[p.b], options.matching);
+        const std::vector<FeatureMatch> candidates = match_descriptors(
+            prepare_descriptors(views[p.a].keypoints), prepare_descriptors(views[p.b].keypoints), options.matching);
         putative[i] = candidates.size();
         const Eigen::Matrix3d F =
             fundamental_matrix(views[p.a].intrinsics, views[p.a].pose, views[p.b].intrinsics, views[p.b].pose);
