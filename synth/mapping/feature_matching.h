@@ -26,8 +26,7 @@ struct FeatureMatch {
   bool operator==(const FeatureMatch&) const = default;
 };
 
-// One image's descriptors prepared for matching (as floats, with their squared norms); built once per image and
-// shared by every pair it is in.
+// One image's descriptors prepared for matching: as floats, with their squared norms.
 struct DescriptorSet {
   Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> descriptors;  // keypoints × 128
   Eigen::VectorXf squared_norms;
