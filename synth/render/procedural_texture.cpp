@@ -324,6 +324,32 @@ void panels(Canvas& cv, const Color& base) {
   }
 }
 
+// A row of book spines standing on the texture's bottom edge: each its own width, height, colour and title.
+void book_spines(Canvas& cv, const Color& base) {
+  cv.img.setTo(scalar(base));  // the shelf's shadowed back between and above the books
+  for (double x = 0; x < cv.width_m();) {
+    const double w = cv.uniform(0.018, 0.06);
+    const double top = cv.uniform(0.0, 0.3) * cv.height_m();
+    const cv::Rect r = clip(cv, cv::Rect(cv.px(x, top), cv.px(x + w, cv.height_m())));
+    x += w;
+    if (r.width < 2 || r.height < 2) continue;
+    const Color c = Color(random_color(cv) * 0.8f + Color::Constant(0.1f));
+    fill_noise(cv, r, c, 0.2, 0.1);
+    // The title runs along the spine: drawn level on the spine turned a quarter, then turned back.
+    cv::Mat turned;
+    cv::rotate(cv.img(r), turned, cv::ROTATE_90_COUNTERCLOCKWISE);
+    Canvas t{turned, cv.ppm, cv::RNG(cv.rng.next())};
+    const Color ink = contrasting(t, c);
+    text(t, t.uniform(0.01, 0.06), 0.2 * w, 0.55 * w, ink, 3, 12);
+    for (int k = t.uniform_int(0, 3); k > 0; --k) {  // bands across the spine
+      const int at = t.uniform_int(0, turned.cols - 1);
+      cv::line(turned, {at, 0}, {at, turned.rows}, scalar(ink), t.len(0.002));
+    }
+    cv::Mat back = cv.img(r);
+    cv::rotate(turned, back, cv::ROTATE_90_CLOCKWISE);  // same size: written into the spine's texels
+  }
+}
+
 void draw(Canvas& cv, Material m, const Color& base) {
   const cv::Rect all(0, 0, cv.img.cols, cv.img.rows);
   switch (m) {
@@ -362,8 +388,9 @@ void draw(Canvas& cv, Material m, const Color& base) {
       return;
     case Material::wood:
       planks(cv, base, cv.uniform(0.1, 0.2));
-      scatter_text(cv, 0.3, 0.05, 0.2, base);
-      strokes(cv, cv.count(0.5), 0.3, 0.006, base);
+      blobs(cv, cv.count(6.0), 0.005, 0.03, base * 0.6f, 0.3);  // knots, nail holes, stains
+      scatter_text(cv, 1.0, 0.03, 0.2, base);                   // stencils, labels, carvings
+      strokes(cv, cv.count(2.0), 0.3, 0.004, base);
       return;
     case Material::metal:
       panels(cv, base);
@@ -394,6 +421,9 @@ void draw(Canvas& cv, Material m, const Color& base) {
       blobs(cv, cv.count(0.8), 0.02, 0.12, base, 0.3);
       strokes(cv, cv.count(0.4), 0.4, 0.004, base);
       scatter_text(cv, 0.3, 0.03, 0.1, base);
+      return;
+    case Material::books:
+      book_spines(cv, base);
       return;
     case Material::fabric:
       fill_noise(cv, all, base, 0.3, 0.3);

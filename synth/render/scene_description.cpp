@@ -22,7 +22,7 @@
 //   }
 //
 // A box's side faces run their texture's u horizontally and v up (+z); its top and bottom run u along the box's
-// x and v along its y. Materials: facade brick stone paving wood metal plaster floor ceiling fabric flat.
+// x and v along its y. Materials: facade brick stone paving wood metal plaster floor ceiling fabric books flat.
 #include "synth/render/scene_description.h"
 
 #include <algorithm>
@@ -42,14 +42,14 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array<const char*, 11> kMaterialNames = {"facade", "brick",   "stone",   "paving", "wood", "metal",
-                                                        "plaster", "floor", "ceiling", "fabric", "flat"};
+constexpr std::array<const char*, 12> kMaterialNames = {"facade", "brick", "stone",  "paving", "wood",  "metal",
+                                                        "plaster", "floor", "ceiling", "fabric", "books", "flat"};
 // Default albedo per material, in the order of kMaterialNames.
-const std::array<Eigen::Vector3f, 11> kMaterialColors = {
+const std::array<Eigen::Vector3f, 12> kMaterialColors = {
     Eigen::Vector3f(0.78f, 0.72f, 0.62f), Eigen::Vector3f(0.62f, 0.33f, 0.24f), Eigen::Vector3f(0.62f, 0.6f, 0.56f),
     Eigen::Vector3f(0.55f, 0.53f, 0.5f),  Eigen::Vector3f(0.55f, 0.38f, 0.22f), Eigen::Vector3f(0.55f, 0.58f, 0.6f),
     Eigen::Vector3f(0.82f, 0.8f, 0.74f),  Eigen::Vector3f(0.6f, 0.43f, 0.27f),  Eigen::Vector3f(0.88f, 0.88f, 0.86f),
-    Eigen::Vector3f(0.35f, 0.4f, 0.55f),  Eigen::Vector3f(0.5f, 0.5f, 0.5f)};
+    Eigen::Vector3f(0.35f, 0.4f, 0.55f),  Eigen::Vector3f(0.3f, 0.25f, 0.2f),  Eigen::Vector3f(0.5f, 0.5f, 0.5f)};
 
 // Where in the file a value is, e.g. `objects[3] "kiosk": box.size`, and what was wrong with it.
 struct Reader {

@@ -11,7 +11,7 @@
 namespace sppnet::synth::render {
 
 // How a surface's texture is drawn (procedural_texture.h); `flat` is one colour, for tests and masks.
-enum class Material { facade, brick, stone, paving, wood, metal, plaster, floor, ceiling, fabric, flat };
+enum class Material { facade, brick, stone, paving, wood, metal, plaster, floor, ceiling, fabric, books, flat };
 
 Material parse_material(const std::string& name);  // std::invalid_argument for an unknown name
 const char* material_name(Material m);
