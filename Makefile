@@ -15,7 +15,7 @@ build: configure
 
 demo: build
 	$(BUILD)/apps/sppnet devices
-	$(BUILD)/apps/sppnet selfcheck
+	$(BUILD)/apps/sppnet demo -o $(BUILD)/demo
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j$(JOBS)

@@ -39,7 +39,7 @@ struct DemoSettings {
 DemoSettings settings_for(const DemoOptions& o) {
   DemoSettings s{"demo", 0, 0, 16, 0.25, 50, 50, 300, 4000};
   if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 3000, 8192};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 8, 4, 16, 0.0625, 4, 3, 30, 1000};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 60, 1000};
   if (o.steps) s.steps = o.steps;
   return s;
 }

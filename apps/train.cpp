@@ -93,6 +93,9 @@ const char* reason_text(net::StopReason r) {
 }
 
 void write_loss_curve(const std::string& csv, const std::string& svg, const std::string& model) {
+  // A checkpoint due by time can come before the first log line (a long first epoch): no curve yet then.
+  std::error_code ec;
+  if (!fs::exists(csv, ec)) return;
   write_text_atomically(svg, loss_curve_svg(read_loss_log(csv), "training loss of " + fs::path(model).filename().string()));
 }
 

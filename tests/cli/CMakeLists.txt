@@ -88,3 +88,8 @@ sppnet_gtest(test_cli_import_held_out test_cli_import_held_out.cpp known_pose_sc
   LIBS sppnet_synth_features)
 target_compile_definitions(test_cli_import_held_out PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import_held_out sppnet)
+
+# Demo: `sppnet demo --tiny` end to end (render, map, synth, two trainings, eval with the baseline).
+sppnet_gtest(test_cli_demo test_cli_demo.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
+target_compile_definitions(test_cli_demo PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_demo sppnet)

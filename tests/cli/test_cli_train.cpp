@@ -78,6 +78,14 @@ TEST_F(CliTrain, TrainsThenResumes) {
   EXPECT_NE(steps.output.find("step budget reached"), std::string::npos) << steps.output;
 }
 
+// A checkpoint due by time before the first log line (here: every step, the log every 10 epochs) writes no curve
+// yet instead of failing on the missing log.
+TEST_F(CliTrain, ACheckpointBeforeTheFirstLogLineIsFine) {
+  const RunResult r = sppnet("train " + ws() + kTiny + " --steps 3 --checkpoint-seconds 0");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir.file("ws/models/model.sppc")));
+}
+
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf"}) {
     const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);

@@ -1,0 +1,90 @@
+// `sppnet demo --tiny` through the CLI: every stage runs on the rendered courtyard, the report has the shape the
+// README promises, and training reduced the error against an untrained model. Also `sppnet synth` and `info` on
+// the demo's workspace.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/cli/run_sppnet.h"
+#include "tests/synth/temp_dir.h"
+
+namespace sppnet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
+  TempDir dir;
+  const std::string out = dir.file("demo");
+  const RunResult r = sppnet("demo --tiny -o " + out);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* stage : {"[1/6]", "[2/6]", "[3/6]", "[4/6]", "[5/6]", "[6/6]"})
+    EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
+  EXPECT_NE(r.output.find("real+synthetic against real-only"), std::string::npos) << r.output;
+
+  const nlohmann::json doc = read_json(out + "/reports/demo.json");
+  ASSERT_EQ(doc["models"].size(), 2u);
+  EXPECT_EQ(doc["models"][0]["name"], "real");
+  EXPECT_EQ(doc["models"][1]["name"], "synthetic");
+  for (const auto& m : doc["models"]) {
+    EXPECT_TRUE(m["median_m"].is_number()) << m.dump();
+    EXPECT_TRUE(m["median_deg"].is_number()) << m.dump();
+    EXPECT_TRUE(m["acc"].is_object()) << m.dump();
+  }
+  EXPECT_EQ(doc["baseline"]["name"], "pnp");
+  EXPECT_GT(doc["demo"]["synthetic_views"].get<int>(), 0);
+  EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
+  EXPECT_TRUE(fs::exists(doc["svg"].get<std::string>()));
+
+  // `info` reports the synthetic views the demo made.
+  const std::string ws = out + "/workspace";
+  const RunResult info = sppnet("info " + ws);
+  EXPECT_TRUE(has_line(info.output, "synthetic views: " + std::to_string(doc["demo"]["synthetic_views"].get<int>())))
+      << info.output;
+
+  // Training reduced the error: on the views it was trained on, the demo's real-only model does better than an
+  // untrained one (one step at a vanishing learning rate). (The tiny demo's few steps say nothing about the test
+  // path; the full demo measures that.)
+  const std::string untrained = ws + "/models/untrained.sppc";
+  ASSERT_EQ(sppnet("train " + ws + " --grid 16 --width 0.0625 --batch 8 --steps 1 --lr 1e-12 -o " + untrained).status, 0);
+  const RunResult e = sppnet("eval " + ws + " --views train --model " + untrained + " --model " + ws +
+                             "/models/real.sppc --json --csv " + dir.file("train_eval.csv"));
+  ASSERT_EQ(e.status, 0) << e.output;
+  const nlohmann::json u = nlohmann::json::parse(e.output.substr(e.output.find('{')));
+  ASSERT_EQ(u["models"][1]["name"], "real");
+  const double trained_m = u["models"][1]["median_m"], untrained_m = u["models"][0]["median_m"];
+  const double trained_deg = u["models"][1]["median_deg"], untrained_deg = u["models"][0]["median_deg"];
+  EXPECT_LT(trained_m + trained_deg / 10, untrained_m + untrained_deg / 10)
+      << "trained " << trained_m << " m " << trained_deg << " deg, untrained " << untrained_m << " m "
+      << untrained_deg << " deg";
+}
+
+TEST(CliDemo, ABadDemoFolderIsRefusedBeforeAnyWork) {
+  TempDir dir;
+  std::ofstream(dir.file("keep.txt")) << "mine";
+  const RunResult r = sppnet("demo --tiny -o " + dir.path());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("expected a new folder or an earlier demo's"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir.file("keep.txt")));
+}
+
+TEST(CliSynth, MissingDescriptorsOrWorkspaceAreClearErrors) {
+  TempDir dir;
+  const RunResult r = sppnet("synth " + dir.file("nope"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
+  const RunResult t = sppnet("train " + dir.file("nope") + " --synthetic");
+  EXPECT_EQ(t.status, 2) << t.output;
+}
+
+}  // namespace
+}  // namespace sppnet::test
