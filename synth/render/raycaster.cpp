@@ -5,6 +5,8 @@
 
 #include <embree3/rtcore.h>
 
+#include "synth/embree_ray.h"
+
 namespace sppnet::synth::render {
 
 namespace {
@@ -58,21 +60,7 @@ std::optional<RayHit> RayCaster::intersect(const Eigen::Vector3f& origin, const 
                                            float near, float far) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  rh.ray.org_x = origin.x();
-  rh.ray.org_y = origin.y();
-  rh.ray.org_z = origin.z();
-  rh.ray.dir_x = direction.x();
-  rh.ray.dir_y = direction.y();
-  rh.ray.dir_z = direction.z();
-  rh.ray.tnear = near;
-  rh.ray.tfar = far;
-  rh.ray.time = 0;
-  rh.ray.mask = ~0u;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = embree_ray_hit(origin, direction, near, far);
   rtcIntersect1(scene_, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   return RayHit{int(rh.hit.primID / 2), rh.ray.tfar};

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "synth/embree_ray.h"
 #include "synth/synthesis/embree_device.h"
 #include "synth/synthesis/parallel.h"
 
@@ -84,19 +85,7 @@ bool occluded(RTCScene scene, const Eigen::Vector3f& from, const Eigen::Vector3f
   if (!(tfar > 0)) return false;
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  RTCRay ray;
-  ray.org_x = from.x();
-  ray.org_y = from.y();
-  ray.org_z = from.z();
-  ray.dir_x = dir.x();
-  ray.dir_y = dir.y();
-  ray.dir_z = dir.z();
-  ray.tnear = 0;
-  ray.tfar = tfar;
-  ray.time = 0;
-  ray.mask = 0xFFFFFFFFu;
-  ray.id = 0;
-  ray.flags = 0;
+  RTCRay ray = embree_ray(from, dir, 0, tfar);
   rtcOccluded1(scene, &ctx, &ray);
   return ray.tfar < 0;  // Embree marks an occluded ray with tfar = −inf
 }
@@ -126,21 +115,7 @@ bool SurfaceProxy::inside(const Eigen::Vector3f& centre, uint32_t rays, double b
     const Eigen::Vector3f dir(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    rh.ray.org_x = centre.x();
-    rh.ray.org_y = centre.y();
-    rh.ray.org_z = centre.z();
-    rh.ray.dir_x = dir.x();
-    rh.ray.dir_y = dir.y();
-    rh.ray.dir_z = dir.z();
-    rh.ray.tnear = 0;
-    rh.ray.tfar = std::numeric_limits<float>::infinity();
-    rh.ray.time = 0;
-    rh.ray.mask = 0xFFFFFFFFu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    RTCRayHit rh = embree_ray_hit(centre, dir, 0, std::numeric_limits<float>::infinity());
     rtcIntersect1(scene_, &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
     ++hits;
