@@ -34,12 +34,15 @@ struct DemoSettings {
   uint32_t per_pose;
   uint64_t steps;
   int max_features;
+  float lr, dropout;
 };
 
 DemoSettings settings_for(const DemoOptions& o) {
-  DemoSettings s{"demo", 0, 0, 16, 0.25, 50, 50, 300, 4000};
-  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 3000, 8192};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 60, 1000};
+  // The default fits ten minutes of a 2-core CPU: a network of 1/16 the paper's parameters, whose learning the
+  // paper's dropout of 0.5 stalls at this size (so none), and a higher learning rate for the few hundred steps.
+  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 4000, 3e-3f, 0.0f};
+  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 8192, 1e-3f, 0.5f};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 60, 1000, 3e-3f, 0.0f};
   if (o.steps) s.steps = o.steps;
   return s;
 }
@@ -70,6 +73,8 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.batch = s.batch;
   t.seed = seed;
   t.synthetic = synthetic;
+  t.lr = s.lr;
+  t.dropout = s.dropout;
   t.lr_step_epochs = lr_step_epochs(s.steps, views, s.batch);
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
@@ -94,8 +99,10 @@ int run_demo(const DemoOptions& o) {
     throw std::invalid_argument(o.output + ": expected a new folder or an earlier demo's, found other files");
   }
   const auto t0 = Clock::now();
-  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, %u candidates per pose\n",
-              s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, s.per_pose);
+  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (×0.1 after two "
+              "thirds), dropout %g, %u candidates per pose\n",
+              s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
+              double(s.dropout), s.per_pose);
 
   stage(1, "rendering the place: a training path and a test path that leaves it");
   fs::remove_all(scene, ec);
@@ -148,6 +155,8 @@ int run_demo(const DemoOptions& o) {
                  {"width", s.width},
                  {"batch", s.batch},
                  {"steps", s.steps},
+                 {"lr", s.lr},
+                 {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},

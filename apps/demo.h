@@ -4,8 +4,8 @@
 // images, synthesise views from the map, train a real-only and a real+synthetic model with the same budget,
 // evaluate both next to the PnP baseline, print the table and write DIR/reports/demo.json.
 //
-// The default settings fit a 2-core machine with lavapipe in about ten minutes (grid 16, width 0.25, a step
-// budget); `--full` uses the paper's (grid 32, width 1, batch 300, 50 candidates per pose, more steps), and
+// The default settings fit a 2-core machine with lavapipe in about ten minutes (grid 16, width 0.0625, a step
+// budget); `--full` uses the paper's (grid 32, width 1, batch 300, dropout 0.5, more steps), and
 // `--tiny` a few frames and steps (what the CI test runs).
 #include <CLI/CLI.hpp>
 #include <cstdint>
