@@ -42,7 +42,7 @@ DemoSettings settings_for(const DemoOptions& o) {
   // paper's dropout of 0.5 stalls at this size (so none), and a higher learning rate for the few hundred steps.
   DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 4000, 3e-3f, 0.0f};
   if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 8192, 1e-3f, 0.5f};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 60, 1000, 3e-3f, 0.0f};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 1000, 3e-3f, 0.0f};
   if (o.steps) s.steps = o.steps;
   return s;
 }

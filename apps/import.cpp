@@ -63,6 +63,9 @@ CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, 
   cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, a.options.sift, "SIFT features kept per image (0: all)");
+  cmd->add_option("--metres-per-unit", a.options.metres_per_unit,
+                  "length of one model unit in metres (SfM models are up to scale; default 1)")
+      ->check(CLI::PositiveNumber & CLI::Range(1e-9, 1e9));
   return cmd;
 }
 

@@ -85,6 +85,7 @@ void import_map(synth::Map map, const ImportSource& source, const ImportOptions&
   ws.scene.grid = synth::default_grid(ws.scene.kind);
   ws.scene.intrinsics = split.train.views.front().intrinsics;
   ws.scene.source = source.description;
+  ws.scene.metres_per_unit = options.metres_per_unit;
   ws.scene.features = source.has_descriptors ? synth::kFeaturesColmapDatabase : synth::kFeaturesSift;
   ws.scene.max_features = source.has_descriptors ? 0 : options.sift.max_features;
   ws.map = std::move(split.train);

@@ -16,6 +16,7 @@ struct ImportOptions {
   std::string output;             // -o WS
   std::string kind;               // --kind; empty: the source's default
   synth::SiftOptions sift;        // --max-features, --threads
+  double metres_per_unit = 1.0;   // --metres-per-unit: SfM models are up to scale (synth's ranges are in metres)
 };
 
 struct ImportSource {

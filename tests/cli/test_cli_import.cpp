@@ -117,6 +117,17 @@ TEST_F(CliImport, NvmWithoutTestListTrainsOnEverything) {
   const RunResult again = sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " -o " + q("ws"));
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(synth::read_workspace(dir.file("ws")).scene.grid, 32);
+  EXPECT_EQ(synth::read_workspace(dir.file("ws")).scene.metres_per_unit, 1.0);
+}
+
+TEST_F(CliImport, MetresPerUnitIsRecordedForSynthesis) {
+  data.write_nvm(dir.file("scene.nvm"));
+  const RunResult r =
+      sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " --metres-per-unit 0.25 -o " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(synth::read_workspace(dir.file("ws")).scene.metres_per_unit, 0.25);
+  const RunResult bad = sppnet("import nvm " + q("scene.nvm") + " --images " + q("") + " --metres-per-unit 0 -o " + q("ws2"));
+  EXPECT_NE(bad.status, 0);
 }
 
 TEST_F(CliImport, CambridgeScene) {
