@@ -25,7 +25,7 @@ target_link_libraries(sppnet_synth_verb PUBLIC sppnet_synthesis CLI11::CLI11 nlo
 
 # Training reads workspaces (sppnet_synth): `sppnet` only.
 add_library(sppnet_train STATIC train.cpp loss_curve.cpp model_lock.cpp)
-target_link_libraries(sppnet_train PUBLIC sppnet_verb_common sppnet_synthetic_views sppnet_report CLI11::CLI11)
+target_link_libraries(sppnet_train PUBLIC sppnet_verb_common sppnet_synthetic_views sppnet_report sppnet_stale_files CLI11::CLI11)
 
 # Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own); the verb reads workspaces.
 add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)

@@ -11,6 +11,7 @@
 
 #include "apps/bad_input.h"
 #include "apps/loss_curve.h"
+#include "apps/stale_files.h"
 #include "apps/model_file.h"
 #include "apps/model_lock.h"
 #include "apps/synthetic_views.h"
@@ -140,6 +141,10 @@ TrainSummary run_train(const TrainRequest& r) {
   if (!model_dir.empty()) fs::create_directories(model_dir, ec);
   if (ec) throw std::invalid_argument(model_dir.string() + ": expected a folder for the model, found " + ec.message());
   const ModelLock lock(o.checkpoint);  // before reading a checkpoint to resume: no other run may replace it meanwhile
+  // Checkpoints, logs and curves of killed runs (NAME.tmp-PID whose process is gone) would otherwise stay for ever.
+  for (const std::string& stale : remove_stale_leftovers(model_dir.empty() ? "." : model_dir.string())) {
+    print(r.out, "removed a killed run's leftover: %s\n", stale.c_str());
+  }
   if (o.resume && !fs::exists(o.checkpoint)) {
     throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");
   }

@@ -86,6 +86,20 @@ TEST_F(CliTrain, ACheckpointBeforeTheFirstLogLineIsFine) {
   EXPECT_TRUE(fs::exists(dir.file("ws/models/model.sppc")));
 }
 
+TEST_F(CliTrain, LeftoversOfKilledRunsAreRemovedAndLiveOnesKept) {
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --epochs 1").status, 0);
+  // PID 2^22 + 1 is above Linux's largest (pid_max ≤ 2^22): no such process.
+  const std::string dead = dir.file("ws/models/model.sppc.tmp-4194305");
+  const std::string live = dir.file("ws/models/model.sppc.tmp-" + std::to_string(::getpid()));
+  std::ofstream(dead) << "half a checkpoint";
+  std::ofstream(live) << "being written";
+  const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 -o " + q("ws/models/other.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dead)) << r.output;
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_NE(r.output.find("removed a killed run's leftover"), std::string::npos) << r.output;
+}
+
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf"}) {
     const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);
