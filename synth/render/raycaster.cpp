@@ -171,19 +171,7 @@ bool RayCaster::occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& d
                          float far) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRay ray;
-  ray.org_x = origin.x();
-  ray.org_y = origin.y();
-  ray.org_z = origin.z();
-  ray.dir_x = direction.x();
-  ray.dir_y = direction.y();
-  ray.dir_z = direction.z();
-  ray.tnear = near;
-  ray.tfar = far;
-  ray.time = 0;
-  ray.mask = ~0u;
-  ray.id = 0;
-  ray.flags = 0;
+  RTCRay ray = embree_ray(origin, direction, near, far);
   rtcOccluded1(scene_, &context, &ray);
   return ray.tfar < 0;  // Embree sets tfar to −inf on any hit
 }
