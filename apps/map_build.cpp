@@ -212,14 +212,7 @@ void measure_map(const synth::Map& map, synth::mapping::MapperCounts& counts) {
       errors.push_back(px ? std::hypot(px->x() - k.x, px->y() - k.y) : std::numeric_limits<double>::infinity());
     }
   }
-  counts.points = map.points.size();
-  counts.observations = errors.size();
-  counts.mean_track_length = counts.points ? double(counts.observations) / double(counts.points) : 0;
-  if (!errors.empty()) {
-    const auto mid = errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2);
-    std::nth_element(errors.begin(), mid, errors.end());
-    counts.median_reprojection_px = *mid;
-  }
+  synth::mapping::summarise_points(map.points.size(), errors, counts);
 }
 
 // The scratch folder of a COLMAP run, removed however the run ends.

@@ -47,6 +47,17 @@ std::vector<PairMatches> match_pairs(const std::vector<View>& views, const std::
 
 }  // namespace
 
+void summarise_points(std::size_t points, std::vector<double>& errors, MapperCounts& counts) {
+  counts.points = points;
+  counts.observations = errors.size();
+  counts.mean_track_length = points ? double(counts.observations) / double(points) : 0;
+  if (!errors.empty()) {
+    const auto mid = errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2);
+    std::nth_element(errors.begin(), mid, errors.end());
+    counts.median_reprojection_px = *mid;
+  }
+}
+
 Map map_known_poses(std::vector<View> views, const MapperOptions& options, MapperCounts* counts_out,
                     const MapperProgress& matching_progress) {
   MapperCounts counts;
@@ -88,14 +99,7 @@ Map map_known_poses(std::vector<View> views, const MapperOptions& options, Mappe
     p.track = std::move(r.point->track);
     map.points.push_back(std::move(p));
   }
-  counts.points = map.points.size();
-  counts.observations = errors.size();
-  counts.mean_track_length = counts.points ? double(counts.observations) / double(counts.points) : 0;
-  if (!errors.empty()) {
-    const auto mid = errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2);
-    std::nth_element(errors.begin(), mid, errors.end());
-    counts.median_reprojection_px = *mid;
-  }
+  summarise_points(map.points.size(), errors, counts);
   map.views = std::move(views);
   if (counts_out) *counts_out = counts;
   return map;

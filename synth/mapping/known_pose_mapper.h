@@ -34,6 +34,10 @@ struct MapperCounts {
   double matching_seconds = 0, triangulation_seconds = 0;  // wall time (tracks count as triangulation)
 };
 
+// Fills points, observations, mean track length and the median of `errors` (one reprojection error per kept
+// observation, reordered) into `counts`.
+void summarise_points(std::size_t points, std::vector<double>& errors, MapperCounts& counts);
+
 // Called with (done, total) as pairs are matched; calls are serialised.
 using MapperProgress = std::function<void(std::size_t done, std::size_t total)>;
 

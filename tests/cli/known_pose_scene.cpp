@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../synth/colmap_writer.h"
+#include "../synth/mapping_fixture.h"
 
 namespace sppnet::test {
 
@@ -57,17 +58,6 @@ TexturedPlane rectangle(const Eigen::Vector3d& corner, const Eigen::Vector3d& ri
   return {corner, right / width, down / height, width, height};
 }
 
-// A camera at `centre` looking at `target`, image x to the right of the world's x, image y down (world +y).
-synth::Pose look_at(const Eigen::Vector3d& centre, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d z = (target - centre).normalized();
-  const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d r;
-  r.row(0) = x;
-  r.row(1) = y;
-  r.row(2) = z;
-  return synth::Pose::from_qc(Eigen::Quaterniond(r), centre);
-}
 
 cv::Mat render(const std::vector<TexturedPlane>& planes, const std::vector<cv::Mat>& textures, const synth::Pose& pose,
                const synth::Intrinsics& camera, uint64_t noise_seed) {
