@@ -56,6 +56,23 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcod
 find_package(embree 3 REQUIRED)
 find_package(ZLIB REQUIRED)     # workspace file checksums
 find_package(SQLite3 REQUIRED)  # COLMAP databases
+# MPI (Open MPI from Debian) for data-parallel training and sharded synthesis under mpirun: optional. AUTO uses it
+# when found; without it `sppnet` runs as one process. The lean sppnet-bench never links it.
+set(SPPNET_MPI AUTO CACHE STRING "build with MPI: AUTO (when found), ON (required), OFF")
+set_property(CACHE SPPNET_MPI PROPERTY STRINGS AUTO ON OFF)
+set(SPPNET_HAVE_MPI OFF)
+if(NOT SPPNET_MPI STREQUAL "OFF")
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only: the deprecated C++ bindings are not used
+  if(SPPNET_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS CXX)
+  else()
+    find_package(MPI COMPONENTS CXX)
+  endif()
+  if(MPI_CXX_FOUND)
+    set(SPPNET_HAVE_MPI ON)
+  endif()
+endif()
+message(STATUS "sppnet: MPI ${SPPNET_HAVE_MPI} (SPPNET_MPI=${SPPNET_MPI})")
 
 include_directories(${CMAKE_SOURCE_DIR})
 

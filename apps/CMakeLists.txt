@@ -59,8 +59,8 @@ add_library(sppnet_demo STATIC demo.cpp)
 target_link_libraries(sppnet_demo PUBLIC sppnet_scene_render sppnet_map sppnet_synth_verb sppnet_train sppnet_eval)
 
 add_executable(sppnet main.cpp)
-target_link_libraries(sppnet PRIVATE sppnet_demo sppnet_scene_render sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
+target_link_libraries(sppnet PRIVATE sppnet_world sppnet_demo sppnet_scene_render sppnet_map sppnet_cli sppnet_import sppnet_train sppnet_eval sppnet_localize sppnet_viz)
 
 # The lean benchmark binary: runtime + net only, statically linked C++ runtime so it runs on a bare GPU machine.
 add_executable(sppnet-bench bench_main.cpp)
-target_link_libraries(sppnet-bench PRIVATE sppnet_cli -static-libstdc++ -static-libgcc)
+target_link_libraries(sppnet-bench PRIVATE sppnet_world_single sppnet_cli -static-libstdc++ -static-libgcc)

@@ -7,6 +7,7 @@
 
 #include "apps/bench_gemm.h"
 #include "apps/bench_train.h"
+#include "net/distributed/communicator.h"
 #include "runtime/context.h"
 #include "runtime/error.h"
 
@@ -74,7 +75,9 @@ void add_global_options(CLI::App& app) {
       ->trigger_on_parse();
 }
 
-int run_cli(CLI::App& app, int argc, char** argv) {
+namespace {
+
+int parse_and_run(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
     return verb_status;
@@ -91,6 +94,14 @@ int run_cli(CLI::App& app, int argc, char** argv) {
     std::fprintf(stderr, "internal error: %s\n", e.what());
     return 1;
   }
+}
+
+}  // namespace
+
+int run_cli(CLI::App& app, int argc, char** argv) {
+  const int status = parse_and_run(app, argc, argv);
+  net::distributed::end_world(status);  // one failed rank of several ends them all
+  return status;
 }
 
 }  // namespace sppnet::apps

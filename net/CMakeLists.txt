@@ -4,5 +4,16 @@
 add_library(sppnet_net STATIC
   gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp parameters.cpp grid_encoder.cpp
   elementwise.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network.cpp predictor.cpp
-  checkpoint.cpp trainer.cpp pose_frame.cpp)
+  checkpoint.cpp trainer.cpp pose_frame.cpp distributed/communicator.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_scene Eigen3::Eigen PRIVATE ZLIB::ZLIB)  # zlib: checkpoint CRC-32
+
+# Which ranks a binary runs as (net/distributed/communicator.h: world()): object libraries, so exactly one
+# definition is linked into each binary. With MPI: MPI's ranks under mpirun; without: always one process.
+add_library(sppnet_world_single OBJECT distributed/world_single.cpp)
+if(SPPNET_HAVE_MPI)
+  add_library(sppnet_world_mpi OBJECT distributed/world_mpi.cpp distributed/mpi_communicator.cpp)
+  target_link_libraries(sppnet_world_mpi PUBLIC MPI::MPI_CXX)
+  add_library(sppnet_world ALIAS sppnet_world_mpi)
+else()
+  add_library(sppnet_world ALIAS sppnet_world_single)
+endif()

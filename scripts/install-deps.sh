@@ -8,6 +8,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-tools vulkan-validationlayers glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libembree-dev libtbb-dev
   libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev zlib1g-dev
+  libopenmpi-dev openmpi-bin  # optional at build time: data-parallel training and sharded synthesis (mpirun)
   colmap  # the CliColmapRealData test builds a model with it
 )
 
