@@ -104,7 +104,7 @@ void print_layer_times(const nlohmann::json& j) {
 net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch, bool skip_empty_cells) {
   net::NetworkOptions n;
   n.config.grid = o.grid;
-  n.config.width = o.width;
+  n.config.parameter_multiplier = o.width;
   n.batch = batch;
   n.skip_empty_cells = skip_empty_cells;
   return n;

@@ -57,7 +57,8 @@ void add_bench_commands(CLI::App& app) {
     cmd->add_option("--grid", t->grid, "grid size")->check(CLI::IsMember({16, 32}));
     if (train) cmd->add_option("--batch", t->batch, "views per batch")->check(CLI::Range(1, 4096));
     cmd->add_option("--fill", t->fill, "fraction of filled grid cells")->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--width", t->width, "parameter multiplier (0.25, 1, 4)")->check(CLI::Range(0.01, 16.0));
+    cmd->add_option("--width", t->width, "the paper's \"width\": a multiplier of the parameter count (0.25, 1, 4)")
+        ->check(CLI::Range(0.01, 16.0));
     cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
     cmd->add_option("--peer", t->peer, "path of the PyTorch reference (default scripts/torch_reference.py)");
     cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");

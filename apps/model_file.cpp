@@ -41,7 +41,7 @@ void print_model(FILE* out, const std::string& path, const net::Checkpoint& mode
 }
 
 nlohmann::json config_json(const net::ModelConfig& config) {
-  return {{"grid", config.grid}, {"width", config.width}, {"pooling", net::pooling_name(config.pooling)}};
+  return {{"grid", config.grid}, {"width", config.parameter_multiplier}, {"pooling", net::pooling_name(config.pooling)}};
 }
 
 }  // namespace sppnet::apps

@@ -45,7 +45,7 @@ void print(std::FILE* out, const char* format, auto... args) {
 // The trainer's options from a request (budget defaults, paths), before any workspace is read.
 net::TrainOptions train_options(const TrainRequest& r) {
   net::TrainOptions o;
-  o.config.width = r.width;
+  o.config.parameter_multiplier = r.width;
   o.config.pooling = net::parse_pooling(r.pooling);
   o.epochs = r.epochs;
   o.max_steps = r.steps;
@@ -217,7 +217,7 @@ void add_train_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("train", "train SPP-Net on a workspace's training views");
   cmd->add_option("workspace", a->workspace, "the workspace folder")->required();
   cmd->add_option("--grid", a->grid, "grid size (default: the workspace's)")->check(CLI::IsMember({16, 32}));
-  cmd->add_option("--width", a->width, "parameter multiplier of the paper's size study (0.25, 1, 4)")
+  cmd->add_option("--width", a->width, "the paper's \"width\": a multiplier of the parameter count (0.25, 1, 4; channels scale by its square root)")
       ->check(CLI::Range(0.01, 16.0));
   cmd->add_option("--pooling", a->pooling, "pyramid levels feeding fc6")
       ->check(CLI::IsMember({"spp", "single", "multi"}));

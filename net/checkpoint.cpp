@@ -136,7 +136,7 @@ CheckpointError::CheckpointError(const std::string& path, const std::string& exp
 
 std::string describe_config(const ModelConfig& c) {
   char w[32];
-  std::snprintf(w, sizeof w, "%g", c.width);
+  std::snprintf(w, sizeof w, "%g", c.parameter_multiplier);
   return "grid " + std::to_string(c.grid) + ", width " + w + ", pooling " + pooling_name(c.pooling);
 }
 
@@ -155,7 +155,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u64(0);  // size, patched below
   w.u32(static_cast<uint32_t>(c.config.grid));
   w.u32(pooling_code(c.config.pooling));
-  w.f64(c.config.width);
+  w.f64(c.config.parameter_multiplier);
   w.u32(layout.floats);
   w.u32(layout.stat_floats);
   w.u32(c.epoch);
@@ -217,7 +217,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.version = version;
   c.config.grid = static_cast<int32_t>(in.u32());
   const uint32_t pooling = in.u32();
-  c.config.width = in.f64();
+  c.config.parameter_multiplier = in.f64();
   if (pooling > 2) throw CheckpointError(path, "pooling 0, 1 or 2", std::to_string(pooling));
   c.config.pooling = pooling == 0 ? Pooling::Spp : pooling == 1 ? Pooling::Single : Pooling::Multi;
   try {
@@ -271,7 +271,7 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path) {
-  if (c.config.grid != expected.grid || c.config.width != expected.width || c.config.pooling != expected.pooling) {
+  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling) {
     throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
   }
 }

@@ -9,7 +9,9 @@ namespace {
 constexpr int kBranchWidths[3][4] = {{128, 256, 256, 512}, {128, 128, 128, 128}, {128, 64, 64, 32}};
 constexpr int kHead = 40;
 
-int channels(int c, double width) { return std::max(1, int(std::lround(c * std::sqrt(width)))); }
+int channels(int c, double parameter_multiplier) {
+  return std::max(1, int(std::lround(c * std::sqrt(parameter_multiplier))));
+}
 
 }  // namespace
 
@@ -31,7 +33,9 @@ const char* pooling_name(Pooling p) {
 
 void ModelConfig::validate() const {
   if (grid != 16 && grid != 32) throw std::invalid_argument("grid " + std::to_string(grid) + ": expected 16 or 32");
-  if (!(width > 0) || width > 16) throw std::invalid_argument("width " + std::to_string(width) + ": expected (0, 16]");
+  if (!(parameter_multiplier > 0) || parameter_multiplier > 16)
+    throw std::invalid_argument("width (parameter multiplier) " + std::to_string(parameter_multiplier) +
+                                ": expected (0, 16]");
 }
 
 std::vector<BranchShape> model_branches(const ModelConfig& c) {
@@ -39,7 +43,7 @@ std::vector<BranchShape> model_branches(const ModelConfig& c) {
   for (int b = 0; b < 3; ++b) {
     if (c.pooling == Pooling::Single && b != 0) continue;
     if (c.pooling == Pooling::Multi && b != 2) continue;
-    out.push_back({b, b, channels(kBranchWidths[b][3], c.width)});
+    out.push_back({b, b, channels(kBranchWidths[b][3], c.parameter_multiplier)});
   }
   return out;
 }
@@ -56,12 +60,12 @@ std::vector<LayerShape> model_layers(const ModelConfig& c) {
   for (const BranchShape& b : model_branches(c)) {
     int in = kInputChannels;
     for (int d = 0; d < 4; ++d) {
-      int o = channels(kBranchWidths[b.index][d], c.width);
+      int o = channels(kBranchWidths[b.index][d], c.parameter_multiplier);
       out.push_back({"conv" + std::to_string(b.index) + "/" + std::to_string(d + 1), in, o, true, true, b.index});
       in = o;
     }
   }
-  int fc = channels(1024, c.width);
+  int fc = channels(1024, c.parameter_multiplier);
   out.push_back({"fc6", pooled_features(c), fc, false, true});
   out.push_back({"fc7", fc, fc, false, true});
   out.push_back({"fc8_t", fc, kHead, false, true});

@@ -21,9 +21,11 @@ constexpr int kInputChannels = 133;  // 128-D descriptor + in-cell position (2) 
 
 struct ModelConfig {
   int grid = 16;          // G: 16 indoor, 32 outdoor
-  // Parameter multiplier of the paper's size study (Tables 4–5): 0.25 halves and 4 doubles every channel count of
-  // the convolutions and fully connected layers (the 40-D heads stay). 1 is the paper's network.
-  double width = 1.0;
+  // The paper's "width" (its size study, Tables 4–5): a multiplier of the parameter count, not a width of anything.
+  // Every channel count of the convolutions and fully connected layers scales by its square root (0.25 halves them,
+  // 4 doubles them; the 40-D heads stay). 1 is the paper's network. The CLI's --width and the checkpoint's and
+  // JSON's "width" field hold it.
+  double parameter_multiplier = 1.0;
   Pooling pooling = Pooling::Spp;
 
   void validate() const;  // throws std::invalid_argument naming the bad field

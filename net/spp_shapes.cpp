@@ -7,7 +7,7 @@
 
 namespace sppnet::net {
 
-std::vector<SppGemm> spp_training_gemms(int grid, int batch, double width) {
+std::vector<SppGemm> spp_training_gemms(int grid, int batch, double parameter_multiplier) {
   const uint32_t cells = uint32_t(grid * grid * batch);
   std::vector<SppGemm> result;
   std::map<std::tuple<int, uint32_t, uint32_t, uint32_t>, size_t> seen;
@@ -24,7 +24,7 @@ std::vector<SppGemm> spp_training_gemms(int grid, int batch, double width) {
   };
   ModelConfig config;
   config.grid = grid;
-  config.width = width;
+  config.parameter_multiplier = parameter_multiplier;
   for (const LayerShape& l : model_layers(config)) {
     uint32_t rows = l.per_cell ? cells : uint32_t(batch);
     // Weights stored out×in: forward x·Wᵀ, backward-data dy·W, backward-weights dyᵀ·x. The input layers need no

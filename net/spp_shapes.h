@@ -15,7 +15,7 @@ struct SppGemm {
   int count = 1;       // how often this exact product occurs in one step
 };
 
-// Layers at `grid` × `grid`, `batch` views, parameter multiplier `width` (1 = the paper's network; ModelConfig).
-std::vector<SppGemm> spp_training_gemms(int grid, int batch, double width = 1.0);
+// Layers at `grid` × `grid`, `batch` views, `parameter_multiplier` (the paper's width; 1 = its network; ModelConfig).
+std::vector<SppGemm> spp_training_gemms(int grid, int batch, double parameter_multiplier = 1.0);
 
 }  // namespace sppnet::net

@@ -34,7 +34,7 @@ inline double fixture_value(uint64_t n, uint32_t salt) {
 inline net::ModelConfig fixture_config() {
   net::ModelConfig c;
   c.grid = 16;
-  c.width = 0.0625;
+  c.parameter_multiplier = 0.0625;
   return c;
 }
 constexpr uint32_t kFixtureViews = 3;

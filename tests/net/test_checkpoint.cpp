@@ -47,7 +47,7 @@ net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
 net::ModelConfig tiny_config() {
   net::ModelConfig m;
   m.grid = 16;
-  m.width = 1.0 / 16;
+  m.parameter_multiplier = 1.0 / 16;
   m.pooling = net::Pooling::Multi;
   return m;
 }
@@ -98,7 +98,7 @@ class CheckpointTest : public ::testing::Test {
 TEST_F(CheckpointTest, RoundTripIsBitExact) {
   const net::Checkpoint a = sample(tiny_config(), 11), b = net::read_checkpoint(path);
   EXPECT_EQ(b.config.grid, a.config.grid);
-  EXPECT_EQ(b.config.width, a.config.width);
+  EXPECT_EQ(b.config.parameter_multiplier, a.config.parameter_multiplier);
   EXPECT_EQ(b.config.pooling, a.config.pooling);
   EXPECT_EQ(b.epoch, a.epoch);
   EXPECT_EQ(b.step, a.step);

@@ -43,7 +43,7 @@ Batch random_batch(uint32_t views, uint32_t grid, uint32_t seed, std::vector<flo
 net::NetworkOptions tiny(uint32_t batch) {
   net::NetworkOptions o;
   o.config.grid = 16;
-  o.config.width = 1.0 / 16;  // a quarter of every channel count
+  o.config.parameter_multiplier = 1.0 / 16;  // a quarter of every channel count
   o.batch = batch;
   o.seed = 5;
   return o;

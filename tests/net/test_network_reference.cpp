@@ -205,7 +205,7 @@ TEST_F(NetworkMatchesReference, FixedBatchFromPyTorch) {
   const nlohmann::json fx = read_fixture();
   auto s = reference_settings(0.f, 1);
   ASSERT_EQ(fx.at("grid").get<int>(), s.config.grid);
-  ASSERT_EQ(fx.at("width").get<double>(), s.config.width);
+  ASSERT_EQ(fx.at("width").get<double>(), s.config.parameter_multiplier);
   ASSERT_EQ(fx.at("views").get<uint32_t>(), s.batch);
   ASSERT_EQ(fx.at("fill").get<std::vector<double>>(), fixture_fill());
   const std::vector<double> w = fixture_parameters(s.config);

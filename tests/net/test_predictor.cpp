@@ -19,7 +19,7 @@ using PredictorTest = VulkanTest;
 net::ModelConfig tiny_config() {
   net::ModelConfig c;
   c.grid = 16;
-  c.width = 1.0 / 16;
+  c.parameter_multiplier = 1.0 / 16;
   return c;
 }
 
@@ -159,7 +159,7 @@ TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
   auto views = random_views(2, 10, 50);
   const net::NetworkState state = trained_state(ctx, views);
   net::ModelConfig wider = tiny_config();
-  wider.width = 0.25;
+  wider.parameter_multiplier = 0.25;
   EXPECT_THROW(net::Predictor(ctx, wider, state), std::invalid_argument);
   EXPECT_THROW(net::Predictor(ctx, tiny_config(), state, {0, 0, true}), std::invalid_argument);
 }

@@ -28,7 +28,7 @@ namespace {
 net::TrainOptions tiny(uint32_t epochs) {
   net::TrainOptions o;
   o.config.grid = 16;
-  o.config.width = 1.0 / 16;
+  o.config.parameter_multiplier = 1.0 / 16;
   o.batch = 4;
   o.epochs = epochs;
   o.lr = 3e-3f;

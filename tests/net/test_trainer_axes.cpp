@@ -54,7 +54,7 @@ TEST_F(TrainerAxesTest, EveryAxisOfAnEllipticPathIsLearnt) {
   const net::InMemoryViews source(views);
   net::TrainOptions o;
   o.config.grid = 16;
-  o.config.width = 1.0 / 16;
+  o.config.parameter_multiplier = 1.0 / 16;
   o.batch = 8;
   o.epochs = 0;
   o.max_steps = 90;
