@@ -59,6 +59,7 @@ add_library(sppnet_synthesis STATIC
   synthesis/duplicate_filter.cpp
   synthesis/synthesizer.cpp
   synthesis/synthetic_store.cpp
+  synthesis/synthesis_shard.cpp
   synthesis/synthetic_view_builder.cpp
 )
 target_include_directories(sppnet_synthesis PUBLIC ${OpenCV_INCLUDE_DIRS})

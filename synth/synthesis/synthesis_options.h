@@ -55,6 +55,10 @@ struct SynthesisOptions {
   double metres_per_unit = 1.0;   // the scene's (scene.json)
   uint64_t seed = 1;
   uint32_t threads = 0;           // 0: every core
+  // Sharding (several processes or machines): only the candidates that pass the repeat test and whose position
+  // among them is ≡ shard (mod shards) go through steps 3–7. The union of all shards, in candidate order, is the
+  // one-process result (synth/synthesis/synthesis_shard.h merges them).
+  uint32_t shard = 0, shards = 1;
 };
 
 }  // namespace sppnet::synth

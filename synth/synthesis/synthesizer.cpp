@@ -38,6 +38,25 @@ std::string SynthesisSummary::json() const {
   return j.dump();
 }
 
+SynthesisSummary SynthesisSummary::merged(const std::vector<SynthesisSummary>& shards) {
+  SynthesisSummary m;
+  if (shards.empty()) return m;
+  m.candidates = shards[0].candidates;
+  m.removed_duplicate = shards[0].removed_duplicate;
+  m.min_keypoints = UINT64_MAX;
+  for (const SynthesisSummary& s : shards) {
+    m.removed_near_cloud += s.removed_near_cloud, m.removed_inside += s.removed_inside;
+    m.removed_spread += s.removed_spread, m.kept += s.kept;
+    m.projected += s.projected, m.outliers += s.outliers, m.homography += s.homography;
+    m.occluded += s.occluded, m.homography_views += s.homography_views;
+    if (s.kept) m.min_keypoints = std::min(m.min_keypoints, s.min_keypoints);
+    m.max_keypoints = std::max(m.max_keypoints, s.max_keypoints);
+    m.seconds = std::max(m.seconds, s.seconds);
+  }
+  if (!m.kept) m.min_keypoints = 0;
+  return m;
+}
+
 void check_synthesis_input(const Map& map) {
   if (map.views.empty()) throw std::invalid_argument("synth: expected training views in the map, found none");
   if (map.points.empty()) throw std::invalid_argument("synth: expected map points, found none");
@@ -171,6 +190,9 @@ std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptio
   const auto t0 = std::chrono::steady_clock::now();
   check_synthesis_input(map);
   if (!(o.metres_per_unit > 0)) throw std::invalid_argument("synth: metres_per_unit must be positive");
+  if (o.shards < 1 || o.shard >= o.shards)
+    throw std::invalid_argument("synth: expected a shard i/n with 0 <= i < n, found " + std::to_string(o.shard) + "/" +
+                                std::to_string(o.shards));
   SynthesisSummary s;
   const std::vector<Candidate> all = augment_poses(map.views, o.augmentation, o.metres_per_unit, o.seed);
   s.candidates = all.size();
@@ -178,10 +200,11 @@ std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptio
   DuplicateFilter repeats(o.pruning.duplicate_m / o.metres_per_unit, o.pruning.duplicate_deg);
   for (const View& v : map.views) repeats.add(v.pose);
   std::vector<const Candidate*> fresh;
+  uint64_t survivors = 0;
   for (const Candidate& c : all) {
-    if (repeats.add_unless_repeat(c.pose)) fresh.push_back(&c);
+    if (repeats.add_unless_repeat(c.pose) && survivors++ % o.shards == o.shard) fresh.push_back(&c);
   }
-  s.removed_duplicate = all.size() - fresh.size();
+  s.removed_duplicate = all.size() - survivors;
 
   const Synthesizer synthesizer(map, o);
   std::vector<CandidateResult> made(fresh.size());

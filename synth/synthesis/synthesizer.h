@@ -10,7 +10,9 @@
 //   6. spread: at least 4 of 4×4 image bins hold a projected point
 //   7. realism (realism.h): pixel noise, random outliers, homography-moved unmatched source keypoints
 // Steps 3–7 run in parallel over candidates; each candidate draws only from its own seed, so the views are the
-// same whatever the thread count.
+// same whatever the thread count. Step 2 is cheap and depends on the order of candidates: every shard
+// (SynthesisOptions::shard) runs it on all of them and then makes only its share of the survivors, so shards
+// need no exchange until their views are merged.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -35,6 +37,9 @@ struct SynthesisSummary {
   double seconds = 0;
 
   std::string json() const;  // the object scene.json records as "synthesis"
+  // The summary of the union of shards (each a summary of one shard of the same candidates): counts add up, the
+  // candidates and repeats are every shard's own, seconds the slowest shard's.
+  static SynthesisSummary merged(const std::vector<SynthesisSummary>& shards);
 };
 
 struct PreparedMap;  // the map's indexes: point BVH, visibility buckets, surface proxy, unmatched keypoints
@@ -65,7 +70,8 @@ class Synthesizer {
 using SynthesisProgress = std::function<void(uint64_t done, uint64_t total)>;
 
 // Throws std::invalid_argument for a map with no training views, no points, or keypoints without descriptors or
-// SIFT scales (the message says which).
+// SIFT scales, or a shard outside 0..shards-1 (the message says which). The views come in candidate order
+// (view-major, then k).
 std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptions& options,
                                             SynthesisSummary* summary = nullptr,
                                             const SynthesisProgress& progress = {});

@@ -41,6 +41,18 @@ void check_reference(io::ByteReader& in, const Map& map, const SynthKeypoint& k)
 
 void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views) {
   io::ByteWriter out = io::begin_checked_file(kSynthStoreKind);
+  write_synthetic_view_payload(out, map, views);
+  io::finish_checked_file(out, path);
+}
+
+std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map) {
+  io::ByteReader in = io::open_checked_file(path, kSynthStoreKind);
+  std::vector<SyntheticView> views = read_synthetic_view_payload(in, map);
+  in.expect_end(std::to_string(views.size()) + " synthetic views");
+  return views;
+}
+
+void write_synthetic_view_payload(io::ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views) {
   const Fingerprint f = fingerprint(map);
   out.u64(f.points);
   out.u64(f.observations);
@@ -61,11 +73,9 @@ void write_synthetic_views(const std::string& path, const Map& map, const std::v
       for (float x : {k.x, k.y, k.scale, k.orientation}) out.u32(std::bit_cast<uint32_t>(x));
     }
   }
-  io::finish_checked_file(out, path);
 }
 
-std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map) {
-  io::ByteReader in = io::open_checked_file(path, kSynthStoreKind);
+std::vector<SyntheticView> read_synthetic_view_payload(io::ByteReader& in, const Map& map) {
   const Fingerprint f = fingerprint(map);
   const uint64_t points = in.u64("the map's point count"), observations = in.u64("the map's observation count"),
                  train = in.u64("the map's training view count");
@@ -111,7 +121,6 @@ std::vector<SyntheticView> read_synthetic_views(const std::string& path, const M
     }
   }
   in.set_record("");
-  in.expect_end(std::to_string(count) + " synthetic views");
   return views;
 }
 

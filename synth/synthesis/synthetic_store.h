@@ -25,4 +25,9 @@ void write_synthetic_views(const std::string& path, const Map& map, const std::v
 // outside the map.
 std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map);
 
+// The payload alone (map fingerprint, views), for files that carry synthetic views among other things
+// (synthesis_shard.h). The reader is left after the last view.
+void write_synthetic_view_payload(io::ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views);
+std::vector<SyntheticView> read_synthetic_view_payload(io::ByteReader& in, const Map& map);
+
 }  // namespace sppnet::synth

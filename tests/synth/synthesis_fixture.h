@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "synth/scene.h"
+#include "synth/synthesis/synthesis_options.h"
 
 namespace sppnet::test {
 
@@ -110,6 +111,32 @@ inline synth::Pose look_at(const Eigen::Vector3d& c, const Eigen::Vector3d& targ
   p.c = c;
   p.q = Eigen::Quaterniond(Rcw.transpose()).normalized();
   return p;
+}
+
+// Two walls seen by a short trajectory of cameras: enough for every step of the synthesizer to act.
+inline synth::Map corridor() {
+  MapBuilder b;
+  for (int i = 0; i < 6; ++i) b.add_camera(camera_at({0.4 * i, 0, 0}, 10 * (i % 3) - 10));
+  b.add_wall(6, -3, 5, -2, 2, 0.15);
+  b.add_wall(3, 1, 2, -0.5, 0.5, 0.08);
+  // Some unmatched keypoints in each view, for the homography step.
+  for (synth::View& v : b.map.views)
+    for (int k = 0; k < 40; ++k) {
+      synth::Keypoint kp;
+      kp.x = 10 + 15 * k;
+      kp.y = 30 + 10 * k;
+      kp.scale = 2.5;
+      v.keypoints.push_back(kp);
+    }
+  return b.map;
+}
+
+inline synth::SynthesisOptions small_run(unsigned threads) {
+  synth::SynthesisOptions o;
+  o.augmentation.per_pose = 12;
+  o.threads = threads;
+  o.seed = 5;
+  return o;
 }
 
 }  // namespace sppnet::test

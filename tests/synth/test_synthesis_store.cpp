@@ -15,33 +15,9 @@ namespace sppnet::synth {
 namespace {
 
 using test::camera_at;
+using test::corridor;
 using test::MapBuilder;
-
-// Two walls seen by a short trajectory of cameras: enough for every step of the synthesizer to act.
-Map corridor() {
-  MapBuilder b;
-  for (int i = 0; i < 6; ++i) b.add_camera(camera_at({0.4 * i, 0, 0}, 10 * (i % 3) - 10));
-  b.add_wall(6, -3, 5, -2, 2, 0.15);
-  b.add_wall(3, 1, 2, -0.5, 0.5, 0.08);
-  // Some unmatched keypoints in each view, for the homography step.
-  for (View& v : b.map.views)
-    for (int k = 0; k < 40; ++k) {
-      Keypoint kp;
-      kp.x = 10 + 15 * k;
-      kp.y = 30 + 10 * k;
-      kp.scale = 2.5;
-      v.keypoints.push_back(kp);
-    }
-  return b.map;
-}
-
-SynthesisOptions small_run(unsigned threads) {
-  SynthesisOptions o;
-  o.augmentation.per_pose = 12;
-  o.threads = threads;
-  o.seed = 5;
-  return o;
-}
+using test::small_run;
 
 TEST(Synthesizer, TheSameSeedGivesTheSameViewsWhateverTheThreadCount) {
   const Map map = corridor();

@@ -1,0 +1,47 @@
+#pragma once
+// One shard of a sharded synthesis (SynthesisOptions::shard/shards; `sppnet synth WS --shard I/N`, or one rank
+// of `mpirun -np N sppnet synth WS`), and the merge of all shards into the one-process result.
+//
+// WS/synth-shard-I-of-N.views, in the checked framing of io/checked_file.h with magic "SPSH", version 1. Payload:
+//
+//   uint32 shard I, uint32 shard count N, uint64 seed
+//   summary: uint64 candidates, removed duplicate, near cloud, inside, spread, kept, projected, outliers,
+//            homography, occluded, homography views, min keypoints, max keypoints; float64 seconds
+//   then the payload of a synthetic view store (synthetic_store.h): map fingerprint, views in candidate order
+//
+// Each shard holds the views of its share of the candidates that passed the repeat test; every shard ran that
+// test on all candidates, so the merge only puts the views back into candidate order.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "synth/io/checked_file.h"
+#include "synth/scene.h"
+#include "synth/synthesis/synthesizer.h"
+#include "synth/synthesis/synthetic_view.h"
+
+namespace sppnet::synth {
+
+inline constexpr io::FileKind kSynthShardKind{"SPSH", 1, "a synthesis shard"};
+
+struct SynthesisShard {
+  uint32_t shard = 0, shards = 1;
+  uint64_t seed = 0;
+  SynthesisSummary summary;
+  std::vector<SyntheticView> views;
+};
+
+// "synth-shard-I-of-N.views"
+std::string synthesis_shard_file(uint32_t shard, uint32_t shards);
+
+void write_synthesis_shard(const std::string& path, const Map& map, const SynthesisShard& shard);
+// FormatError naming the file when it is damaged, made from another map, or its shard number is impossible.
+SynthesisShard read_synthesis_shard(const std::string& path, const Map& map);
+
+// The union of shards 0..N-1 of one run, in candidate order, with the summary of the whole. FormatError naming
+// `where` (the folder or file the shards came from) when one is missing or repeated, or the shards disagree on
+// N, the seed or the candidates (shards of different runs).
+std::vector<SyntheticView> merge_synthesis_shards(std::vector<SynthesisShard> shards, const std::string& where,
+                                                  SynthesisSummary* summary = nullptr);
+
+}  // namespace sppnet::synth
