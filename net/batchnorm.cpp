@@ -11,8 +11,8 @@ constexpr uint32_t kBindings = 13;
 constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
 
 const char* shader_name(int v) {
-  static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",       "bn_grad_partial",
-                                "bn_grad_final",    "bn_grad_apply",  "bn_infer_affine"};
+  static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",        "bn_grad_partial",
+                                "bn_grad_final",    "bn_grad_apply",  "bn_infer_affine", "bn_stats_local"};
   return names[v];
 }
 
@@ -79,34 +79,71 @@ void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag
 // Bindings: 0 x | 1 weight | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var | 8 partial
 //           9 out | 10 dy | 11 dgamma | 12 dbeta   (shaders/batchnorm.comp)
 
-void BatchNorm::forward_train(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
-                              const rt::Buffer& scratch, float total) {
-  check_layer(l, parts);
-  require(&scratch, scratch_floats(l, parts), "scratch");
+BatchNorm::Push BatchNorm::push_for(const BatchNormLayer& l, std::span<const BatchNormPart> parts, float total) const {
   uint32_t all_rows = 0, total_chunks = 0;
   for (const BatchNormPart& p : parts) all_rows += p.rows, total_chunks += chunks_of(p.rows);
-  const bool weighted = parts[0].weight;
-  Push push{0, l.ch, l.stride(), 0, 0, total_chunks, l.eps, l.momentum, total ? total : float(all_rows),
-            l.gamma_off, l.beta_off, 0, 0, l.stat_off};
+  return {0, l.ch, l.stride(), 0, 0, total_chunks, l.eps, l.momentum, total ? total : float(all_rows),
+          l.gamma_off, l.beta_off, l.dgamma_off, l.dbeta_off, l.stat_off};
+}
+
+void BatchNorm::stats_partial(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              Push push, const rt::Buffer& scratch) {
+  require(&scratch, scratch_floats(l, parts), "scratch");
   uint32_t base = 0;
   for (const BatchNormPart& p : parts) {
     push.rows = p.rows, push.chunks = chunks_of(p.rows), push.chunk_base = base;
-    dispatch(rec, StatsPartial, weighted, false, push, {p.x, p.weight, nullptr, nullptr, nullptr, nullptr, nullptr,
-                                                        nullptr, &scratch},
+    dispatch(rec, StatsPartial, parts[0].weight, false, push, {p.x, p.weight, nullptr, nullptr, nullptr, nullptr,
+                                                               nullptr, nullptr, &scratch},
              uint64_t(push.chunks) * (l.stride() / 4));
     base += push.chunks;
   }
   rec.barrier();
-  dispatch(rec, StatsFinal, weighted, false, push,
-           {parts[0].x, nullptr, nullptr, nullptr, l.mean, l.invstd, l.running_mean, l.running_var, &scratch}, l.ch);
+}
+
+void BatchNorm::stats_final(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                            Push push, const rt::Buffer& sums) {
+  dispatch(rec, StatsFinal, parts[0].weight, false, push,
+           {parts[0].x, nullptr, nullptr, nullptr, l.mean, l.invstd, l.running_mean, l.running_var, &sums}, l.ch);
   rec.barrier();
+}
+
+void BatchNorm::apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push) {
   for (const BatchNormPart& p : parts) {
     require(p.y, uint64_t(p.rows) * l.stride(), "output");
     push.rows = p.rows;
-    dispatch(rec, Apply, weighted, false, push, {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr, nullptr,
-                                                 nullptr, p.y},
+    dispatch(rec, Apply, parts[0].weight, false, push, {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr,
+                                                        nullptr, nullptr, p.y},
              row_blocks(p.rows) * (l.stride() / 4));
   }
+}
+
+void BatchNorm::forward_train(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              const rt::Buffer& scratch, float total) {
+  check_layer(l, parts);
+  const Push push = push_for(l, parts, total);
+  stats_partial(rec, l, parts, push, scratch);
+  stats_final(rec, l, parts, push, scratch);
+  apply(rec, l, parts, push);
+}
+
+void BatchNorm::local_moments(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              const rt::Buffer& scratch, const rt::Buffer& moments) {
+  check_layer(l, parts);
+  require(&moments, moment_floats(l), "moments");
+  const Push push = push_for(l, parts, 0);
+  stats_partial(rec, l, parts, push, scratch);
+  dispatch(rec, StatsLocal, parts[0].weight, false, push,
+           {parts[0].x, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &scratch, &moments}, l.ch);
+}
+
+void BatchNorm::apply_moments(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              const rt::Buffer& moments, float total) {
+  check_layer(l, parts);
+  require(&moments, moment_floats(l), "moments");
+  Push push = push_for(l, parts, total);
+  push.total_chunks = 1;  // the combined moments: one chunk
+  stats_final(rec, l, parts, push, moments);
+  apply(rec, l, parts, push);
 }
 
 void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts) {
@@ -145,16 +182,11 @@ void BatchNorm::infer_affine(rt::Recording& rec, const rt::Buffer& params, const
            {nullptr, nullptr, &params, &params, nullptr, nullptr, &running_mean, &running_var, &table, &affine}, count);
 }
 
-void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
-                         const rt::Buffer& scratch, float total, bool relu_mask) {
-  check_layer(l, parts);
+void BatchNorm::grad_partial_final(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                                   Push push, const rt::Buffer& scratch) {
   require(&scratch, scratch_floats(l, parts), "scratch");
   require(l.grads, uint64_t(std::max(l.dgamma_off, l.dbeta_off)) + l.ch, "gradient");
-  uint32_t all_rows = 0, total_chunks = 0;
-  for (const BatchNormPart& p : parts) all_rows += p.rows, total_chunks += chunks_of(p.rows);
   const bool weighted = parts[0].weight;
-  Push push{0, l.ch, l.stride(), 0, 0, total_chunks, l.eps, l.momentum, total ? total : float(all_rows),
-            l.gamma_off, l.beta_off, l.dgamma_off, l.dbeta_off, l.stat_off};
   uint32_t base = 0;
   for (const BatchNormPart& p : parts) {
     require(p.dy, uint64_t(p.rows) * l.stride(), "output-gradient");
@@ -169,14 +201,38 @@ void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<
            {parts[0].x, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, &scratch, nullptr, parts[0].dy,
             l.grads, l.grads},
            l.ch);
-  rec.barrier();
+}
+
+void BatchNorm::grad_apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
+                           bool relu_mask) {
   for (const BatchNormPart& p : parts) {
     require(p.dx, uint64_t(p.rows) * l.stride(), "input-gradient");
     push.rows = p.rows;
-    dispatch(rec, GradApply, weighted, relu_mask, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr,
-                                                     nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
+    dispatch(rec, GradApply, parts[0].weight, relu_mask, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd,
+                                                                nullptr, nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
              row_blocks(p.rows) * (l.stride() / 4));
   }
+}
+
+void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                         const rt::Buffer& scratch, float total, bool relu_mask) {
+  check_layer(l, parts);
+  const Push push = push_for(l, parts, total);
+  grad_partial_final(rec, l, parts, push, scratch);
+  rec.barrier();
+  grad_apply(rec, l, parts, push, relu_mask);
+}
+
+void BatchNorm::gradient_sums(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                              const rt::Buffer& scratch) {
+  check_layer(l, parts);
+  grad_partial_final(rec, l, parts, push_for(l, parts, 0), scratch);
+}
+
+void BatchNorm::apply_gradients(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                                float total, bool relu_mask) {
+  check_layer(l, parts);
+  grad_apply(rec, l, parts, push_for(l, parts, total), relu_mask);
 }
 
 }  // namespace sppnet::net

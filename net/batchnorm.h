@@ -61,6 +61,24 @@ class BatchNorm {
   void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
   void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
                 const rt::Buffer& scratch, float total = 0, bool relu_mask = false);
+
+  // forward_train and backward in halves, for a data-parallel rank whose rows are part of a global batch: the
+  // host combines every rank's sums between the halves (net/distributed/batch_moments.h), so only ~3 floats per
+  // channel cross ranks. `moments` holds 3 · stride floats: (Σ weights, mean, M2) per channel, the layout of one
+  // chunk of partial sums. No barrier after the first halves (the host takes over there).
+  static uint64_t moment_floats(const BatchNormLayer& layer) { return 3 * uint64_t(layer.stride()); }
+  // The moments of these rows into `moments`.
+  void local_moments(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                     const rt::Buffer& scratch, const rt::Buffer& moments);
+  // From the moments of the whole batch: batch statistics, running statistics and y, as forward_train.
+  void apply_moments(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                     const rt::Buffer& moments, float total);
+  // dβ = Σ dy and dγ = Σ dy·x̂ over these rows, into layer.grads.
+  void gradient_sums(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                     const rt::Buffer& scratch);
+  // dx, once layer.grads holds the whole batch's dβ and dγ, as backward.
+  void apply_gradients(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
+                       float total, bool relu_mask = false);
   // The inference maps of many layers in one dispatch, as per-channel scale and shift (net/reference:
   // batchnorm_infer_affine): for every statistics entry i < count, with γ = params[table[2i]] and
   // β = params[table[2i + 1]] (uint32 pairs; see infer_affine_table), affine[i] = scale and
@@ -70,12 +88,23 @@ class BatchNorm {
                     const rt::Buffer& affine, uint32_t shift_base);
 
  private:
-  enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, Variants };
+  enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, StatsLocal, Variants };
   struct Push;
   const rt::Kernel& kernel(Variant v, bool weighted, bool flag);
   // flag: INFER for Apply, RELU_MASK for GradApply
   void dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
                 std::vector<const rt::Buffer*> bindings, uint64_t invocations);
+  // The passes forward_train and backward are made of (each ends with a barrier unless said otherwise).
+  Push push_for(const BatchNormLayer& l, std::span<const BatchNormPart> parts, float total) const;
+  void stats_partial(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
+                     const rt::Buffer& scratch);
+  void stats_final(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
+                   const rt::Buffer& sums);
+  void apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push);  // none
+  void grad_partial_final(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
+                          Push push, const rt::Buffer& scratch);
+  void grad_apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
+                  bool relu_mask);  // none
 
   rt::Context& ctx_;
   rt::Buffer dummy_;  // bound where a variant reads nothing

@@ -15,7 +15,7 @@ void require(const rt::Buffer& b, uint32_t n, const char* op) {
 }
 
 struct CountPush { uint32_t n; };
-struct DropoutPush { uint32_t n, seed; float p; };
+struct DropoutPush { uint32_t n, seed; float p; uint32_t offset; };
 struct AdamPush { uint32_t n; float beta1, beta2, eps, weight_decay; };
 
 }  // namespace
@@ -32,11 +32,11 @@ void Elementwise::relu_backward(rt::Recording& rec, uint32_t n, const rt::Buffer
 }
 
 void Elementwise::dropout(rt::Recording& rec, uint32_t n, const rt::Buffer& x, const rt::Buffer& y,
-                          const rt::Buffer& state, uint32_t seed, float p) {
+                          const rt::Buffer& state, uint32_t seed, float p, uint32_t offset) {
   if (!(p >= 0.f && p < 1.f)) throw std::invalid_argument("dropout: p = " + std::to_string(p) + " outside [0, 1)");
   require(x, n, "dropout");
   require(y, n, "dropout");
-  rec.dispatch(dropout_, {&x, &y, &state}, DropoutPush{n, seed, p}, rt::groups_for(n, kGroup));
+  rec.dispatch(dropout_, {&x, &y, &state}, DropoutPush{n, seed, p, offset}, rt::groups_for(n, kGroup));
 }
 
 void Elementwise::adam(rt::Recording& rec, uint32_t n, const rt::Buffer& w, const rt::Buffer& g, const rt::Buffer& m,

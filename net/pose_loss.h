@@ -25,10 +25,19 @@ struct PoseLossBuffers {
   uint32_t s_off = 0, ds_off = 0;
 };
 
+// A data-parallel rank's share of the loss of a global batch (shaders/pose_loss.comp): means over the global
+// batch, and the constant terms (s_t + s_q, and the 1 of their gradients) on one rank only, so that the sums over
+// ranks of the loss values and gradients are the one-process values.
+struct LossShare {
+  uint32_t global_batch = 0;  // 0: the batch recorded (one process)
+  bool adds_constants = true;
+};
+
 class PoseLossKernel {
  public:
   explicit PoseLossKernel(rt::Context& ctx) : ctx_(ctx) {}
-  void record(rt::Recording& rec, uint32_t batch, const PoseLossBuffers& b, LossNorm norm = LossNorm::L2);
+  void record(rt::Recording& rec, uint32_t batch, const PoseLossBuffers& b, LossNorm norm = LossNorm::L2,
+              const LossShare& share = {});
 
  private:
   rt::Context& ctx_;

@@ -5,6 +5,9 @@
 // net/reference/batchnorm.h. Variants (one -D each):
 //   BN_STATS_PARTIAL   per (chunk, 4 channels): W = Σw, chunk mean, M2 = Σ w (x − mean)²   (two passes over the chunk)
 //   BN_STATS_FINAL     per channel: Chan's combination of the chunks → mean, invstd; running stats (momentum)
+//   BN_STATS_LOCAL     per channel: the same combination → (W, mean, M2) of these rows as one chunk of the
+//                      partial layout in `out`, for a data-parallel rank to exchange (then BN_STATS_FINAL over the
+//                      one chunk of the combined moments)
 //   BN_APPLY           per (32 rows, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
@@ -110,11 +113,11 @@ void main() {
   part_a(chunk * groups + g) = db;
   part_b(chunk * groups + g) = dg;
 #endif
-#elif defined(BN_STATS_FINAL) || defined(BN_GRAD_FINAL)
+#elif defined(BN_STATS_FINAL) || defined(BN_STATS_LOCAL) || defined(BN_GRAD_FINAL)
   const uint c = flat_invocation();
   if (c >= p.ch) return;
   const uint g = c / 4, k = c % 4;
-#if defined(BN_STATS_FINAL)
+#if defined(BN_STATS_FINAL) || defined(BN_STATS_LOCAL)
   float n = 0.0, m = 0.0, m2 = 0.0;
   for (uint i = 0; i < p.total_chunks; ++i) {  // Chan et al.: merge (n, m, m2) with the next chunk's
     float nb = part_a(i * groups + g)[k], mb = part_b(i * groups + g)[k], m2b = part_c(i * groups + g)[k];
@@ -124,6 +127,11 @@ void main() {
     m2 += m2b + delta * delta * (n * nb / nab);
     n = nab;
   }
+#if defined(BN_STATS_LOCAL)
+  out4[g][k] = n;
+  out4[groups + g][k] = m;
+  out4[2 * groups + g][k] = m2;
+#else
   float var = n > 0.0 ? m2 / n : 0.0;
   const uint at = p.stat_off + c;
   mean_[at] = m;
@@ -131,6 +139,7 @@ void main() {
   float unbiased = n > 1.0 ? m2 / (n - 1.0) : var;
   run_mean[at] = (1.0 - p.momentum) * run_mean[at] + p.momentum * m;
   run_var[at] = (1.0 - p.momentum) * run_var[at] + p.momentum * unbiased;
+#endif
 #else
   float db = 0.0, dg = 0.0;
   for (uint i = 0; i < p.total_chunks; ++i) {

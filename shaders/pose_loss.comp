@@ -2,6 +2,9 @@
 // Kendall's learned-uncertainty pose loss (SPP-Net eq. 1, as the PyTorch peer computes it) and its gradients, in
 // one workgroup: loss = e^{-s_t}·mean‖t_gt − t‖ + s_t + e^{-s_q}·mean‖q_gt − q/‖q‖‖ + s_q. The batch means are
 // reduced in a fixed order through shared memory, so a run is repeatable. CPU twin: net/reference/pose_loss.h.
+// A rank of a data-parallel run computes its share of a global batch's loss: the means divide by the global
+// batch (`total`), and only the rank with `constants` adds s_t + s_q and the 1 of their gradients, so the sums
+// over ranks of the loss values and of every gradient are the one-process values.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 256) in;
@@ -18,7 +21,7 @@ layout(std430, binding = 5) writeonly buffer DT { vec4 dt[]; };
 layout(std430, binding = 6) writeonly buffer DQ { vec4 dq[]; };
 layout(std430, binding = 7) buffer DS { float ds[]; };
 layout(std430, binding = 8) writeonly buffer Loss { float loss[]; };  // loss, t_term, q_term
-layout(push_constant) uniform Push { uint batch, s_off, ds_off; } p;
+layout(push_constant) uniform Push { uint batch, s_off, ds_off; float total; uint constants; } p;
 
 shared float sum_t[256];
 shared float sum_q[256];
@@ -36,7 +39,7 @@ float norm_grad(vec4 r, out vec4 g) {
 
 void main() {
   const uint lid = gl_LocalInvocationID.x;
-  const float wt = exp(-s[p.s_off]), wq = exp(-s[p.s_off + 1]), inv_b = 1.0 / float(p.batch);
+  const float wt = exp(-s[p.s_off]), wq = exp(-s[p.s_off + 1]), inv_b = 1.0 / p.total;
   float acc_t = 0.0, acc_q = 0.0;
   for (uint b = lid; b < p.batch; b += 256) {
     vec4 g;
@@ -62,10 +65,11 @@ void main() {
   }
   if (lid == 0) {
     float t_term = sum_t[0] * inv_b, q_term = sum_q[0] * inv_b;
-    loss[0] = wt * t_term + s[p.s_off] + wq * q_term + s[p.s_off + 1];
+    const float one = p.constants != 0u ? 1.0 : 0.0;
+    loss[0] = wt * t_term + wq * q_term + one * (s[p.s_off] + s[p.s_off + 1]);
     loss[1] = t_term;
     loss[2] = q_term;
-    ds[p.ds_off] = 1.0 - wt * t_term;
-    ds[p.ds_off + 1] = 1.0 - wq * q_term;
+    ds[p.ds_off] = one - wt * t_term;
+    ds[p.ds_off + 1] = one - wq * q_term;
   }
 }

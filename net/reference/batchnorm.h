@@ -72,6 +72,26 @@ void batchnorm_backward(size_t rows, size_t ch, const T* x, const T* weight, con
 
 }  // namespace detail
 
+// Per-channel moments of the rows, as a data-parallel rank exchanges them (shaders/batchnorm.comp,
+// BN_STATS_LOCAL): n = Σ w, mean = Σ w·x / n, m2 = Σ w (x − mean)² (weight null: every row counts once).
+template <class T>
+void batchnorm_moments(size_t rows, size_t ch, const T* x, const T* weight, double& n, std::vector<double>& mean,
+                       std::vector<double>& m2) {
+  n = 0;
+  mean.assign(ch, 0.0);
+  m2.assign(ch, 0.0);
+  for (size_t r = 0; r < rows; ++r) {
+    const double w = weight ? double(weight[r]) : 1.0;
+    n += w;
+    for (size_t c = 0; c < ch; ++c) mean[c] += w * double(x[r * ch + c]);
+  }
+  for (size_t c = 0; c < ch; ++c) mean[c] = n > 0 ? mean[c] / n : 0.0;
+  for (size_t r = 0; r < rows; ++r) {
+    const double w = weight ? double(weight[r]) : 1.0;
+    for (size_t c = 0; c < ch; ++c) m2[c] += w * (double(x[r * ch + c]) - mean[c]) * (double(x[r * ch + c]) - mean[c]);
+  }
+}
+
 // Training forward with the statistics of this batch: writes y (rows × ch), mean[ch] and invstd[ch] =
 // 1/sqrt(var + eps), var being the biased variance over all rows.
 template <class T>

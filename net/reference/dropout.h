@@ -24,15 +24,18 @@ inline bool dropout_keep(uint32_t seed, uint32_t step, uint32_t index, float p) 
   return u >= p;
 }
 
-// Inverted dropout: kept units are scaled by 1/(1 − p) so inference needs no rescaling.
+// Inverted dropout: kept units are scaled by 1/(1 − p) so inference needs no rescaling. Element i takes mask
+// index offset + i (a data-parallel rank's slice of the global batch starts at its offset).
 template <class T>
-void dropout_forward(size_t n, const T* x, uint32_t seed, uint32_t step, float p, T* y) {
-  for (size_t i = 0; i < n; ++i) y[i] = dropout_keep(seed, step, uint32_t(i), p) ? x[i] / (T(1) - T(p)) : T(0);
+void dropout_forward(size_t n, const T* x, uint32_t seed, uint32_t step, float p, T* y, uint32_t offset = 0) {
+  for (size_t i = 0; i < n; ++i)
+    y[i] = dropout_keep(seed, step, offset + uint32_t(i), p) ? x[i] / (T(1) - T(p)) : T(0);
 }
 
 template <class T>
-void dropout_backward(size_t n, const T* dy, uint32_t seed, uint32_t step, float p, T* dx) {
-  for (size_t i = 0; i < n; ++i) dx[i] = dropout_keep(seed, step, uint32_t(i), p) ? dy[i] / (T(1) - T(p)) : T(0);
+void dropout_backward(size_t n, const T* dy, uint32_t seed, uint32_t step, float p, T* dx, uint32_t offset = 0) {
+  for (size_t i = 0; i < n; ++i)
+    dx[i] = dropout_keep(seed, step, offset + uint32_t(i), p) ? dy[i] / (T(1) - T(p)) : T(0);
 }
 
 }  // namespace sppnet::net::reference

@@ -33,11 +33,13 @@ inline double pose_norm(int n, const double* r, PoseNorm norm, double* g) {
 
 // t: batch × 3, q: batch × 4 (unnormalised network output), t_gt, q_gt likewise (q_gt unit). Writes the gradients
 // of `loss` w.r.t. t, q (through the normalisation), s_t and s_q; any gradient pointer may be null to skip it.
-// Arithmetic is in double whatever T is.
+// Arithmetic is in double whatever T is. A data-parallel rank's share of a global batch: `total` views in all
+// (0: this batch), and the constant terms only where `constants` (see net/pose_loss.h, LossShare).
 template <class T>
 PoseLoss pose_loss(size_t batch, const T* t, const T* q, const T* t_gt, const T* q_gt, T s_t, T s_q, PoseNorm norm,
-                   T* dt, T* dq, T* ds_t, T* ds_q) {
-  const double wt = std::exp(-double(s_t)), wq = std::exp(-double(s_q)), inv_b = 1.0 / double(batch);
+                   T* dt, T* dq, T* ds_t, T* ds_q, size_t total = 0, bool constants = true) {
+  const double wt = std::exp(-double(s_t)), wq = std::exp(-double(s_q)),
+               inv_b = 1.0 / double(total ? total : batch), one = constants ? 1.0 : 0.0;
   PoseLoss out;
   for (size_t b = 0; b < batch; ++b) {
     double r[4], g[4];
@@ -63,9 +65,9 @@ PoseLoss pose_loss(size_t batch, const T* t, const T* q, const T* t_gt, const T*
   }
   out.t_term *= inv_b;
   out.q_term *= inv_b;
-  out.loss = wt * out.t_term + double(s_t) + wq * out.q_term + double(s_q);
-  if (ds_t) *ds_t = T(1.0 - wt * out.t_term);
-  if (ds_q) *ds_q = T(1.0 - wq * out.q_term);
+  out.loss = wt * out.t_term + wq * out.q_term + one * (double(s_t) + double(s_q));
+  if (ds_t) *ds_t = T(one - wt * out.t_term);
+  if (ds_q) *ds_q = T(one - wq * out.q_term);
   return out;
 }
 

@@ -1,6 +1,7 @@
 // shaders/relu_backward.comp, dropout.comp and adam.comp against their CPU twins in net/reference/.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "net/elementwise.h"
@@ -68,6 +69,37 @@ TEST_F(Elementwise, DropoutMaskIsBitExactAndAdvancesWithTheStep) {
     EXPECT_NEAR(double(kept) / n, 1.0 - p, 0.05);
   }
   EXPECT_THROW(ops.dropout(rec, n, X, Y, state, seed, 1.0f), std::invalid_argument);
+}
+
+// A data-parallel rank holds a slice of the global batch: with its offset, its mask is that slice of the global
+// mask, on the device and in the twin.
+TEST_F(Elementwise, DropoutWithAnOffsetIsTheSliceOfTheWholeMask) {
+  const uint32_t n = 1031, slice = 300, offset = 517, seed = 99, step = 4;
+  const float p = 0.3f;
+  auto x = random_vector<float>(n, 8, 0.5f, 2.0f);
+  std::vector<float> whole(n), part(slice);
+  net::reference::dropout_forward<float>(n, x.data(), seed, step, p, whole.data());
+  net::reference::dropout_forward<float>(slice, x.data() + offset, seed, step, p, part.data(), offset);
+  EXPECT_TRUE(std::equal(part.begin(), part.end(), whole.begin() + offset));
+  std::vector<float> x_slice(x.begin() + offset, x.begin() + offset + slice);
+  rt::Buffer X = device_copy(ctx, x_slice, "x"), Y(ctx, slice * 4, "y"), state(ctx, sizeof(net::StepState), "state");
+  net::StepState s;
+  s.step = step;
+  state.upload(&s, sizeof s);
+  net::Elementwise ops(ctx);
+  rt::Recording rec(ctx);
+  ops.dropout(rec, slice, X, Y, state, seed, p, offset);
+  rec.run();
+  const auto got = host_copy(Y, slice);
+  size_t differing = 0;
+  for (uint32_t i = 0; i < slice; ++i) {
+    ASSERT_EQ(got[i] == 0.f, part[i] == 0.f) << "mask differs at " << i;
+    EXPECT_NEAR(got[i], part[i], 1e-6f * std::fabs(part[i]));
+  }
+  // Without the offset the slice would draw another mask.
+  for (uint32_t i = 0; i < slice; ++i)
+    differing += net::reference::dropout_keep(seed, step, i, p) != net::reference::dropout_keep(seed, step, offset + i, p);
+  EXPECT_GT(differing, slice / 10);
 }
 
 TEST_F(Elementwise, AdamFollowsTwinOverSeveralSteps) {

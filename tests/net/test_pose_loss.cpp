@@ -14,7 +14,7 @@ namespace {
 
 using PoseLossKernels = VulkanTest;
 
-void check(rt::Context& ctx, uint32_t batch, net::LossNorm norm, uint32_t seed) {
+void check(rt::Context& ctx, uint32_t batch, net::LossNorm norm, uint32_t seed, net::LossShare share = {}) {
   auto t = random_vector<float>(batch * 4, seed, -5.f, 5.f), q = random_vector<float>(batch * 4, seed + 1),
        t_gt = random_vector<float>(batch * 4, seed + 2, -5.f, 5.f), q_gt = random_vector<float>(batch * 4, seed + 3);
   for (uint32_t b = 0; b < batch; ++b) {
@@ -32,7 +32,7 @@ void check(rt::Context& ctx, uint32_t batch, net::LossNorm norm, uint32_t seed) 
   auto want = net::reference::pose_loss<double>(
       batch, t3.data(), qd.data(), tg3.data(), qgd.data(), s_t, s_q,
       norm == net::LossNorm::L1 ? net::reference::PoseNorm::L1 : net::reference::PoseNorm::L2, dt.data(), dq.data(),
-      &ds_t, &ds_q);
+      &ds_t, &ds_q, share.global_batch, share.adds_constants);
 
   auto up = [&](const std::vector<float>& v, const char* name) {
     rt::Buffer b(ctx, v.size() * 4, name);
@@ -44,7 +44,7 @@ void check(rt::Context& ctx, uint32_t batch, net::LossNorm norm, uint32_t seed) 
              DS = up({7.f, 7.f, 7.f, 7.f}, "ds"), L(ctx, 12, "loss");
   net::PoseLossKernel kernel(ctx);
   rt::Recording rec(ctx);
-  kernel.record(rec, batch, {&T, &Q, &TG, &QG, &S, &DT, &DQ, &DS, &L, 2, 1}, norm);
+  kernel.record(rec, batch, {&T, &Q, &TG, &QG, &S, &DT, &DQ, &DS, &L, 2, 1}, norm, share);
   rec.run();
   std::vector<float> loss(3), gdt(batch * 4), gdq(batch * 4), gds(4);
   L.download(std::span<float>(loss));
@@ -73,6 +73,17 @@ TEST_F(PoseLossKernels, MatchesTwinWithL2) {
 }
 
 TEST_F(PoseLossKernels, MatchesTwinWithL1) { check(ctx, 300, net::LossNorm::L1, 3); }
+
+// A data-parallel rank's share: normalised by the global batch, with and without the constant terms.
+TEST_F(PoseLossKernels, MatchesTwinAsAShareOfAGlobalBatch) {
+  check(ctx, 120, net::LossNorm::L2, 4, {300, false});
+  check(ctx, 180, net::LossNorm::L2, 5, {300, true});
+  net::PoseLossKernel kernel(ctx);
+  rt::Buffer b(ctx, 64, "b");
+  rt::Recording rec(ctx);
+  EXPECT_THROW(kernel.record(rec, 8, {&b, &b, &b, &b, &b, &b, &b, &b, &b, 0, 0}, net::LossNorm::L2, {4, true}),
+               std::invalid_argument);
+}
 
 }  // namespace
 }  // namespace sppnet::test

@@ -63,6 +63,29 @@ void check_gradients(PoseNorm norm, uint32_t seed) {
   expect_gradient_near(ds, numeric_gradient(s, objective), "ds");
 }
 
+// The shares of a global batch (data-parallel ranks) add up to its loss and gradients; only one adds constants.
+TEST(ReferencePoseLoss, SharesOfABatchAddUpToIt) {
+  const size_t batch = 9, first = 4;
+  auto t = random_vector<double>(batch * 3, 61), q = random_vector<double>(batch * 4, 62),
+       tg = random_vector<double>(batch * 3, 63), qg = random_vector<double>(batch * 4, 64);
+  std::vector<double> dt(batch * 3), dq(batch * 4), part_dt(batch * 3), part_dq(batch * 4);
+  double ds_t = 0, ds_q = 0, a_t = 0, a_q = 0, b_t = 0, b_q = 0;
+  const auto whole = ref::pose_loss<double>(batch, t.data(), q.data(), tg.data(), qg.data(), 0.2, -2.0, PoseNorm::L2,
+                                            dt.data(), dq.data(), &ds_t, &ds_q);
+  const auto a = ref::pose_loss<double>(first, t.data(), q.data(), tg.data(), qg.data(), 0.2, -2.0, PoseNorm::L2,
+                                        part_dt.data(), part_dq.data(), &a_t, &a_q, batch, true);
+  const auto b = ref::pose_loss<double>(batch - first, t.data() + first * 3, q.data() + first * 4, tg.data() + first * 3,
+                                        qg.data() + first * 4, 0.2, -2.0, PoseNorm::L2, part_dt.data() + first * 3,
+                                        part_dq.data() + first * 4, &b_t, &b_q, batch, false);
+  EXPECT_NEAR(a.loss + b.loss, whole.loss, 1e-12);
+  EXPECT_NEAR(a.t_term + b.t_term, whole.t_term, 1e-12);
+  EXPECT_NEAR(a.q_term + b.q_term, whole.q_term, 1e-12);
+  EXPECT_NEAR(a_t + b_t, ds_t, 1e-12);
+  EXPECT_NEAR(a_q + b_q, ds_q, 1e-12);
+  for (size_t i = 0; i < dt.size(); ++i) EXPECT_NEAR(part_dt[i], dt[i], 1e-15);
+  for (size_t i = 0; i < dq.size(); ++i) EXPECT_NEAR(part_dq[i], dq[i], 1e-15);
+}
+
 TEST(ReferencePoseLoss, GradientsMatchFiniteDifferencesL2) { check_gradients(PoseNorm::L2, 41); }
 TEST(ReferencePoseLoss, GradientsMatchFiniteDifferencesL1) { check_gradients(PoseNorm::L1, 51); }
 
