@@ -2,12 +2,17 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "apps/bad_input.h"
+#include "net/distributed/communicator.h"
 #include "synth/format_error.h"
+#include "synth/synthesis/synthesis_shard.h"
 #include "synth/synthesis/synthetic_store.h"
 #include "synth/workspace.h"
 
@@ -25,16 +30,90 @@ void progress_bar(uint64_t done, uint64_t total) {
   std::fflush(stdout);
 }
 
+// "I/N" → (I, N), refused unless 0 <= I < N.
+std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
+  unsigned i = 0, n = 0;
+  char end = 0;
+  if (std::sscanf(text.c_str(), "%u/%u%c", &i, &n, &end) != 2 || n == 0 || i >= n)
+    throw std::invalid_argument("synth: expected --shard I/N with 0 <= I < N, found '" + text + "'");
+  return {i, n};
+}
+
+void print_summary(const synth::SynthesisSummary& s, const std::string& path) {
+  const double per_view = s.kept ? double(s.projected + s.outliers + s.homography) / double(s.kept) : 0.0;
+  std::printf("candidates: %llu\nremoved as repeats: %llu\nremoved near the cloud: %llu\nremoved inside a "
+              "structure: %llu\nremoved for spread: %llu\nsynthetic views: %llu\nkeypoints per view: %.1f "
+              "(projected %.1f, outliers %.1f, homography %.1f)\noccluded points: %llu\ntime: %.1f s (%.0f "
+              "candidates/s)\nwritten: %s\n",
+              (unsigned long long)s.candidates, (unsigned long long)s.removed_duplicate,
+              (unsigned long long)s.removed_near_cloud, (unsigned long long)s.removed_inside,
+              (unsigned long long)s.removed_spread, (unsigned long long)s.kept, per_view,
+              s.kept ? double(s.projected) / s.kept : 0.0, s.kept ? double(s.outliers) / s.kept : 0.0,
+              s.kept ? double(s.homography) / s.kept : 0.0, (unsigned long long)s.occluded, s.seconds,
+              s.seconds > 0 ? double(s.candidates) / s.seconds : 0.0, path.c_str());
+}
+
+// The workspace's shard files (synthesis_shard_file names): those of `count` shards, or every one when 0.
+std::vector<fs::path> shard_files(const std::string& workspace, uint32_t count) {
+  std::vector<fs::path> files;
+  if (count) {
+    for (uint32_t i = 0; i < count; ++i) files.push_back(fs::path(workspace) / synth::synthesis_shard_file(i, count));
+    return files;
+  }
+  for (const fs::directory_entry& e : fs::directory_iterator(workspace)) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("synth-shard-") && name.ends_with(".views")) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// Merges the shard files (of `count` shards, or all there are) into synth.views and the summary into scene.json,
+// then removes the shard files.
+synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Workspace& ws, bool quiet,
+                                     uint32_t count = 0) {
+  std::vector<synth::SynthesisShard> shards;
+  const std::vector<fs::path> files = shard_files(workspace, count);
+  for (const fs::path& f : files) shards.push_back(synth::read_synthesis_shard(f.string(), ws.map));
+  synth::SynthesisSummary s;
+  const auto views = synth::merge_synthesis_shards(std::move(shards), workspace, &s);
+  const std::string path = (fs::path(workspace) / synth::kSynthViewsFile).string();
+  synth::write_synthetic_views(path, ws.map, views);
+  ws.scene.synthesis = s.json();
+  synth::write_scene_info(workspace, ws);
+  for (const fs::path& f : files) fs::remove(f);
+  if (!quiet) {
+    std::printf("merged %zu shards\n", files.size());
+    print_summary(s, path);
+  }
+  return s;
+}
+
 }  // namespace
 
 synth::SynthesisSummary run_synth(SynthRequest r) {
+  net::distributed::Communicator& ranks = net::distributed::world();
+  if (r.merge) {
+    if (!r.shard.empty()) throw std::invalid_argument("synth: --merge and --shard exclude each other");
+    synth::Workspace ws = synth::read_workspace(r.workspace);
+    return merge_shards(r.workspace, ws, r.quiet);
+  }
+  // Under mpirun every rank makes its shard; rank 0 merges them and alone prints.
+  const bool ranked = r.shard.empty() && ranks.size() > 1;
+  const auto [shard, shards] = ranked ? std::pair<uint32_t, uint32_t>(uint32_t(ranks.rank()), uint32_t(ranks.size()))
+                               : r.shard.empty() ? std::pair<uint32_t, uint32_t>(0, 1)
+                                                 : parse_shard(r.shard);
+  if (ranked && ranks.rank() != 0) r.quiet = true;
   synth::Workspace ws = synth::read_workspace(r.workspace);
   synth::SynthesisOptions& o = r.options;
   o.augmentation.outdoor = ws.scene.kind == synth::SceneKind::outdoor;
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : (o.augmentation.outdoor ? 2.5 : 0.25);
   o.metres_per_unit = ws.scene.metres_per_unit;
+  o.shard = shard, o.shards = shards;
   synth::check_synthesis_input(ws.map);
-  const std::string path = (fs::path(r.workspace) / synth::kSynthViewsFile).string();
+  const std::string path =
+      (fs::path(r.workspace) / (shards > 1 ? synth::synthesis_shard_file(shard, shards) : synth::kSynthViewsFile))
+          .string();
   if (!r.quiet) {
     std::printf("synthesising from %zu training views and %zu map points: %u candidates per pose, %s ranges "
                 "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s\n",
@@ -42,6 +121,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                 o.augmentation.outdoor ? "outdoor" : "indoor", o.augmentation.shift_m, o.augmentation.turn_deg,
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
                 o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off");
+    if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     std::fflush(stdout);
   }
   const bool tty = !r.quiet && ::isatty(STDOUT_FILENO) != 0;
@@ -50,22 +130,20 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
     if (tty) progress_bar(done, total);
   });
   if (tty) std::printf("\r\033[K");
+  if (shards > 1) {
+    synth::write_synthesis_shard(path, ws.map, {shard, shards, o.seed, s, views});
+    if (!r.quiet) std::printf("shard %u/%u: %llu synthetic views of %llu candidates\nwritten: %s\n", shard, shards,
+                              (unsigned long long)s.kept, (unsigned long long)s.candidates, path.c_str());
+    if (!ranked) return s;
+    ranks.barrier();  // every shard written
+    if (ranks.rank() == 0) s = merge_shards(r.workspace, ws, r.quiet, shards);
+    ranks.barrier();  // synth.views written before any rank reports success
+    return s;
+  }
   synth::write_synthetic_views(path, ws.map, views);
   ws.scene.synthesis = s.json();
   synth::write_scene_info(r.workspace, ws);
-  if (!r.quiet) {
-    const double per_view = s.kept ? double(s.projected + s.outliers + s.homography) / double(s.kept) : 0.0;
-    std::printf("candidates: %llu\nremoved as repeats: %llu\nremoved near the cloud: %llu\nremoved inside a "
-                "structure: %llu\nremoved for spread: %llu\nsynthetic views: %llu\nkeypoints per view: %.1f "
-                "(projected %.1f, outliers %.1f, homography %.1f)\noccluded points: %llu\ntime: %.1f s (%.0f "
-                "candidates/s)\nwritten: %s\n",
-                (unsigned long long)s.candidates, (unsigned long long)s.removed_duplicate,
-                (unsigned long long)s.removed_near_cloud, (unsigned long long)s.removed_inside,
-                (unsigned long long)s.removed_spread, (unsigned long long)s.kept, per_view,
-                s.kept ? double(s.projected) / s.kept : 0.0, s.kept ? double(s.outliers) / s.kept : 0.0,
-                s.kept ? double(s.homography) / s.kept : 0.0, (unsigned long long)s.occluded, s.seconds,
-                s.seconds > 0 ? double(s.candidates) / s.seconds : 0.0, path.c_str());
-  }
+  if (!r.quiet) print_summary(s, path);
   return s;
 }
 
@@ -86,6 +164,10 @@ void add_synth_command(CLI::App& app) {
                 "no random or homography outliers (the paper's Net′°)");
   cmd->add_option("--seed", o.seed, "seed of every random choice")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--shard", r->shard,
+                  "I/N: make only shard I of N into WS/synth-shard-I-of-N.views (then --merge); under mpirun "
+                  "each rank makes its own and rank 0 merges");
+  cmd->add_flag("--merge", r->merge, "merge the workspace's shard files into synth.views");
   cmd->callback(as_bad_input<synth::FormatError>([r] { run_synth(*r); }));
 }
 

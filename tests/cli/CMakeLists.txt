@@ -93,3 +93,10 @@ add_dependencies(test_cli_import_held_out sppnet)
 sppnet_gtest(test_cli_demo test_cli_demo.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 900)
 target_compile_definitions(test_cli_demo PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_demo sppnet)
+
+# Sharded synthesis: shards and a merge, and mpirun ranks (skipped without MPI), give one process's synth.views.
+sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_shards PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>"
+  SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
+add_dependencies(test_cli_shards sppnet)

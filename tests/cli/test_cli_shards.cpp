@@ -1,0 +1,85 @@
+// Sharded synthesis as a user runs it: `synth --shard I/N` twice and `synth --merge` write the very synth.views of
+// one `synth` run, and so does `mpirun -np 2 sppnet synth` (skipped, saying why, where MPI was not built or mpirun
+// is missing). Bad shards are bad input.
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+
+#include "../synth/temp_dir.h"
+#include "apps/mpi_launch.h"
+#include "cli_workspace.h"
+#include "run_sppnet.h"
+#include "tiny_dataset.h"
+
+namespace sppnet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+class CliShards : public ::testing::Test {
+ protected:
+  TempDir dir;
+  TinyDataset data{dir.path()};
+  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
+  std::string views(const std::string& ws) const { return bytes_of(dir.file(ws + "/synth.views")); }
+  static constexpr const char* kSynth = " --per-pose 40 --seed 4 --threads 1";
+  void SetUp() override {
+    data.write_colmap_text(dir.file("model"));
+    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws") + " --threads 2");
+    ASSERT_EQ(r.status, 0) << r.output;
+    fs::copy(dir.file("ws"), dir.file("sharded"), fs::copy_options::recursive);
+    const RunResult one = sppnet("synth " + q("ws") + kSynth);
+    ASSERT_EQ(one.status, 0) << one.output;
+    ASSERT_GT(views("ws").size(), 100u);
+  }
+};
+
+TEST_F(CliShards, ShardsAndAMergeWriteTheOneProcessViews) {
+  for (const char* shard : {"1/2", "0/2"}) {
+    const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --shard " + shard);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("written: " + dir.file(std::string("sharded/synth-shard-") + shard[0] + "-of-2.views")),
+              std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.file("sharded/synth.views")));
+  const RunResult m = sppnet("synth " + q("sharded") + " --merge");
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_NE(m.output.find("merged 2 shards"), std::string::npos) << m.output;
+  EXPECT_EQ(views("sharded"), views("ws"));
+  EXPECT_FALSE(fs::exists(dir.file("sharded/synth-shard-0-of-2.views")));
+}
+
+TEST_F(CliShards, AMissingShardOrABadOneIsBadInput) {
+  ASSERT_EQ(sppnet("synth " + q("sharded") + kSynth + " --shard 0/3").status, 0);
+  expect_bad_input(sppnet("synth " + q("sharded") + " --merge"), dir.file("sharded") + ": expected all 3 shards");
+  expect_bad_input(sppnet("synth " + q("sharded") + " --shard 2/2"), "synth: expected --shard I/N with 0 <= I < N");
+  expect_bad_input(sppnet("synth " + q("sharded") + " --shard x"), "synth: expected --shard I/N");
+}
+
+TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {
+  if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
+  if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
+  const std::string cmd = apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " synth " + q("sharded") +
+                          kSynth + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_TRUE(p);
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+  r.status = WEXITSTATUS(pclose(p));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("one per MPI rank"), std::string::npos) << r.output;
+  EXPECT_EQ(count(r.output, "merged 2 shards"), 1u) << "rank 0 alone merges and reports:\n" << r.output;
+  EXPECT_EQ(views("sharded"), views("ws"));
+}
+
+}  // namespace
+}  // namespace sppnet::test
