@@ -8,6 +8,7 @@
 #include "runtime/error.h"
 #include "runtime/kernel.h"
 #include "runtime/recording.h"
+#include "runtime/recording_chain.h"
 #include "runtime/shaders.h"
 #include "tests/support/random.h"
 #include "tests/support/vulkan_test.h"
@@ -127,6 +128,35 @@ TEST_F(Runtime, RecordingReplaysAndBarriersOrderDispatches) {
     EXPECT_GE(t[0].ms, 0.0);
   }
   EXPECT_THROW(rec.barrier(), std::logic_error);  // finished recordings are immutable
+}
+
+// A chain's host step sees the device writes before its cut, and the recording after it sees the host's writes.
+TEST_F(Runtime, RecordingChainRunsHostStepsBetweenItsRecordings) {
+  const uint32_t n = 128;
+  auto x = random_vector<float>(n, 5);
+  rt::Buffer X(ctx, n * 4, "x"), Y(ctx, n * 4, "y");
+  X.upload(std::span<const float>(x));
+  rt::Kernel k(ctx, add_kernel());
+  rt::RecordingChain chain(ctx);
+  chain.current().fill(Y, 0);
+  chain.current().dispatch(k, {&X, &Y}, AddPush{n, 1.0f}, {n / 64, 1, 1}, "first");
+  int steps = 0;
+  chain.cut([&] {  // y = x on the device; the host doubles it
+    std::vector<float> y(n);
+    Y.download(std::span<float>(y));
+    for (float& v : y) v *= 2;
+    Y.upload(std::span<const float>(y));
+    ++steps;
+  });
+  chain.current().dispatch(k, {&X, &Y}, AddPush{n, 1.0f}, {n / 64, 1, 1}, "second");
+  for (int run = 0; run < 2; ++run) chain.run();
+  std::vector<float> out(n);
+  Y.download(std::span<float>(out));
+  for (uint32_t i = 0; i < n; ++i) ASSERT_FLOAT_EQ(out[i], 3.0f * x[i]) << i;
+  EXPECT_EQ(steps, 2);
+  EXPECT_EQ(chain.cuts(), 1u);
+  EXPECT_EQ(chain.dispatch_count(), 2u);
+  if (ctx.profiling()) EXPECT_EQ(chain.timings().size(), 2u);
 }
 
 TEST_F(Runtime, PartialFillLeavesTheRestAlone) {
