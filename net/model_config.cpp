@@ -6,7 +6,7 @@
 namespace sppnet::net {
 namespace {
 
-constexpr int kBranchWidths[3][4] = {{128, 256, 256, 512}, {128, 128, 128, 128}, {128, 64, 64, 32}};
+constexpr int kBranchWidths[3][kConvsPerBranch] = {{128, 256, 256, 512}, {128, 128, 128, 128}, {128, 64, 64, 32}};
 constexpr int kHead = 40;
 
 int channels(int c, double parameter_multiplier) {
@@ -43,7 +43,7 @@ std::vector<BranchShape> model_branches(const ModelConfig& c) {
   for (int b = 0; b < 3; ++b) {
     if (c.pooling == Pooling::Single && b != 0) continue;
     if (c.pooling == Pooling::Multi && b != 2) continue;
-    out.push_back({b, b, channels(kBranchWidths[b][3], c.parameter_multiplier)});
+    out.push_back({b, b, channels(kBranchWidths[b][kConvsPerBranch - 1], c.parameter_multiplier)});
   }
   return out;
 }
@@ -59,7 +59,7 @@ std::vector<LayerShape> model_layers(const ModelConfig& c) {
   std::vector<LayerShape> out;
   for (const BranchShape& b : model_branches(c)) {
     int in = kInputChannels;
-    for (int d = 0; d < 4; ++d) {
+    for (int d = 0; d < kConvsPerBranch; ++d) {
       int o = channels(kBranchWidths[b.index][d], c.parameter_multiplier);
       out.push_back({"conv" + std::to_string(b.index) + "/" + std::to_string(d + 1), in, o, true, true, b.index});
       in = o;

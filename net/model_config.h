@@ -18,6 +18,7 @@ Pooling parse_pooling(const std::string& name);  // "spp" | "single" | "multi"; 
 const char* pooling_name(Pooling p);
 
 constexpr int kInputChannels = 133;  // 128-D descriptor + in-cell position (2) + sin θ, cos θ + log(1+s)
+constexpr int kConvsPerBranch = 4;   // 1×1 convolutions of each branch, before its pyramid level is pooled
 
 struct ModelConfig {
   int grid = 16;          // G: 16 indoor, 32 outdoor
@@ -46,6 +47,7 @@ struct BranchShape {
 };
 
 std::vector<BranchShape> model_branches(const ModelConfig& c);
+// The convolutions branch by branch (model_branches() order, kConvsPerBranch each), then fc6 … pose_q.
 std::vector<LayerShape> model_layers(const ModelConfig& c);
 int pooled_features(const ModelConfig& c);
 // Weights, biases, BatchNorm γ/β and the two loss log-variances: 3,055,569 for the paper's network.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 namespace sppnet::net {
 
@@ -28,6 +29,7 @@ ParameterLayout::ParameterLayout(const ModelConfig& c) {
     }
     layers.push_back(p);
   }
+  branches = model_branches(c);
   log_vars = take(2);
   floats = at;
   stat_floats = stat;
@@ -37,6 +39,19 @@ const LayerParams& ParameterLayout::layer(const std::string& name) const {
   for (const LayerParams& l : layers)
     if (l.shape.name == name) return l;
   throw std::out_of_range("no layer named '" + name + "'");
+}
+
+const LayerParams& ParameterLayout::conv_layer(size_t branch, uint32_t depth) const {
+  if (branch >= branches.size() || depth >= uint32_t(kConvsPerBranch))
+    throw std::out_of_range("no convolution " + std::to_string(depth) + " of branch " + std::to_string(branch));
+  return layers[branch * kConvsPerBranch + depth];  // model_layers(): the convolutions branch by branch
+}
+
+uint32_t ParameterLayout::feature_column(size_t branch) const {
+  if (branch >= branches.size()) throw std::out_of_range("no branch " + std::to_string(branch));
+  uint32_t column = 0;
+  for (size_t k = 0; k < branch; ++k) column += (1u << (2 * branches[k].level)) * uint32_t(branches[k].channels);
+  return column;
 }
 
 std::vector<float> initial_parameters(const ParameterLayout& layout, uint64_t seed) {

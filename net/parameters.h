@@ -22,13 +22,20 @@ struct LayerParams {
 };
 
 struct ParameterLayout {
-  std::vector<LayerParams> layers;  // in model_layers() order
+  std::vector<LayerParams> layers;    // in model_layers() order
+  std::vector<BranchShape> branches;  // in model_branches() order
   uint32_t log_vars = 0;            // s_T, s_q
   uint32_t floats = 0;              // size of the flat buffer, padding included
   uint32_t stat_floats = 0;         // size of each batch-norm statistics buffer
 
   explicit ParameterLayout(const ModelConfig& c);
   const LayerParams& layer(const std::string& name) const;  // throws std::out_of_range
+  // Convolution `depth` (0 … kConvsPerBranch − 1, named "conv<index>/<depth + 1>") of branches[branch]: `branch`
+  // counts the model's branches, it is not BranchShape::index (a single-level model has only branch 0). Throws
+  // std::out_of_range.
+  const LayerParams& conv_layer(size_t branch, uint32_t depth) const;
+  // The first column of branches[branch]'s pooled level among the pooled features (fc6's input).
+  uint32_t feature_column(size_t branch) const;
 };
 
 // PyTorch's default initialisation, from `seed`: Linear W, b ~ U(−1/√in, 1/√in); γ = 1, β = 0; s_T = 0, s_q = −3

@@ -1,5 +1,5 @@
 sppnet_gtest(test_gemm test_gemm.cpp LIBS sppnet_net)
-sppnet_gtest(test_model_config test_model_config.cpp LIBS sppnet_net)
+sppnet_gtest(test_model_config test_model_config.cpp test_parameter_layout.cpp LIBS sppnet_net)
 # The CPU twins (net/reference/): no Vulkan involved, but the same helper keeps every test binary alike.
 sppnet_gtest(test_reference
   test_reference_relu.cpp test_reference_batchnorm.cpp test_reference_spp_pool.cpp test_reference_dropout.cpp

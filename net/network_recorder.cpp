@@ -1,0 +1,247 @@
+#include "net/network_recorder.h"
+
+#include <string>
+#include <vector>
+
+#include "net/reference/dropout.h"
+
+namespace sppnet::net {
+namespace {
+
+uint32_t layer_seed(uint64_t seed, uint32_t layer) {
+  return reference::hash32(uint32_t(seed) ^ reference::hash32(uint32_t(seed >> 32) + layer));
+}
+
+}  // namespace
+
+NetworkRecorder::NetworkRecorder(rt::Context& ctx, const NetworkOptions& options, const ParameterLayout& layout,
+                                 const NetworkBuffers& buffers)
+    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), loss_(ctx) {}
+
+void NetworkRecorder::record(rt::Recording& rec, NetworkPass pass) {
+  switch (pass) {
+    case NetworkPass::TrainLoss: record_forward(rec, true); break;
+    case NetworkPass::TrainGradients:
+      record_forward(rec, true);
+      record_backward(rec);
+      break;
+    case NetworkPass::TrainStep:
+      record_forward(rec, true);
+      record_backward(rec);
+      // (data-parallel training: the gradients are summed over the processes here)
+      record_update(rec);
+      break;
+    case NetworkPass::Infer: record_forward(rec, false); break;
+    case NetworkPass::InferWithContributions:
+      record_forward(rec, false);
+      record_contributions(rec);
+      break;
+  }
+}
+
+float NetworkRecorder::bn_total() const {
+  return float(uint64_t(opt_.batch) * uint32_t(opt_.config.grid * opt_.config.grid));
+}
+
+SppLevelShape NetworkRecorder::level_shape(const PartBuffers& p, size_t branch) const {
+  const LayerParams& last = layout_.conv_layer(branch, kConvsPerBranch - 1);
+  return {.batch = p.views,
+          .grid = uint32_t(opt_.config.grid),
+          .ch = uint32_t(last.shape.out),
+          .ld = last.ld_out,
+          .level = uint32_t(layout_.branches[branch].level),
+          .y_ld = layout_.layer("fc6").ld_in,
+          .y_off = layout_.feature_column(branch),
+          .view_base = p.first_view,
+          .map_rows = p.rows};
+}
+
+void NetworkRecorder::record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x,
+                                            const rt::Buffer& y, uint32_t rows, bool relu, bool affine) {
+  const rt::Buffer& params = buf_.parameters.params;
+  GemmDims d;
+  d.m = rows, d.n = uint32_t(l.shape.out), d.k = uint32_t(l.shape.in);
+  d.lda = l.ld_in, d.ldb = l.ld_in, d.ldc = l.ld_out;
+  d.b_off = l.weight, d.bias_off = l.bias;
+  d.scale_off = l.stat, d.shift_off = layout_.stat_floats + l.stat;
+  gemm_.record(rec, GemmOp::NT, d, x, params, y, &params, {true, false, relu, affine}, l.shape.name + " fwd",
+               affine ? &buf_.batch_norm.inference_affine : nullptr);
+}
+
+void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy,
+                                             const rt::Buffer& x, uint32_t rows, const rt::Buffer* dx,
+                                             bool accumulate_dx, bool accumulate_dw) {
+  const rt::Buffer &params = buf_.parameters.params, &grads = buf_.parameters.grads;
+  const uint32_t in = uint32_t(l.shape.in), out = uint32_t(l.shape.out);
+  GemmDims dw;  // dW (out × in) = dyᵀ · x
+  dw.m = out, dw.n = in, dw.k = rows;
+  dw.lda = l.ld_out, dw.ldb = l.ld_in, dw.ldc = l.ld_in, dw.c_off = l.weight;
+  gemm_.record(rec, GemmOp::TN, dw, dy, x, grads, nullptr, {false, accumulate_dw, false}, l.shape.name + " dW");
+  GemmDims db;  // db (1 × out) = 1ᵀ · dy
+  db.m = 1, db.n = out, db.k = rows;
+  db.lda = 4, db.ldb = l.ld_out, db.ldc = l.ld_out, db.c_off = l.bias;
+  gemm_.record(rec, GemmOp::TN, db, buf_.ones, dy, grads, nullptr, {false, accumulate_dw, false},
+               l.shape.name + " db");
+  if (dx) {
+    GemmDims dd;  // dx (rows × in) = dy · W
+    dd.m = rows, dd.n = in, dd.k = out;
+    dd.lda = l.ld_out, dd.ldb = l.ld_in, dd.ldc = l.ld_in, dd.b_off = l.weight;
+    gemm_.record(rec, GemmOp::NN, dd, dy, params, *dx, nullptr, {false, accumulate_dx, false}, l.shape.name + " dx");
+  }
+}
+
+void NetworkRecorder::record_dropout(rt::Recording& rec, int layer, const rt::Buffer& x, const rt::Buffer& y) {
+  const LayerParams& l = layout_.layer("fc" + std::to_string(layer));
+  ew_.dropout(rec, opt_.batch * l.ld_out, x, y, buf_.step_state, layer_seed(opt_.seed, uint32_t(layer)),
+              opt_.dropout);
+}
+
+void NetworkRecorder::record_conv_forward(rt::Recording& rec, size_t branch, uint32_t depth, bool train, bool fused) {
+  const LayerParams& l = layout_.conv_layer(branch, depth);
+  if (fused) {  // linear → ReLU → batch norm in one pass, straight into the batch-norm output
+    for (const PartBuffers& p : buf_.parts)
+      record_linear_forward(rec, l, p.conv_input(branch, depth), p.conv(branch, depth).bn_out, p.rows, true, true);
+    rec.barrier();
+    return;
+  }
+  for (const PartBuffers& p : buf_.parts)
+    record_linear_forward(rec, l, p.conv_input(branch, depth), p.conv(branch, depth).relu_out, p.rows, true);
+  rec.barrier();
+  std::vector<BatchNormPart> bn_parts;
+  for (const PartBuffers& p : buf_.parts) {
+    const ConvActivations& a = p.conv(branch, depth);
+    bn_parts.push_back({p.rows, &a.relu_out, &a.bn_out, nullptr, nullptr, p.row_weight.get()});
+  }
+  if (train)  // (data-parallel training: the statistics' partial sums are summed over the processes in here)
+    bn_.forward_train(rec, buf_.batch_norm_layer(l), bn_parts, buf_.batch_norm.scratch, bn_total());
+  else
+    bn_.forward_infer(rec, buf_.batch_norm_layer(l), bn_parts);
+  rec.barrier();
+}
+
+void NetworkRecorder::record_forward(rt::Recording& rec, bool train) {
+  const bool fused = !train && opt_.fuse_inference_batchnorm;
+  const BatchNormBuffers& bn = buf_.batch_norm;
+  if (fused) {  // every per-cell batch norm as scale and shift, for the GEMM epilogues below
+    bn_.infer_affine(rec, buf_.parameters.params, bn.running_mean, bn.running_var, bn.inference_affine_table,
+                     layout_.stat_floats, BatchNormLayer{}.eps, bn.inference_affine, layout_.stat_floats);
+    rec.barrier();
+  }
+  for (size_t k = 0; k < layout_.branches.size(); ++k) {
+    for (uint32_t depth = 0; depth < uint32_t(kConvsPerBranch); ++depth)
+      record_conv_forward(rec, k, depth, train, fused);
+    for (const PartBuffers& p : buf_.parts)
+      pool_.forward(rec, level_shape(p, k), p.conv(k, kConvsPerBranch - 1).bn_out, buf_.activations.features,
+                    p.pool_argmax[k], p.cell_row.get());
+  }
+  rec.barrier();
+  record_head_forward(rec, train);
+}
+
+void NetworkRecorder::record_head_forward(rt::Recording& rec, bool train) {
+  const BatchActivations& a = buf_.activations;
+  const uint32_t B = opt_.batch;
+  record_linear_forward(rec, layout_.layer("fc6"), a.features, a.fc6_out, B, true);
+  rec.barrier();
+  if (train) {
+    record_dropout(rec, 6, a.fc6_out, a.fc6_dropped);
+    rec.barrier();
+  }
+  record_linear_forward(rec, layout_.layer("fc7"), train ? a.fc6_dropped : a.fc6_out, a.fc7_out, B, true);
+  rec.barrier();
+  if (train) {
+    record_dropout(rec, 7, a.fc7_out, a.fc7_dropped);
+    rec.barrier();
+  }
+  const rt::Buffer& fc8_in = train ? a.fc7_dropped : a.fc7_out;
+  record_linear_forward(rec, layout_.layer("fc8_t"), fc8_in, a.fc8_t_out, B, true);
+  record_linear_forward(rec, layout_.layer("fc8_q"), fc8_in, a.fc8_q_out, B, true);
+  rec.barrier();
+  record_linear_forward(rec, layout_.layer("pose_t"), a.fc8_t_out, a.pose_t, B, false);
+  record_linear_forward(rec, layout_.layer("pose_q"), a.fc8_q_out, a.pose_q, B, false);
+  rec.barrier();
+  if (train) {
+    const BatchGradients& g = buf_.gradients;
+    const LossBuffers& loss = buf_.loss;
+    const PoseLossBuffers lb{&a.pose_t,         &a.pose_q,          &loss.t_target,  &loss.q_target,
+                             &buf_.parameters.params, &g.d_pose_t, &g.d_pose_q, &buf_.parameters.grads,
+                             &loss.values,      layout_.log_vars,   layout_.log_vars};
+    loss_.record(rec, B, lb, opt_.norm);
+    rec.barrier();
+  }
+}
+
+void NetworkRecorder::record_backward(rt::Recording& rec) {
+  record_head_backward(rec);
+  for (size_t k = 0; k < layout_.branches.size(); ++k) {
+    for (const PartBuffers& p : buf_.parts)
+      pool_.backward(rec, level_shape(p, k), buf_.gradients.d_features, p.pool_argmax[k], p.d_bn_out,
+                     p.cell_row.get());
+    rec.barrier();
+    for (int depth = kConvsPerBranch - 1; depth >= 0; --depth) record_conv_backward(rec, k, uint32_t(depth));
+  }
+}
+
+void NetworkRecorder::record_head_backward(rt::Recording& rec) {
+  const BatchActivations& a = buf_.activations;
+  const BatchGradients& g = buf_.gradients;
+  const uint32_t B = opt_.batch;
+  const LayerParams &fc6 = layout_.layer("fc6"), &fc7 = layout_.layer("fc7");
+  record_linear_backward(rec, layout_.layer("pose_t"), g.d_pose_t, a.fc8_t_out, B, &g.d_fc8_t_out, false, false);
+  record_linear_backward(rec, layout_.layer("pose_q"), g.d_pose_q, a.fc8_q_out, B, &g.d_fc8_q_out, false, false);
+  rec.barrier();
+  ew_.relu_backward(rec, B * layout_.layer("fc8_t").ld_out, a.fc8_t_out, g.d_fc8_t_out, g.d_fc8_t_out);
+  ew_.relu_backward(rec, B * layout_.layer("fc8_q").ld_out, a.fc8_q_out, g.d_fc8_q_out, g.d_fc8_q_out);
+  rec.barrier();
+  record_linear_backward(rec, layout_.layer("fc8_t"), g.d_fc8_t_out, a.fc7_dropped, B, &g.d_fc7_dropped, false, false);
+  rec.barrier();  // both heads write d_fc7_dropped: the second accumulates
+  record_linear_backward(rec, layout_.layer("fc8_q"), g.d_fc8_q_out, a.fc7_dropped, B, &g.d_fc7_dropped, true, false);
+  rec.barrier();
+  record_dropout(rec, 7, g.d_fc7_dropped, g.d_fc7_out);
+  rec.barrier();
+  ew_.relu_backward(rec, B * fc7.ld_out, a.fc7_out, g.d_fc7_out, g.d_fc7_out);
+  rec.barrier();
+  record_linear_backward(rec, fc7, g.d_fc7_out, a.fc6_dropped, B, &g.d_fc6_dropped, false, false);
+  rec.barrier();
+  record_dropout(rec, 6, g.d_fc6_dropped, g.d_fc6_out);
+  rec.barrier();
+  ew_.relu_backward(rec, B * fc6.ld_out, a.fc6_out, g.d_fc6_out, g.d_fc6_out);
+  rec.barrier();
+  record_linear_backward(rec, fc6, g.d_fc6_out, a.features, B, &g.d_features, false, false);
+  rec.barrier();
+}
+
+void NetworkRecorder::record_conv_backward(rt::Recording& rec, size_t branch, uint32_t depth) {
+  const LayerParams& l = layout_.conv_layer(branch, depth);
+  std::vector<BatchNormPart> bn_parts;
+  for (const PartBuffers& p : buf_.parts)
+    bn_parts.push_back({p.rows, &p.conv(branch, depth).relu_out, nullptr, &p.d_bn_out, &p.d_linear_out,
+                        p.row_weight.get()});
+  // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it. (Data-parallel training: the
+  // partial sums are summed over the processes in here.)
+  bn_.backward(rec, buf_.batch_norm_layer(l), bn_parts, buf_.batch_norm.scratch, bn_total(), /*relu_mask=*/true);
+  rec.barrier();
+  for (size_t pi = 0; pi < buf_.parts.size(); ++pi) {
+    const PartBuffers& p = buf_.parts[pi];
+    record_linear_backward(rec, l, p.d_linear_out, p.conv_input(branch, depth), p.rows,
+                           depth == 0 ? nullptr : &p.d_bn_out, false, pi > 0);
+    rec.barrier();  // the next part accumulates into the same dW, db
+  }
+}
+
+void NetworkRecorder::record_update(rt::Recording& rec) {
+  const ParameterBuffers& w = buf_.parameters;
+  ew_.adam(rec, layout_.floats, w.params, w.grads, w.adam_m, w.adam_v, buf_.step_state, opt_.adam);
+  rec.barrier();
+}
+
+void NetworkRecorder::record_contributions(rt::Recording& rec) {
+  for (const PartBuffers& p : buf_.parts) {
+    rec.fill(p.contributions, 0);
+    for (size_t k = 0; k < layout_.branches.size(); ++k)
+      pool_.contributions(rec, level_shape(p, k), p.pool_argmax[k], p.contributions);
+  }
+  rec.barrier();
+}
+
+}  // namespace sppnet::net
