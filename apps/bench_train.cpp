@@ -84,7 +84,7 @@ nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
 }
 
 // Per-layer GPU time from the timestamps of one step: dispatch labels grouped by their first word.
-nlohmann::json layer_times(const rt::Recording& rec) {
+nlohmann::json layer_times(const rt::RecordingChain& rec) {
   std::map<std::string, double> ms;
   for (const rt::Timing& t : rec.timings()) ms[t.label.substr(0, t.label.find(' '))] += t.ms;
   nlohmann::json j = nlohmann::json::object();
@@ -121,7 +121,7 @@ struct Timed {
 Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBatch& batch, bool skip_empty_cells) {
   net::Network net(ctx, network_options(o, uint32_t(o.batch), skip_empty_cells));
   net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
-  rt::Recording& rec = net.recording(net::Network::Pass::TrainStep);
+  rt::RecordingChain& rec = net.recording(net::Network::Pass::TrainStep);
   uint32_t step = 1;
   auto run = [&] {
     net.set_step(step++, 1e-3f);
@@ -139,7 +139,7 @@ Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBa
 Timed time_inference(rt::Context& ctx, const BenchTrainOptions& o, const RandomBatch& batch, bool skip_empty_cells) {
   net::Network net(ctx, network_options(o, 1, skip_empty_cells));
   net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
-  rt::Recording& rec = net.recording(net::Network::Pass::Infer);
+  rt::RecordingChain& rec = net.recording(net::Network::Pass::Infer);
   std::vector<float> t, q;
   auto run = [&] {
     net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());  // a real query uploads its view

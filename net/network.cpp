@@ -13,7 +13,7 @@ struct Network::CachedRecording {
   Pass pass;
   std::vector<uint32_t> plan;
   uint64_t last_use = 0;
-  std::unique_ptr<rt::Recording> rec;
+  std::unique_ptr<rt::RecordingChain> rec;
 };
 
 namespace {
@@ -23,6 +23,10 @@ const NetworkOptions& checked(const NetworkOptions& options) {
   if (options.batch == 0) throw std::invalid_argument("network: batch must be at least 1 view");
   if (!(options.dropout >= 0.f && options.dropout < 1.f))
     throw std::invalid_argument("network: dropout must be in [0, 1)");
+  if (options.global_batch && uint64_t(options.first_view) + options.batch > options.global_batch)
+    throw std::invalid_argument("network: views " + std::to_string(options.first_view) + "…" +
+                                std::to_string(options.first_view + options.batch) + " lie outside a global batch of " +
+                                std::to_string(options.global_batch));
   return options;
 }
 
@@ -46,7 +50,7 @@ std::vector<uint32_t> Network::row_plan() const {
   return plan;
 }
 
-rt::Recording& Network::recording(Pass pass) {
+rt::RecordingChain& Network::recording(Pass pass) {
   const std::vector<uint32_t> plan = row_plan();
   ++recording_uses_;
   for (CachedRecording& c : recordings_)
@@ -58,7 +62,7 @@ rt::Recording& Network::recording(Pass pass) {
   if (recordings_.size() >= kKept)
     recordings_.erase(std::min_element(recordings_.begin(), recordings_.end(),
                                        [](auto& a, auto& b) { return a.last_use < b.last_use; }));
-  auto rec = std::make_unique<rt::Recording>(ctx_);
+  auto rec = std::make_unique<rt::RecordingChain>(ctx_);
   recorder_.record(*rec, pass);
   rec->finish();
   recordings_.push_back({pass, plan, recording_uses_, std::move(rec)});
@@ -155,6 +159,8 @@ void Network::download_poses(std::vector<float>& t, std::vector<float>& q) const
   q.resize(size_t(opt_.batch) * 4);
   buf_.activations.pose_q.download(std::span<float>(q));
 }
+
+double Network::take_exchange_seconds() { return recorder_.take_exchange_seconds(); }
 
 std::vector<int32_t> Network::download_contributions() const {
   std::vector<int32_t> counts(size_t(opt_.batch) * cells_per_view());

@@ -19,7 +19,7 @@
 #include "net/network_recorder.h"
 #include "net/parameters.h"
 #include "runtime/context.h"
-#include "runtime/recording.h"
+#include "runtime/recording_chain.h"
 
 namespace sppnet::net {
 
@@ -61,8 +61,11 @@ class Network {
   // The recording of a pass for the uploaded batch's row plan, made on first use and replayed for every later batch
   // with the same plan. Eight are kept (real batches differ a little in fill; re-recording costs about a
   // millisecond, the pipelines being shared); a reference stays valid until later calls evict it. Recordings are
-  // only made here, so none can be replayed for a batch of another plan.
-  rt::Recording& recording(Pass pass);
+  // only made here, so none can be replayed for a batch of another plan. A data-parallel network's training
+  // passes are chains cut where the ranks exchange sums; every other recording is one command buffer.
+  rt::RecordingChain& recording(Pass pass);
+  // Seconds the replays since the last call spent in data-parallel exchanges (0 for a network of its own).
+  double take_exchange_seconds();
 
   std::vector<int32_t> download_contributions() const;  // batch·G·G counts, view-major
 

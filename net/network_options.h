@@ -9,6 +9,10 @@
 
 namespace sppnet::net {
 
+namespace distributed {
+class Communicator;
+}
+
 struct NetworkOptions {
   ModelConfig config;
   uint32_t batch = 300;
@@ -21,6 +25,13 @@ struct NetworkOptions {
   // Inference: each per-cell batch norm folded into its layer's GEMM epilogue as a per-channel scale and shift
   // (false: separate batch-norm passes, the reference the fusion is tested against).
   bool fuse_inference_batchnorm = true;
+  // Data-parallel training (net/distributed/): this network holds views [first_view, first_view + batch) of a
+  // global batch of global_batch views, the others being on the other ranks of `ranks`. Batch-norm statistics,
+  // dropout masks, the loss and every gradient are then the global batch's: the training passes are cut where
+  // the ranks exchange sums (net/network_recorder.h). Null or a single rank: a network of its own, no cuts.
+  distributed::Communicator* ranks = nullptr;
+  uint32_t global_batch = 0;  // 0: batch
+  uint32_t first_view = 0;
 };
 
 // What a replay computes (Network::Pass).

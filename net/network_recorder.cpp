@@ -1,8 +1,10 @@
 #include "net/network_recorder.h"
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
+#include "net/distributed/communicator.h"
 #include "net/reference/dropout.h"
 
 namespace sppnet::net {
@@ -15,32 +17,41 @@ uint32_t layer_seed(uint64_t seed, uint32_t layer) {
 }  // namespace
 
 NetworkRecorder::NetworkRecorder(rt::Context& ctx, const NetworkOptions& options, const ParameterLayout& layout,
-                                 const NetworkBuffers& buffers)
-    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), loss_(ctx) {}
-
-void NetworkRecorder::record(rt::Recording& rec, NetworkPass pass) {
-  switch (pass) {
-    case NetworkPass::TrainLoss: record_forward(rec, true); break;
-    case NetworkPass::TrainGradients:
-      record_forward(rec, true);
-      record_backward(rec);
-      break;
-    case NetworkPass::TrainStep:
-      record_forward(rec, true);
-      record_backward(rec);
-      // (data-parallel training: the gradients are summed over the processes here)
-      record_update(rec);
-      break;
-    case NetworkPass::Infer: record_forward(rec, false); break;
-    case NetworkPass::InferWithContributions:
-      record_forward(rec, false);
-      record_contributions(rec);
-      break;
+                                 NetworkBuffers& buffers)
+    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), loss_(ctx) {
+  if (!opt_.ranks || opt_.ranks->size() < 2) return;
+  exchange_ = std::make_unique<distributed::StepExchange>(*opt_.ranks);
+  uint32_t widest = 0;
+  for (const LayerParams& l : layout_.layers) {
+    if (!l.shape.per_cell) continue;
+    const BatchNormLayer b = buf_.batch_norm_layer(l);
+    widest = std::max(widest, b.stride());
+    bn_gradient_ranges_.push_back({b.dbeta_off, b.ch});
+    bn_gradient_ranges_.push_back({b.dgamma_off, b.ch});
   }
+  moments_ = std::make_unique<rt::Buffer>(ctx, 3 * size_t(widest) * 4, "bn moments");
+}
+
+void NetworkRecorder::record(rt::RecordingChain& chain, NetworkPass pass) {
+  const bool train = pass == NetworkPass::TrainLoss || pass == NetworkPass::TrainGradients ||
+                     pass == NetworkPass::TrainStep;
+  record_forward(chain, train);
+  if (pass == NetworkPass::TrainLoss && exchange_)
+    chain.cut([this] { exchange_->sum_loss(buf_.loss.values); });
+  if (pass == NetworkPass::TrainGradients || pass == NetworkPass::TrainStep) {
+    record_backward(chain);
+    if (exchange_)
+      chain.cut([this] {
+        exchange_->sum_gradients(buf_.parameters.grads, layout_.floats, bn_gradient_ranges_, buf_.loss.values);
+      });
+  }
+  if (pass == NetworkPass::TrainStep) record_update(chain.current());
+  if (pass == NetworkPass::InferWithContributions) record_contributions(chain.current());
 }
 
 float NetworkRecorder::bn_total() const {
-  return float(uint64_t(opt_.batch) * uint32_t(opt_.config.grid * opt_.config.grid));
+  const uint32_t views = opt_.global_batch ? opt_.global_batch : opt_.batch;
+  return float(uint64_t(views) * uint32_t(opt_.config.grid * opt_.config.grid));
 }
 
 SppLevelShape NetworkRecorder::level_shape(const PartBuffers& p, size_t branch) const {
@@ -93,11 +104,13 @@ void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerPara
 void NetworkRecorder::record_dropout(rt::Recording& rec, int layer, const rt::Buffer& x, const rt::Buffer& y) {
   const LayerParams& l = layout_.layer("fc" + std::to_string(layer));
   ew_.dropout(rec, opt_.batch * l.ld_out, x, y, buf_.step_state, layer_seed(opt_.seed, uint32_t(layer)),
-              opt_.dropout);
+              opt_.dropout, opt_.first_view * l.ld_out);  // the mask of these views' place in the global batch
 }
 
-void NetworkRecorder::record_conv_forward(rt::Recording& rec, size_t branch, uint32_t depth, bool train, bool fused) {
+void NetworkRecorder::record_conv_forward(rt::RecordingChain& chain, size_t branch, uint32_t depth, bool train,
+                                          bool fused) {
   const LayerParams& l = layout_.conv_layer(branch, depth);
+  rt::Recording& rec = chain.current();
   if (fused) {  // linear → ReLU → batch norm in one pass, straight into the batch-norm output
     for (const PartBuffers& p : buf_.parts)
       record_linear_forward(rec, l, p.conv_input(branch, depth), p.conv(branch, depth).bn_out, p.rows, true, true);
@@ -112,14 +125,21 @@ void NetworkRecorder::record_conv_forward(rt::Recording& rec, size_t branch, uin
     const ConvActivations& a = p.conv(branch, depth);
     bn_parts.push_back({p.rows, &a.relu_out, &a.bn_out, nullptr, nullptr, p.row_weight.get()});
   }
-  if (train)  // (data-parallel training: the statistics' partial sums are summed over the processes in here)
-    bn_.forward_train(rec, buf_.batch_norm_layer(l), bn_parts, buf_.batch_norm.scratch, bn_total());
-  else
-    bn_.forward_infer(rec, buf_.batch_norm_layer(l), bn_parts);
-  rec.barrier();
+  const BatchNormLayer layer = buf_.batch_norm_layer(l);
+  if (train && exchange_) {  // the statistics of every rank's rows
+    bn_.local_moments(rec, layer, bn_parts, buf_.batch_norm.scratch, *moments_);
+    chain.cut([this, layer] { exchange_->combine_moments(*moments_, layer.ch, layer.stride()); });
+    bn_.apply_moments(chain.current(), layer, bn_parts, *moments_, bn_total());
+  } else if (train) {
+    bn_.forward_train(rec, layer, bn_parts, buf_.batch_norm.scratch, bn_total());
+  } else {
+    bn_.forward_infer(rec, layer, bn_parts);
+  }
+  chain.current().barrier();
 }
 
-void NetworkRecorder::record_forward(rt::Recording& rec, bool train) {
+void NetworkRecorder::record_forward(rt::RecordingChain& chain, bool train) {
+  rt::Recording& rec = chain.current();  // until the first cut: the affine map
   const bool fused = !train && opt_.fuse_inference_batchnorm;
   const BatchNormBuffers& bn = buf_.batch_norm;
   if (fused) {  // every per-cell batch norm as scale and shift, for the GEMM epilogues below
@@ -129,13 +149,13 @@ void NetworkRecorder::record_forward(rt::Recording& rec, bool train) {
   }
   for (size_t k = 0; k < layout_.branches.size(); ++k) {
     for (uint32_t depth = 0; depth < uint32_t(kConvsPerBranch); ++depth)
-      record_conv_forward(rec, k, depth, train, fused);
+      record_conv_forward(chain, k, depth, train, fused);
     for (const PartBuffers& p : buf_.parts)
-      pool_.forward(rec, level_shape(p, k), p.conv(k, kConvsPerBranch - 1).bn_out, buf_.activations.features,
-                    p.pool_argmax[k], p.cell_row.get());
+      pool_.forward(chain.current(), level_shape(p, k), p.conv(k, kConvsPerBranch - 1).bn_out,
+                    buf_.activations.features, p.pool_argmax[k], p.cell_row.get());
   }
-  rec.barrier();
-  record_head_forward(rec, train);
+  chain.current().barrier();
+  record_head_forward(chain.current(), train);
 }
 
 void NetworkRecorder::record_head_forward(rt::Recording& rec, bool train) {
@@ -166,19 +186,22 @@ void NetworkRecorder::record_head_forward(rt::Recording& rec, bool train) {
     const PoseLossBuffers lb{&a.pose_t,         &a.pose_q,          &loss.t_target,  &loss.q_target,
                              &buf_.parameters.params, &g.d_pose_t, &g.d_pose_q, &buf_.parameters.grads,
                              &loss.values,      layout_.log_vars,   layout_.log_vars};
-    loss_.record(rec, B, lb, opt_.norm);
+    // This rank's share of the global batch's loss: rank 0 adds the constant terms.
+    const LossShare share{opt_.global_batch, !opt_.ranks || opt_.ranks->rank() == 0};
+    loss_.record(rec, B, lb, opt_.norm, share);
     rec.barrier();
   }
 }
 
-void NetworkRecorder::record_backward(rt::Recording& rec) {
-  record_head_backward(rec);
+void NetworkRecorder::record_backward(rt::RecordingChain& chain) {
+  record_head_backward(chain.current());
   for (size_t k = 0; k < layout_.branches.size(); ++k) {
+    rt::Recording& rec = chain.current();
     for (const PartBuffers& p : buf_.parts)
       pool_.backward(rec, level_shape(p, k), buf_.gradients.d_features, p.pool_argmax[k], p.d_bn_out,
                      p.cell_row.get());
     rec.barrier();
-    for (int depth = kConvsPerBranch - 1; depth >= 0; --depth) record_conv_backward(rec, k, uint32_t(depth));
+    for (int depth = kConvsPerBranch - 1; depth >= 0; --depth) record_conv_backward(chain, k, uint32_t(depth));
   }
 }
 
@@ -211,15 +234,24 @@ void NetworkRecorder::record_head_backward(rt::Recording& rec) {
   rec.barrier();
 }
 
-void NetworkRecorder::record_conv_backward(rt::Recording& rec, size_t branch, uint32_t depth) {
+void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t branch, uint32_t depth) {
   const LayerParams& l = layout_.conv_layer(branch, depth);
   std::vector<BatchNormPart> bn_parts;
   for (const PartBuffers& p : buf_.parts)
     bn_parts.push_back({p.rows, &p.conv(branch, depth).relu_out, nullptr, &p.d_bn_out, &p.d_linear_out,
                         p.row_weight.get()});
-  // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it. (Data-parallel training: the
-  // partial sums are summed over the processes in here.)
-  bn_.backward(rec, buf_.batch_norm_layer(l), bn_parts, buf_.batch_norm.scratch, bn_total(), /*relu_mask=*/true);
+  // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it.
+  const BatchNormLayer layer = buf_.batch_norm_layer(l);
+  if (exchange_) {  // dβ, dγ over every rank's rows
+    bn_.gradient_sums(chain.current(), layer, bn_parts, buf_.batch_norm.scratch);
+    chain.cut([this, layer] {
+      exchange_->sum_ranges(buf_.parameters.grads, {{layer.dbeta_off, layer.ch}, {layer.dgamma_off, layer.ch}});
+    });
+    bn_.apply_gradients(chain.current(), layer, bn_parts, bn_total(), /*relu_mask=*/true);
+  } else {
+    bn_.backward(chain.current(), layer, bn_parts, buf_.batch_norm.scratch, bn_total(), /*relu_mask=*/true);
+  }
+  rt::Recording& rec = chain.current();
   rec.barrier();
   for (size_t pi = 0; pi < buf_.parts.size(); ++pi) {
     const PartBuffers& p = buf_.parts[pi];

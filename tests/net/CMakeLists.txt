@@ -26,3 +26,7 @@ sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
 sppnet_gtest(test_checkpoint test_checkpoint.cpp LIBS sppnet_net ZLIB::ZLIB)
 sppnet_gtest(test_trainer test_trainer.cpp LIBS sppnet_net)
 sppnet_gtest(test_trainer_axes test_trainer_axes.cpp LIBS sppnet_net)
+# Data-parallel training: the test starts this binary under mpirun -np 2 (skipped without MPI or mpirun).
+sppnet_gtest(test_data_parallel test_data_parallel.cpp LIBS sppnet_net sppnet_world)
+target_compile_definitions(test_data_parallel PRIVATE
+  SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")

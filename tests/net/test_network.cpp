@@ -54,7 +54,7 @@ TEST_F(NetworkTest, GradientMatchesFiniteDifferencesOfTheLoss) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 1);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording& forward = net.recording(net::Network::Pass::TrainLoss);
+  rt::RecordingChain& forward = net.recording(net::Network::Pass::TrainLoss);
   net.recording(net::Network::Pass::TrainGradients).run();
   const std::vector<float> grad = net.download_gradients(), w0 = net.download_parameters();
 
@@ -234,7 +234,7 @@ TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 4);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording& rec = net.recording(net::Network::Pass::InferWithContributions);
+  rt::RecordingChain& rec = net.recording(net::Network::Pass::InferWithContributions);
   rec.run();
   std::vector<float> t, q;
   net.download_poses(t, q);
@@ -264,7 +264,7 @@ TEST_F(NetworkTest, TinyModelOverfitsAHandfulOfViews) {
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 3);
   net.upload_batch(b.cells.data(), b.t.data(), b.q.data());
-  rt::Recording& rec = net.recording(net::Network::Pass::TrainStep);
+  rt::RecordingChain& rec = net.recording(net::Network::Pass::TrainStep);
   float first_t = 0, first_q = 0;
   net::LossValues last;
   for (uint32_t step = 1; step <= 200; ++step) {
