@@ -1,9 +1,11 @@
 find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks' reference
 
-add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp bench_train.cpp selfcheck.cpp)
+add_library(sppnet_cli STATIC cli_common.cpp bench_gemm.cpp bench_train.cpp bench_ranks.cpp selfcheck.cpp)
 target_link_libraries(sppnet_cli PUBLIC sppnet_net CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # bench train/infer find the project's PyTorch reference in this source tree (SPPNET_TORCH_REFERENCE overrides).
 target_compile_definitions(sppnet_cli PRIVATE SPPNET_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+# bench train --ranks starts mpirun (found by CMake's FindMPI; "mpirun" from PATH where MPI was not found).
+target_compile_definitions(sppnet_cli PRIVATE SPPNET_MPIRUN="$<IF:$<BOOL:${SPPNET_HAVE_MPI}>,${MPIEXEC_EXECUTABLE},mpirun>")
 
 # What the verbs that read workspaces share: the trained model's file, CSV text and atomic report files.
 add_library(sppnet_verb_common STATIC model_file.cpp text_report.cpp)

@@ -14,6 +14,7 @@
 #include <random>
 #include <thread>
 
+#include "net/distributed/communicator.h"
 #include "net/network.h"
 
 namespace sppnet::apps {
@@ -115,20 +116,35 @@ struct Timed {
   nlohmann::json layer_ms;
   std::vector<uint32_t> plan;
   float loss = 0;
+  double exchange_seconds = 0;  // data-parallel ranks: median per replay of the time in exchanges
+  size_t cuts = 0;
 };
 
-// Median time of one training step over the random batch (its recording made before the clock starts).
+// Median time of one training step over the random batch (its recording made before the clock starts). Under
+// mpirun every rank trains on its share of the batch (data parallel, the step of the whole global batch).
 Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBatch& batch, bool skip_empty_cells) {
-  net::Network net(ctx, network_options(o, uint32_t(o.batch), skip_empty_cells));
-  net.upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
+  net::distributed::Communicator& ranks = net::distributed::world();
+  const auto share = net::distributed::share_of(uint32_t(o.batch), ranks.rank(), ranks.size());
+  if (share.count == 0) throw std::invalid_argument("bench train: a batch of at least one view per rank is needed");
+  net::NetworkOptions no = network_options(o, uint32_t(share.count), skip_empty_cells);
+  if (ranks.size() > 1) no.ranks = &ranks, no.global_batch = uint32_t(o.batch), no.first_view = uint32_t(share.first);
+  net::Network net(ctx, no);
+  const size_t row_floats = size_t(o.grid) * o.grid * net::kEncodedLd;
+  net.upload_batch(batch.cells.data() + share.first * row_floats, batch.t.data() + share.first * 3,
+                   batch.q.data() + share.first * 4);
   rt::RecordingChain& rec = net.recording(net::Network::Pass::TrainStep);
   uint32_t step = 1;
+  std::vector<double> exchanges;
   auto run = [&] {
     net.set_step(step++, 1e-3f);
     rec.run();
+    exchanges.push_back(net.take_exchange_seconds());
   };
   Timed t;
   t.seconds = median_seconds(o.steps, run);  // after a warm-up step: compilation, first touch of memory
+  std::sort(exchanges.begin() + 1, exchanges.end());  // the warm-up's first
+  t.exchange_seconds = exchanges[1 + (exchanges.size() - 1) / 2];
+  t.cuts = rec.cuts();
   if (ctx.profiling()) t.layer_ms = layer_times(rec);
   t.plan = net.row_plan();
   t.loss = net.download_loss().loss;
@@ -181,6 +197,11 @@ int bench_train(const BenchTrainOptions& o) {
   RandomBatch batch(o.batch, o.grid, o.fill, 1);
   const Timed skip = time_training(ctx, o, batch, true);
   const double sps = o.batch / skip.seconds;
+  // Data-parallel ranks (under mpirun): the throughput of the global batch, reported by rank 0 alone; the
+  // comparisons below would only repeat one process's figures.
+  const net::distributed::Communicator& ranks = net::distributed::world();
+  if (ranks.rank() != 0) return 0;
+  const bool ranked = ranks.size() > 1;
 
   nlohmann::json r;
   r["device"] = ctx.info().name;
@@ -194,14 +215,18 @@ int bench_train(const BenchTrainOptions& o) {
   r["rows_computed"] = total_rows(skip.plan);
   r["cells"] = uint64_t(o.batch) * o.grid * o.grid;
   r["loss"] = skip.loss;
-  if (o.fill < 1.0) {  // the gain of skipping empty cells, measured against computing them in the same run
+  r["ranks"] = ranks.size();
+  r["allreduce_ms"] = skip.exchange_seconds * 1e3;
+  r["cuts"] = skip.cuts;
+  if (o.fill < 1.0 && !ranked) {  // the gain of skipping empty cells, measured against computing them in the same run
     const Timed dense = time_training(ctx, o, batch, false);
     r["dense_samples_per_s"] = o.batch / dense.seconds;
     r["skip_speedup"] = dense.seconds / skip.seconds;
   }
-  if (nlohmann::json layers = layer_breakdown(ctx, skip, time_training, o, batch); !layers.empty())
+  if (nlohmann::json layers = ranked ? nlohmann::json() : layer_breakdown(ctx, skip, time_training, o, batch);
+      !layers.empty())
     r["layer_ms"] = layers;
-  if (!o.no_peer) {
+  if (!o.no_peer && !ranked) {
     nlohmann::json peer = run_peer(o, false);
     r["peer"] = peer;
     if (peer.contains("samples_per_s")) r["ratio"] = sps / peer["samples_per_s"].get<double>();

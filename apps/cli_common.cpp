@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "apps/bench_gemm.h"
+#include "apps/bench_ranks.h"
 #include "apps/bench_train.h"
 #include "net/distributed/communicator.h"
 #include "runtime/context.h"
@@ -49,6 +50,7 @@ void add_bench_commands(CLI::App& app) {
   gemm->callback([o] { verb_status = bench_gemm(*o); });
 
   auto* t = new BenchTrainOptions;
+  auto* ranks = new int(0);
   for (const char* verb : {"train", "infer"}) {
     bool train = std::string(verb) == "train";
     auto* cmd = bench->add_subcommand(verb, train ? "SPP-Net training throughput vs the PyTorch peer"
@@ -62,7 +64,13 @@ void add_bench_commands(CLI::App& app) {
     cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
     cmd->add_option("--peer", t->peer, "path of the PyTorch reference (default scripts/torch_reference.py)");
     cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");
-    cmd->callback([t, train] { verb_status = train ? bench_train(*t) : bench_infer(*t); });
+    if (train)
+      cmd->add_option("--ranks", *ranks,
+                      "N: mpirun -np N data-parallel ranks (one lavapipe thread each) against one process of N threads")
+          ->check(CLI::Range(2, 64));
+    cmd->callback([t, train, ranks] {
+      verb_status = !train ? bench_infer(*t) : *ranks ? bench_train_ranks(*t, *ranks) : bench_train(*t);
+    });
   }
 }
 

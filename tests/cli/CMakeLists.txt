@@ -27,6 +27,14 @@ add_test(NAME cli_bad_flag COMMAND sppnet bench gemm --grid 17)
 set_tests_properties(cli_bad_flag PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bad_device COMMAND sppnet --device 99 selfcheck)
 set_tests_properties(cli_bad_device PROPERTIES PASS_REGULAR_EXPRESSION "error: device 99 does not exist")
+# Data-parallel throughput: mpirun -np 2 against one process of two threads, in one run (only where MPI was built).
+if(SPPNET_HAVE_MPI)
+  add_test(NAME cli_bench_train_ranks_json
+    COMMAND sppnet bench train --ranks 2 --json --batch 4 --steps 1 --fill 0.5 --width 0.0625)
+  set_tests_properties(cli_bench_train_ranks_json PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
+    FAIL_REGULAR_EXPRESSION "validation:" PASS_REGULAR_EXPRESSION
+    "\"allreduce_ms\"[^~]*\"one_process_samples_per_s\"[^~]*\"ranks\": 2[^~]*\"ratio\"[^~]*\"samples_per_s\"")
+endif()
 set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json cli_bench_train_json cli_bench_infer_json
   PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1"
   FAIL_REGULAR_EXPRESSION "validation:")
