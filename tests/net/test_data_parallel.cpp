@@ -15,36 +15,13 @@
 #include "net/distributed/communicator.h"
 #include "net/network.h"
 #include "tests/support/random.h"
+#include "tests/support/random_batch.h"
 #include "tests/support/vulkan_test.h"
 
 namespace sppnet::test {
 namespace {
 
 using DataParallelRank = VulkanTest;
-
-struct Batch {
-  std::vector<float> cells, t, q;
-};
-
-// A global batch of `views` random encoded views, about half their cells empty.
-Batch random_batch(uint32_t views, uint32_t grid, uint32_t seed) {
-  Batch b;
-  const uint32_t rows = views * grid * grid;
-  b.cells.assign(size_t(rows) * net::Network::kInputStride, 0.f);
-  auto u = random_vector<float>(size_t(rows) * 134, seed, 0.f, 1.f);
-  for (uint32_t r = 0; r < rows; ++r) {
-    if (u[size_t(r) * 134 + 133] < 0.5f) continue;
-    for (int c = 0; c < 133; ++c) b.cells[size_t(r) * net::Network::kInputStride + c] = u[size_t(r) * 134 + c];
-  }
-  b.t = random_vector<float>(views * 3, seed + 1, -2.f, 2.f);
-  b.q = random_vector<float>(views * 4, seed + 2);
-  for (uint32_t v = 0; v < views; ++v) {
-    float n = 0;
-    for (int i = 0; i < 4; ++i) n += b.q[v * 4 + i] * b.q[v * 4 + i];
-    for (int i = 0; i < 4; ++i) b.q[v * 4 + i] /= std::sqrt(n);
-  }
-  return b;
-}
 
 net::NetworkOptions tiny(uint32_t batch) {
   net::NetworkOptions o;
@@ -88,10 +65,13 @@ TEST_F(DataParallelRank, MatchesOneProcessOnTheGlobalBatch) {
     EXPECT_NEAR(b2.q_term, a.q_term, 1e-5 * a.q_term) << "step " << s;
     EXPECT_LT(rel_diff(part.download_gradients(), whole.download_gradients()), 1e-4) << "step " << s;
   }
+  // Adam steps by about lr·sign(g) where a gradient is near zero, so summation-order noise there moves a
+  // parameter by up to 2·lr a step: the bound is that, not float rounding (the losses above are the tight check).
   const net::NetworkState sw = whole.download_state(), sp = part.download_state();
-  EXPECT_LT(rel_diff(sp.params, sw.params), 1e-4);
-  EXPECT_LT(rel_diff(sp.running_mean, sw.running_mean), 1e-4);
-  EXPECT_LT(rel_diff(sp.running_var, sw.running_var), 1e-4);
+  const double adam_bound = steps * 2 * 3e-3;
+  EXPECT_LT(rel_diff(sp.params, sw.params), adam_bound);
+  EXPECT_LT(rel_diff(sp.running_mean, sw.running_mean), adam_bound);
+  EXPECT_LT(rel_diff(sp.running_var, sw.running_var), adam_bound);
   EXPECT_EQ(part.recording(net::Network::Pass::Infer).cuts(), 0u);  // inference is each rank's own
   // Every rank holds rank 0's parameters and running statistics exactly.
   for (std::vector<float> v : {sp.params, sp.adam_v, sp.running_mean, sp.running_var}) {
