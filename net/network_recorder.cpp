@@ -209,7 +209,6 @@ void NetworkRecorder::record_head_backward(rt::Recording& rec) {
   const BatchActivations& a = buf_.activations;
   const BatchGradients& g = buf_.gradients;
   const uint32_t B = opt_.batch;
-  const LayerParams &fc6 = layout_.layer("fc6"), &fc7 = layout_.layer("fc7");
   record_linear_backward(rec, layout_.layer("pose_t"), g.d_pose_t, a.fc8_t_out, B, &g.d_fc8_t_out, false, false);
   record_linear_backward(rec, layout_.layer("pose_q"), g.d_pose_q, a.fc8_q_out, B, &g.d_fc8_q_out, false, false);
   rec.barrier();
@@ -220,17 +219,19 @@ void NetworkRecorder::record_head_backward(rt::Recording& rec) {
   rec.barrier();  // both heads write d_fc7_dropped: the second accumulates
   record_linear_backward(rec, layout_.layer("fc8_q"), g.d_fc8_q_out, a.fc7_dropped, B, &g.d_fc7_dropped, true, false);
   rec.barrier();
-  record_dropout(rec, 7, g.d_fc7_dropped, g.d_fc7_out);
+  record_fc_backward(rec, 7, g.d_fc7_dropped, a.fc7_out, g.d_fc7_out, a.fc6_dropped, g.d_fc6_dropped);
+  record_fc_backward(rec, 6, g.d_fc6_dropped, a.fc6_out, g.d_fc6_out, a.features, g.d_features);
+}
+
+void NetworkRecorder::record_fc_backward(rt::Recording& rec, int layer, const rt::Buffer& d_dropped,
+                                         const rt::Buffer& out, const rt::Buffer& d_out, const rt::Buffer& input,
+                                         const rt::Buffer& d_input) {
+  const LayerParams& l = layout_.layer("fc" + std::to_string(layer));
+  record_dropout(rec, layer, d_dropped, d_out);
   rec.barrier();
-  ew_.relu_backward(rec, B * fc7.ld_out, a.fc7_out, g.d_fc7_out, g.d_fc7_out);
+  ew_.relu_backward(rec, opt_.batch * l.ld_out, out, d_out, d_out);
   rec.barrier();
-  record_linear_backward(rec, fc7, g.d_fc7_out, a.fc6_dropped, B, &g.d_fc6_dropped, false, false);
-  rec.barrier();
-  record_dropout(rec, 6, g.d_fc6_dropped, g.d_fc6_out);
-  rec.barrier();
-  ew_.relu_backward(rec, B * fc6.ld_out, a.fc6_out, g.d_fc6_out, g.d_fc6_out);
-  rec.barrier();
-  record_linear_backward(rec, fc6, g.d_fc6_out, a.features, B, &g.d_features, false, false);
+  record_linear_backward(rec, l, d_out, input, opt_.batch, &d_input, false, false);
   rec.barrier();
 }
 

@@ -59,6 +59,10 @@ class NetworkRecorder {
   // fc6 … the pose outputs, then the loss when training.
   void record_head_forward(rt::Recording& rec, bool train);
   void record_head_backward(rt::Recording& rec);
+  // fc6 or fc7 (`layer` 6 or 7) backward from ∂L/∂(its dropped output): through dropout and the ReLU into d_out,
+  // then the linear layer's dW, db and ∂L/∂(its input) into d_input.
+  void record_fc_backward(rt::Recording& rec, int layer, const rt::Buffer& d_dropped, const rt::Buffer& out,
+                          const rt::Buffer& d_out, const rt::Buffer& input, const rt::Buffer& d_input);
   // One per-cell convolution's backward over every part: batch norm (and the ReLU before it) from d_bn_out into
   // d_linear_out, then the linear layer's dW and db and, above depth 0, ∂L/∂(its input) back into d_bn_out.
   void record_conv_backward(rt::RecordingChain& chain, size_t branch, uint32_t depth);
