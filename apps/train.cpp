@@ -58,6 +58,7 @@ net::TrainOptions train_options(const TrainRequest& r) {
   o.lr = r.lr;
   o.lr_step_epochs = r.lr_step_epochs;
   o.lr_factor = r.lr_factor;
+  o.warmup_steps = r.warmup_steps;
   o.dropout = r.dropout;
   o.weight_decay = r.weight_decay;
   o.seed = r.seed;
@@ -229,6 +230,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--lr", a->lr, "initial learning rate, in (0, 1]");
   cmd->add_option("--lr-step", a->lr_step_epochs, "epochs between learning-rate drops");
   cmd->add_option("--lr-factor", a->lr_factor, "learning-rate factor at each drop, in (0, 1]");
+  cmd->add_option("--warmup-steps", a->warmup_steps, "steps over which the learning rate rises linearly from 0 (default 0: none)");
   cmd->add_option("--dropout", a->dropout, "dropout probability of fc6/fc7, in [0, 1)");
   cmd->add_option("--weight-decay", a->weight_decay, "Adam's weight decay");
   cmd->add_option("--seed", a->seed, "seed of parameters, dropout, shuffling and encoding");

@@ -29,6 +29,7 @@ struct TrainRequest {
   float lr = 1e-3f;
   uint32_t lr_step_epochs = 100;
   float lr_factor = 0.1f;
+  uint32_t warmup_steps = 0;     // linear learning-rate ramp over the first steps
   float dropout = 0.5f;
   float weight_decay = 1e-5f;
   uint64_t seed = 1;

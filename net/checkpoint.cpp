@@ -162,7 +162,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u32(c.step);
   w.u64(c.seed);
   w.f32(c.training.lr);
-  w.u32(0);
+  w.u32(c.training.warmup_steps);  // a reserved word of version 2 (0 in older files: no warm-up)
   const TrainingSettings& t = c.training;
   for (int i = 0; i < 3; ++i) w.f64(c.frame.centre[i]);
   w.f64(c.frame.scale);
@@ -242,7 +242,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.step = in.u32();
   c.seed = in.u64();
   c.training.lr = in.f32();
-  in.u32();  // reserved
+  const uint32_t warmup = in.u32();  // reserved (0) in version 1
+  if (version >= 2) c.training.warmup_steps = warmup;
   if (version == 1) {
     c.training.normalised_targets = false;  // version 1 regressed world coordinates; its other settings are unknown
   } else {
@@ -295,6 +296,7 @@ std::vector<std::string> training_changes(const Checkpoint& c, const TrainingSet
   if (c.version == 1) return changes;
   differs("lr step", t.lr_step_epochs, wanted.lr_step_epochs);
   differs("lr factor", t.lr_factor, wanted.lr_factor);
+  differs("warm-up steps", t.warmup_steps, wanted.warmup_steps);
   differs("batch", t.batch, wanted.batch);
   differs("dropout", t.dropout, wanted.dropout);
   differs("weight decay", t.weight_decay, wanted.weight_decay);

@@ -42,6 +42,7 @@ struct TrainingSettings {
   float lr = 1e-3f;               // base learning rate
   uint32_t lr_step_epochs = 100;  // epochs between drops
   float lr_factor = 0.1f;
+  uint32_t warmup_steps = 0;      // linear learning-rate ramp (0 in files written before it existed)
   uint32_t batch = 300;
   float dropout = 0.5f;
   float weight_decay = 1e-5f;

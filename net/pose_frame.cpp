@@ -40,6 +40,10 @@ void fold_pose_frame(const ModelConfig& config, std::vector<float>& params, cons
   }
 }
 
+float position_log_variance_in_frame(float world_log_variance, const PoseFrame& frame) {
+  return float(double(world_log_variance) - std::log(frame.scale));
+}
+
 std::string describe_frame(const PoseFrame& f) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "centre (%.6g, %.6g, %.6g), scale %.6g", f.centre.x(), f.centre.y(), f.centre.z(),

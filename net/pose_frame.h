@@ -35,6 +35,13 @@ PoseFrame fit_pose_frame(const ViewSource& views, std::size_t count = 0);
 // the new weights; far from the origin (|centre| ≫ scale) the outputs round at float32's resolution of |centre|.
 void fold_pose_frame(const ModelConfig& config, std::vector<float>& params, const PoseFrame& frame);
 
+// The position term's learned log-variance s_T (Kendall's loss L_t·e^(−s_T) + s_T) for a frame: the frame divides
+// every position error by `scale`, so s_T − ln(scale) weighs it exactly as s_T weighs world-unit errors — same loss
+// up to a constant, same gradients of s_T. Training from initial parameters applies this, so the normalised frame
+// changes how the output is conditioned, not the paper's balance between the position and rotation terms (with
+// s_T = 0 in a frame of scale 7 the rotation term would weigh 7× more against position than in the paper).
+float position_log_variance_in_frame(float world_log_variance, const PoseFrame& frame);
+
 // "centre (x, y, z), scale s" for messages and reports.
 std::string describe_frame(const PoseFrame& frame);
 

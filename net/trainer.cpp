@@ -98,9 +98,10 @@ void replace_file(const std::string& path, const std::string& text) {
 uint64_t shuffle_seed(uint64_t seed, uint32_t epoch) { return mix(seed, 1, epoch, 0); }
 uint64_t encoder_seed(uint64_t seed, uint32_t epoch, uint32_t view) { return mix(seed, 2, epoch, view); }
 
-float lr_of(const TrainOptions& o, uint32_t epoch) {
+float lr_of(const TrainOptions& o, uint32_t epoch, uint32_t step) {
   const uint32_t drops = o.lr_step_epochs == 0 ? 0 : epoch / o.lr_step_epochs;
-  return static_cast<float>(double(o.lr) * std::pow(double(o.lr_factor), double(drops)));
+  const double ramp = o.warmup_steps == 0 ? 1.0 : std::min(1.0, double(step) / double(o.warmup_steps));
+  return static_cast<float>(double(o.lr) * std::pow(double(o.lr_factor), double(drops)) * ramp);
 }
 
 void validate(const TrainOptions& o) {
@@ -130,6 +131,7 @@ TrainingSettings training_settings(const TrainOptions& o, uint64_t views) {
   t.lr = o.lr;
   t.lr_step_epochs = o.lr_step_epochs;
   t.lr_factor = o.lr_factor;
+  t.warmup_steps = o.warmup_steps;
   t.batch = o.batch;
   t.dropout = o.dropout;
   t.weight_decay = o.weight_decay;
@@ -193,7 +195,14 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
   no.dropout = opt_.dropout;
   no.adam.weight_decay = opt_.weight_decay;
   net_ = std::make_unique<Network>(ctx_, no);
-  if (opt_.resume) net_->upload_state(resumed.state);
+  if (opt_.resume) {
+    net_->upload_state(resumed.state);
+  } else if (!frame_.is_identity()) {  // the paper's initial s_T, for errors measured in world units
+    std::vector<float> w = net_->download_parameters();
+    const uint32_t s_t = net_->layout().log_vars;
+    w[s_t] = position_log_variance_in_frame(w[s_t], frame_);
+    net_->upload_parameters(w);
+  }
 
   const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
   cells_.resize(size_t(opt_.batch) * grid * grid * Network::kInputStride);
@@ -236,7 +245,7 @@ TrainResult Trainer::run(const Callbacks& cb) {
     line.t_term += l.t_term;
     line.q_term += l.q_term;
     ++line.steps;
-    line.lr = lr_of(opt_, epoch);
+    line.lr = lr_of(opt_, epoch, s);
     if (cb.on_step) cb.on_step(s, l);
 
     const bool out_of_time = opt_.max_seconds > 0 && seconds_since(t0) >= opt_.max_seconds;
@@ -330,7 +339,7 @@ void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, Los
   if (failed) std::rethrow_exception(failed);
 
   net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
-  net_->set_step(global_step, lr_of(opt_, epoch));
+  net_->set_step(global_step, lr_of(opt_, epoch, global_step));
   net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
   l = net_->download_loss();
   if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {

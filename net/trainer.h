@@ -14,7 +14,8 @@
 //
 // Targets: t = the camera centre in the regression frame (net/pose_frame.h: (c − centre) / scale, or raw world
 // coordinates), q = the world→camera rotation with w ≥ 0 (q and −q are one rotation; one hemisphere keeps the
-// regression target continuous).
+// regression target continuous). In a normalised frame the position term's initial log-variance is shifted by
+// −ln(scale) (net/pose_frame.h), so the loss balances position and rotation as the paper's world-unit loss does.
 //
 // Repeatability: the same views, options and device give the same losses bit for bit, and a run resumed from
 // any checkpoint gives exactly the per-step losses an uninterrupted run has.
@@ -45,6 +46,10 @@ struct TrainOptions {
   float lr = 1e-3f;               // learning rate of the first lr_step_epochs epochs
   uint32_t lr_step_epochs = 100;  // every this many epochs the learning rate is multiplied by lr_factor
   float lr_factor = 0.1f;
+  // The learning rate rises linearly over the first this many steps (0: none). Adam's first steps move every weight
+  // by about lr in a coordinated direction; fc6 sums ~10³ max-pooled features of ~+3, so a full-rate start can push
+  // every unit of a 40-D head below zero for every input, and its ReLUs never recover (a constant output).
+  uint32_t warmup_steps = 0;
   uint64_t seed = 1;              // parameters, dropout, shuffling, encoder choices; a resumed run uses its checkpoint's
   float dropout = 0.5f;
   float weight_decay = 1e-5f;     // Adam's (decoupled) weight decay
@@ -59,8 +64,9 @@ struct TrainOptions {
   uint32_t log_epochs = 0;         // epochs per log line; 0: enough whole epochs for at least 10 steps
 };
 
-// Learning rate of 0-based `epoch`: lr · lr_factor^⌊epoch / lr_step_epochs⌋.
-float lr_of(const TrainOptions& o, uint32_t epoch);
+// Learning rate of the 1-based global `step` in 0-based `epoch`:
+// lr · lr_factor^⌊epoch / lr_step_epochs⌋ · min(1, step / warmup_steps).
+float lr_of(const TrainOptions& o, uint32_t epoch, uint32_t step);
 
 // Refuses (std::invalid_argument naming the option) what cannot train: non-finite or absurd rates (lr outside
 // (0, 1], lr_factor outside (0, 1]), dropout outside [0, 1), weight decay outside [0, 1), a negative or non-finite

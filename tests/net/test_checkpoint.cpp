@@ -29,6 +29,7 @@ net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
   c.training.lr = 3e-4f;
   c.training.lr_step_epochs = 40;
   c.training.lr_factor = 0.5f;
+  c.training.warmup_steps = 25;
   c.training.batch = 17;
   c.training.dropout = 0.25f;
   c.training.weight_decay = 2e-5f;
@@ -153,9 +154,10 @@ TEST_F(CheckpointTest, ChangedTrainingSettingsAreListed) {
   wanted.batch = 10;
   wanted.lr_step_epochs = 100;
   wanted.normalised_targets = false;
+  wanted.warmup_steps = 0;
   const std::vector<std::string> changes = net::training_changes(c, wanted);
   EXPECT_EQ(changes, (std::vector<std::string>{"targets normalised (now raw)", "lr step 40 (now 100)",
-                                               "batch 17 (now 10)"}));
+                                               "warm-up steps 25 (now 0)", "batch 17 (now 10)"}));
 }
 
 TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {

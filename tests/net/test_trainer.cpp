@@ -174,6 +174,39 @@ TEST_F(TrainerTest, ATimeBudgetEndsTheRun) {
   EXPECT_EQ(r.logs[0].steps, 1u);
 }
 
+TEST_F(TrainerTest, TheLearningRateWarmsUpLinearlyThenDropsByEpochs) {
+  net::TrainOptions o = tiny(1);
+  o.lr = 2e-3f;
+  o.lr_step_epochs = 3;
+  o.lr_factor = 0.5f;
+  EXPECT_FLOAT_EQ(net::lr_of(o, 0, 1), 2e-3f);  // no warm-up: the full rate from the first step
+  o.warmup_steps = 4;
+  EXPECT_FLOAT_EQ(net::lr_of(o, 0, 1), 0.5e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 0, 3), 1.5e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 0, 4), 2e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 2, 40), 2e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 3, 41), 1e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 6, 80), 0.5e-3f);
+}
+
+TEST_F(TrainerTest, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
+  // In a frame of scale s every position error is s times smaller, so s_T starts at −ln s: e^(−s_T) · error in the
+  // frame is then the paper's e^0 · error in world units, and s_q keeps its −3.
+  std::vector<synth::View> wide = views;
+  for (synth::View& v : wide) v.pose.c *= 40.0;
+  const net::InMemoryViews wide_source(wide);
+  net::TrainOptions o = tiny(1);
+  net::Trainer trainer(ctx, o, wide_source);
+  const std::vector<float> w = trainer.network().download_parameters();
+  const uint32_t s = trainer.network().layout().log_vars;
+  EXPECT_GT(trainer.frame().scale, 10.0);
+  EXPECT_NEAR(w[s], -std::log(trainer.frame().scale), 1e-6);
+  EXPECT_EQ(w[s + 1], -3.f);
+  o.raw_targets = true;
+  net::Trainer raw(ctx, o, wide_source);
+  EXPECT_EQ(raw.network().download_parameters()[s], 0.f);
+}
+
 TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
   // Far from the origin the frame moves the targets to the cameras' centre and spread.
   std::vector<synth::View> far = views;

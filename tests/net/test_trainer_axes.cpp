@@ -10,7 +10,8 @@
 // at all (spread 0.03 m; at batch 20 a translation output constant over all views, as if every ReLU of the 40-D
 // translation head were inactive — not checked unit by unit),
 // whichever the frame — so this test trains without dropout; a constant axis is a matter of training noise and
-// length, not of an index.
+// length, not of an index. 90 steps left a 0.3 m error in the constant height for some seeds (2 of 8 with s_T = 0,
+// 4 of 8 with the frame's s_T = −ln scale); 150 steps pass all 8 with the frame's s_T (6 of 8 with s_T = 0).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,7 +58,7 @@ TEST_F(TrainerAxesTest, EveryAxisOfAnEllipticPathIsLearnt) {
   o.config.parameter_multiplier = 1.0 / 16;
   o.batch = 8;
   o.epochs = 0;
-  o.max_steps = 90;
+  o.max_steps = 150;
   o.dropout = 0;
   o.seed = 3;
   o.checkpoint = dir.file("model.sppc");
