@@ -54,6 +54,7 @@ int bench_train_ranks(const BenchTrainOptions& o, int ranks) {
   r["one_process_samples_per_s"] = single["samples_per_s"];
   r["ratio"] = ranked["samples_per_s"].get<double>() / single["samples_per_s"].get<double>();
   r["allreduce_ms"] = ranked["allreduce_ms"];
+  r["gradient_allreduce_ms"] = ranked["gradient_allreduce_ms"];
   r["step_ms"] = ranked["step_ms"];
   r["one_process_step_ms"] = single["step_ms"];
   r["ranked"] = ranked;
@@ -69,6 +70,8 @@ int bench_train_ranks(const BenchTrainOptions& o, int ranks) {
               "%llu cuts)\n",
               ranks, ranked["step_ms"].get<double>(), r["samples_per_s"].get<double>(), r["allreduce_ms"].get<double>(),
               (unsigned long long)ranked["cuts"].get<uint64_t>());
+  std::printf("a bare all-reduce of the %lld gradients: %.2f ms\n", (long long)single["params"].get<int64_t>(),
+              r["gradient_allreduce_ms"].get<double>());
   std::printf("one process, %d lavapipe threads: %.1f ms per step, %.2f samples/s\nratio: %.2f\n", ranks,
               single["step_ms"].get<double>(), r["one_process_samples_per_s"].get<double>(), r["ratio"].get<double>());
   return 0;

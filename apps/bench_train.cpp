@@ -190,6 +190,17 @@ uint64_t total_rows(const std::vector<uint32_t>& plan) {
   return n;
 }
 
+// Median seconds of one bare all-reduce of the model's gradient (every parameter, float32) between the ranks,
+// after a barrier: the transport's own cost, without the waits for a slower rank that a step's exchanges include.
+double bare_allreduce_seconds(const BenchTrainOptions& o) {
+  net::distributed::Communicator& ranks = net::distributed::world();
+  std::vector<float> g(size_t(net::parameter_count(network_options(o, 1, true).config)), 1.f);
+  return median_seconds(5, [&] {
+    ranks.barrier();
+    ranks.allreduce_sum(std::span<float>(g));
+  });
+}
+
 }  // namespace
 
 int bench_train(const BenchTrainOptions& o) {
@@ -199,9 +210,10 @@ int bench_train(const BenchTrainOptions& o) {
   const double sps = o.batch / skip.seconds;
   // Data-parallel ranks (under mpirun): the throughput of the global batch, reported by rank 0 alone; the
   // comparisons below would only repeat one process's figures.
-  const net::distributed::Communicator& ranks = net::distributed::world();
-  if (ranks.rank() != 0) return 0;
+  net::distributed::Communicator& ranks = net::distributed::world();
   const bool ranked = ranks.size() > 1;
+  const double bare_allreduce = ranked ? bare_allreduce_seconds(o) : 0.0;  // every rank takes part
+  if (ranks.rank() != 0) return 0;
 
   nlohmann::json r;
   r["device"] = ctx.info().name;
@@ -218,6 +230,7 @@ int bench_train(const BenchTrainOptions& o) {
   r["ranks"] = ranks.size();
   r["allreduce_ms"] = skip.exchange_seconds * 1e3;
   r["cuts"] = skip.cuts;
+  if (ranked) r["gradient_allreduce_ms"] = bare_allreduce * 1e3;
   if (o.fill < 1.0 && !ranked) {  // the gain of skipping empty cells, measured against computing them in the same run
     const Timed dense = time_training(ctx, o, batch, false);
     r["dense_samples_per_s"] = o.batch / dense.seconds;
