@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "apps/bad_input.h"
 #include "apps/loss_curve.h"
@@ -17,6 +19,7 @@
 #include "apps/synthetic_views.h"
 #include "apps/text_report.h"
 #include "net/checkpoint.h"
+#include "net/distributed/communicator.h"
 #include "net/model_config.h"
 #include "net/pose_frame.h"
 #include "net/view_source.h"
@@ -104,7 +107,12 @@ void write_loss_curve(const std::string& csv, const std::string& svg, const std:
 }  // namespace
 
 TrainSummary run_train(const TrainRequest& r) {
+  // Data-parallel ranks (mpirun): every rank trains on its share of each batch; rank 0 alone prints and writes.
+  net::distributed::Communicator& ranks = net::distributed::world();
+  const bool writer = ranks.rank() == 0;
+  std::FILE* const out = writer ? r.out : nullptr;
   net::TrainOptions o = train_options(r);
+  if (ranks.size() > 1) o.ranks = &ranks;
   // Options first (a NaN rate is refused before any file is read), with the grid checked once it is known.
   o.config.grid = r.grid ? r.grid : 16;
   net::validate(o);
@@ -123,7 +131,7 @@ TrainSummary run_train(const TrainRequest& r) {
   }
   if (real.size() == 0) throw std::invalid_argument(r.workspace + ": expected training views, found none");
   if (views->size() < o.batch) {
-    print(r.out, "note: batch lowered from %u to %zu, the number of training views\n", o.batch, views->size());
+    print(out, "note: batch lowered from %u to %zu, the number of training views\n", o.batch, views->size());
     o.batch = uint32_t(views->size());
   }
   // The frame comes from the real cameras only: synthetic views lie around them, and the frame must not change
@@ -139,55 +147,63 @@ TrainSummary run_train(const TrainRequest& r) {
   if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
   const fs::path model_dir = fs::path(o.checkpoint).parent_path();
   std::error_code ec;
-  if (!model_dir.empty()) fs::create_directories(model_dir, ec);
+  if (writer && !model_dir.empty()) fs::create_directories(model_dir, ec);
   if (ec) throw std::invalid_argument(model_dir.string() + ": expected a folder for the model, found " + ec.message());
-  const ModelLock lock(o.checkpoint);  // before reading a checkpoint to resume: no other run may replace it meanwhile
+  std::optional<ModelLock> lock;  // before reading a checkpoint to resume: no other run may replace it meanwhile
+  if (writer) lock.emplace(o.checkpoint);
   // Checkpoints, logs and curves of killed runs (NAME.tmp-PID whose process is gone) would otherwise stay for ever.
-  for (const std::string& stale : remove_stale_leftovers(model_dir.empty() ? "." : model_dir.string())) {
-    print(r.out, "removed a killed run's leftover: %s\n", stale.c_str());
+  for (const std::string& stale :
+       writer ? remove_stale_leftovers(model_dir.empty() ? "." : model_dir.string()) : std::vector<std::string>{}) {
+    print(out, "removed a killed run's leftover: %s\n", stale.c_str());
   }
   if (o.resume && !fs::exists(o.checkpoint)) {
     throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");
   }
 
-  print(r.out, "parameters: %s (%s)\n", with_commas(net::parameter_count(o.config)).c_str(),
+  print(out, "parameters: %s (%s)\n", with_commas(net::parameter_count(o.config)).c_str(),
         net::describe_config(o.config).c_str());
   rt::Context ctx;
   net::Trainer trainer(ctx, o, *views);
   const net::PoseFrame& frame = trainer.frame();
   s.batches_per_epoch = trainer.batches_per_epoch();
-  print(r.out, "training views: %zu real + %zu synthetic, batch %u, %u step%s per epoch, on %s\n", s.real_views,
+  print(out, "training views: %zu real + %zu synthetic, batch %u, %u step%s per epoch, on %s\n", s.real_views,
         s.synthetic_views, o.batch, trainer.batches_per_epoch(), trainer.batches_per_epoch() == 1 ? "" : "s",
         ctx.info().name.c_str());
-  print(r.out, "targets: %s\n",
+  print(out, "targets: %s\n",
         o.raw_targets ? "raw world coordinates (--raw-targets)"
                       : ("normalised, " + net::describe_frame(frame)).c_str());
-  print(r.out, "budget: %s, whichever ends first; from step %u%s\n", budget_text(o, trainer.batches_per_epoch()).c_str(),
+  print(out, "budget: %s, whichever ends first; from step %u%s\n", budget_text(o, trainer.batches_per_epoch()).c_str(),
         trainer.start_step(), o.resume ? " (resumed)" : "");
+  if (ranks.size() > 1) {
+    print(out, "data parallel: %d ranks, each a share of every batch (rank 0: %zu views), one device each\n",
+          ranks.size(), trainer.share().count);
+  }
   if (trainer.log_epochs() == 1) {
-    print(r.out, "log: one line per epoch\n");
+    print(out, "log: one line per epoch\n");
   } else {
-    print(r.out, "log: one line per %u epochs (%u steps), epochs being short\n", trainer.log_epochs(),
+    print(out, "log: one line per %u epochs (%u steps), epochs being short\n", trainer.log_epochs(),
           trainer.log_epochs() * trainer.batches_per_epoch());
   }
 
   net::Trainer::Callbacks cb;
-  const bool tty = r.out == stdout && ::isatty(STDOUT_FILENO) != 0;  // a live step counter only where \r redraws
+  const bool tty = out == stdout && ::isatty(STDOUT_FILENO) != 0;  // a live step counter only where \r redraws
   cb.on_step = [&](uint32_t step, const net::LossValues&) {
-    if (tty && step % 10 == 0) print(r.out, "\rstep %u", step);
+    if (tty && step % 10 == 0) print(out, "\rstep %u", step);
   };
   cb.on_log = [&](const net::TrainLog& e) {
-    if (tty) print(r.out, "\r\033[K");
+    if (tty) print(out, "\r\033[K");
     std::string epochs = o.epochs ? "/" + std::to_string(o.epochs) : "";
     std::string steps = o.max_steps ? "/" + std::to_string(o.max_steps) : "";
     char epoch[32];
     std::snprintf(epoch, sizeof epoch, "%.6g", e.epoch);
-    print(r.out, "epoch %s%s  step %u%s  loss %.5f  t %.4f (%.4g world units)  q %.4f  lr %g  %.2f s\n", epoch,
+    print(out, "epoch %s%s  step %u%s  loss %.5f  t %.4f (%.4g world units)  q %.4f  lr %g  %.2f s\n", epoch,
           epochs.c_str(), e.step, steps.c_str(), e.loss, e.t_term, e.t_term * frame.scale, e.q_term, double(e.lr),
           e.seconds);
     if (r.on_log) r.on_log(e);
   };
-  cb.on_saved = [&](uint32_t) { write_loss_curve(o.log_csv, s.loss_svg, o.checkpoint); };
+  cb.on_saved = [&](uint32_t) {
+    if (writer) write_loss_curve(o.log_csv, s.loss_svg, o.checkpoint);
+  };
   const net::TrainResult result = trainer.run(cb);
 
   s.first_step = result.first_step;
@@ -196,7 +212,7 @@ TrainSummary run_train(const TrainRequest& r) {
   s.seconds = result.seconds;
   s.reason = result.reason;
   if (result.logs.empty()) {
-    print(r.out, "nothing to do: the checkpoint has %u steps (%u epochs), the budget ends there\n", trainer.start_step(),
+    print(out, "nothing to do: the checkpoint has %u steps (%u epochs), the budget ends there\n", trainer.start_step(),
           trainer.start_epoch());
     return s;
   }
@@ -205,10 +221,10 @@ TrainSummary run_train(const TrainRequest& r) {
   s.t_term = last.t_term;
   s.q_term = last.q_term;
   s.t_world = last.t_term * frame.scale;
-  print(r.out, "trained %u steps (%u in all, %.3g epochs) in %.1f s, %s; final loss %.5f (t %.4f, q %.4f)\n",
+  print(out, "trained %u steps (%u in all, %.3g epochs) in %.1f s, %s; final loss %.5f (t %.4f, q %.4f)\n",
         result.last_step - result.first_step, result.last_step, s.epochs, s.seconds, reason_text(s.reason), s.loss,
         s.t_term, s.q_term);
-  print(r.out, "model: %s (%u checkpoint%s written)\nlog: %s\nloss curve: %s\n", s.model.c_str(), result.checkpoints,
+  print(out, "model: %s (%u checkpoint%s written)\nlog: %s\nloss curve: %s\n", s.model.c_str(), result.checkpoints,
         result.checkpoints == 1 ? "" : "s", s.log_csv.c_str(), s.loss_svg.c_str());
   return s;
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <numeric>
+#include <span>
 #include <sstream>
 #include <thread>
 
@@ -158,6 +159,13 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
                                 std::to_string(views_.size()));
   }
   batches_ = static_cast<uint32_t>(views_.size() / opt_.batch);
+  const int rank = opt_.ranks ? opt_.ranks->rank() : 0, ranks = opt_.ranks ? opt_.ranks->size() : 1;
+  share_ = distributed::share_of(opt_.batch, rank, ranks);
+  if (share_.count == 0) {
+    throw std::invalid_argument("train: a batch of " + std::to_string(opt_.batch) + " views cannot be shared by " +
+                                std::to_string(ranks) + " ranks (at least one view each)");
+  }
+  writes_ = rank == 0;
   log_epochs_ = opt_.log_epochs ? opt_.log_epochs : std::max(1u, (10 + batches_ - 1) / batches_);
 
   Checkpoint resumed;
@@ -190,7 +198,8 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
 
   NetworkOptions no;
   no.config = opt_.config;
-  no.batch = opt_.batch;
+  no.batch = uint32_t(share_.count);
+  if (ranks > 1) no.ranks = opt_.ranks, no.global_batch = opt_.batch, no.first_view = uint32_t(share_.first);
   no.seed = opt_.seed;
   no.dropout = opt_.dropout;
   no.adam.weight_decay = opt_.weight_decay;
@@ -205,10 +214,10 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
   }
 
   const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
-  cells_.resize(size_t(opt_.batch) * grid * grid * Network::kInputStride);
-  batch_t_.resize(size_t(opt_.batch) * 3);
-  batch_q_.resize(size_t(opt_.batch) * 4);
-  scratch_.resize(opt_.batch);
+  cells_.resize(share_.count * grid * grid * Network::kInputStride);
+  batch_t_.resize(share_.count * 3);
+  batch_q_.resize(share_.count * 4);
+  scratch_.resize(share_.count);
 }
 
 Trainer::~Trainer() = default;
@@ -248,7 +257,12 @@ TrainResult Trainer::run(const Callbacks& cb) {
     line.lr = lr_of(opt_, epoch, s);
     if (cb.on_step) cb.on_step(s, l);
 
-    const bool out_of_time = opt_.max_seconds > 0 && seconds_since(t0) >= opt_.max_seconds;
+    bool out_of_time = opt_.max_seconds > 0 && seconds_since(t0) >= opt_.max_seconds;
+    if (opt_.max_seconds > 0 && opt_.ranks && opt_.ranks->size() > 1) {  // every rank stops where rank 0 does
+      std::byte stop{uint8_t(out_of_time)};
+      opt_.ranks->broadcast(std::span<std::byte>(&stop, 1), 0);
+      out_of_time = stop != std::byte{0};
+    }
     const bool done = s >= total || out_of_time;
     if (s % window == 0 || done) {
       line.loss /= line.steps;
@@ -305,8 +319,8 @@ void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& orde
 
 void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& l) {
   const uint32_t epoch = (global_step - 1) / batches_, b = (global_step - 1) % batches_;
-  const uint32_t first = b * opt_.batch;
-  for (uint32_t i = 0; i < opt_.batch; ++i) {
+  const uint32_t first = b * opt_.batch + uint32_t(share_.first), count = uint32_t(share_.count);  // this rank's views
+  for (uint32_t i = 0; i < count; ++i) {
     const synth::Pose pose = views_.pose(order[first + i]);
     const Eigen::Vector3d t = opt_.raw_targets ? pose.c : frame_.to_frame(pose.c);
     float* bt = &batch_t_[size_t(i) * 3];
@@ -317,20 +331,20 @@ void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, Los
     bq[0] = float(q.w()), bq[1] = float(q.x()), bq[2] = float(q.y()), bq[3] = float(q.z());
   }
   // Views are fetched (a synthetic source builds them) and encoded on two threads, half the batch each.
-  const uint32_t half = opt_.batch / 2;
+  const uint32_t half = count / 2;
   std::exception_ptr failed;
   std::thread helper;
   if (half > 0) {
     helper = std::thread([&] {
       try {
-        fetch_and_encode(epoch, order, first, half, opt_.batch);
+        fetch_and_encode(epoch, order, first, half, count);
       } catch (...) {
         failed = std::current_exception();
       }
     });
   }
   try {
-    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : opt_.batch);
+    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : count);
   } catch (...) {
     if (helper.joinable()) helper.join();
     throw;
@@ -364,11 +378,11 @@ void Trainer::save(uint32_t steps_done) {
     pending_log_.clear();
     throw DivergedError((steps_done - 1) / batches_ + 1, steps_done, "non-finite parameters");
   }
-  write_checkpoint(opt_.checkpoint, c);
+  if (writes_) write_checkpoint(opt_.checkpoint, c);
 }
 
 void Trainer::flush_log() {
-  if (opt_.log_csv.empty() || pending_log_.empty()) return;
+  if (!writes_ || opt_.log_csv.empty() || pending_log_.empty()) return;
   if (!log_started_) {
     // The first lines of this run replace the log: a fresh run's log starts anew, a resumed run's keeps only the
     // lines its checkpoint covers. Until now the log on disk was left as it was.

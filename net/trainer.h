@@ -19,6 +19,12 @@
 //
 // Repeatability: the same views, options and device give the same losses bit for bit, and a run resumed from
 // any checkpoint gives exactly the per-step losses an uninterrupted run has.
+//
+// Data parallel (TrainOptions::ranks of several ranks, e.g. under mpirun): every rank draws the same global
+// batches of `batch` views (same shuffles, encoder seeds) and fetches, encodes and computes only its share
+// (distributed::share_of); the Network sums what crosses ranks, so the losses are one process's within float
+// summation order. Only rank 0 writes the checkpoint and the log; a checkpoint holds the global state, so it
+// resumes on any number of ranks. Every rank stops at the same step (rank 0's clock decides a time budget).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -28,6 +34,7 @@
 #include <vector>
 
 #include "net/checkpoint.h"
+#include "net/distributed/communicator.h"
 #include "net/model_config.h"
 #include "net/network.h"
 #include "net/pose_frame.h"
@@ -62,6 +69,7 @@ struct TrainOptions {
   bool allow_changes = false;      // resume even where the training settings differ from the checkpoint's
   std::string log_csv;             // one line per log window; empty: none
   uint32_t log_epochs = 0;         // epochs per log line; 0: enough whole epochs for at least 10 steps
+  distributed::Communicator* ranks = nullptr;  // data-parallel ranks (null or one rank: a process of its own)
 };
 
 // Learning rate of the 1-based global `step` in 0-based `epoch`:
@@ -119,6 +127,7 @@ class Trainer {
   const PoseFrame& frame() const { return frame_; }       // identity for raw targets
   const TrainOptions& options() const { return opt_; }    // as used: a resumed run's seed and frame are its checkpoint's
   const Network& network() const { return *net_; }
+  distributed::Share share() const { return share_; }      // this rank's views of every batch (all of them alone)
 
   struct Callbacks {
     std::function<void(uint32_t step, const LossValues&)> on_step;  // after every step (1-based global step)
@@ -141,6 +150,8 @@ class Trainer {
   PoseFrame frame_;
   std::unique_ptr<Network> net_;
   uint32_t batches_ = 0, start_step_ = 0, log_epochs_ = 1;
+  distributed::Share share_;  // the views of each batch this rank computes
+  bool writes_ = true;        // rank 0 (or a process of its own): writes the checkpoint and the log
   std::vector<float> cells_, batch_t_, batch_q_;
   std::vector<synth::View> scratch_;  // one per batch slot
   std::vector<std::string> kept_log_;  // a resumed run's log lines up to its checkpoint, rewritten on first flush

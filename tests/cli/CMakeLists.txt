@@ -108,3 +108,11 @@ sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../synth/colma
 target_compile_definitions(test_cli_shards PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>"
   SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
 add_dependencies(test_cli_shards sppnet)
+
+# Data-parallel training as a user runs it: mpirun -np 2 logs one process's losses, resumes either way (skipped
+# without MPI).
+sppnet_gtest(test_cli_train_ranks test_cli_train_ranks.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
+  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_train_ranks PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>"
+  SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
+add_dependencies(test_cli_train_ranks sppnet)

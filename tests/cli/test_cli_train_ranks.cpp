@@ -1,0 +1,86 @@
+// `mpirun -np 2 sppnet train` as a user runs it: the two ranks log the losses one process logs on the same global
+// batches (within float summation order), only rank 0 prints and writes, and a checkpoint of one process resumes
+// on two ranks (and back). Skipped, saying why, where MPI was not built or mpirun is missing.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "../synth/temp_dir.h"
+#include "apps/mpi_launch.h"
+#include "cli_workspace.h"
+#include "run_sppnet.h"
+#include "tiny_dataset.h"
+
+namespace sppnet::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The log's loss columns (loss, t_term, q_term) of its last line.
+std::vector<double> last_losses(const std::string& csv) {
+  const Table rows = read_csv(csv);
+  std::vector<double> v;
+  if (rows.size() < 2) return v;
+  for (int c = 2; c <= 4; ++c) v.push_back(std::stod(rows.back().at(size_t(c))));
+  return v;
+}
+
+class CliTrainRanks : public ::testing::Test {
+ protected:
+  TempDir dir;
+  TinyDataset data{dir.path()};
+  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
+  // Three views, batches of 3 (shares of 2 and 1), dropout on: every part of a step is shared.
+  static constexpr const char* kTiny = " --grid 16 --width 0.0625 --batch 3 --dropout 0.3 --lr 3e-3 --seed 4";
+  void SetUp() override {
+    data.write_colmap_text(dir.file("model"));
+    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws") + " --threads 2");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  RunResult ranks(const std::string& args) const {
+    const std::string cmd = apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " " + args + " 2>&1";
+    RunResult r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+    r.status = WEXITSTATUS(pclose(p));
+    return r;
+  }
+};
+
+TEST_F(CliTrainRanks, TwoRanksLogOneProcesssLossesAndResumeEitherWay) {
+  if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
+  if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
+  // The first step's losses (one log line): one process's within float summation order.
+  const RunResult one = sppnet("train " + q("ws") + kTiny + " --epochs 1 -o " + q("ws/models/one.sppc"));
+  ASSERT_EQ(one.status, 0) << one.output;
+  const RunResult two = ranks("train " + q("ws") + kTiny + " --epochs 1 -o " + q("ws/models/two.sppc"));
+  ASSERT_EQ(two.status, 0) << two.output;
+  EXPECT_NE(two.output.find("data parallel: 2 ranks"), std::string::npos) << two.output;
+  EXPECT_EQ(count(two.output, "epoch 1/1  step 1  loss "), 1u) << "rank 0 alone prints:\n" << two.output;
+  const auto a = last_losses(dir.file("ws/models/one.train.csv")), b = last_losses(dir.file("ws/models/two.train.csv"));
+  ASSERT_EQ(a.size(), 3u);
+  ASSERT_EQ(b.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b[i], a[i], 1e-5 * std::max(1.0, std::fabs(a[i]))) << "column " << i;
+  EXPECT_TRUE(fs::exists(dir.file("ws/models/two.train.svg")));
+
+  // A checkpoint holds the global state: one process's continues on two ranks, two ranks' on one process.
+  const RunResult more = ranks("train " + q("ws") + kTiny + " --epochs 3 --resume -o " + q("ws/models/one.sppc"));
+  ASSERT_EQ(more.status, 0) << more.output;
+  EXPECT_NE(more.output.find("from step 1 (resumed)"), std::string::npos) << more.output;
+  const RunResult back = sppnet("train " + q("ws") + kTiny + " --epochs 3 --resume -o " + q("ws/models/two.sppc"));
+  ASSERT_EQ(back.status, 0) << back.output;
+  const auto c = last_losses(dir.file("ws/models/one.train.csv")), d = last_losses(dir.file("ws/models/two.train.csv"));
+  ASSERT_EQ(c.size(), 3u);
+  ASSERT_EQ(d.size(), 3u);
+  // Adam steps by about lr·sign(g) where a gradient is near zero, so summation-order noise there has moved
+  // parameters by now: a looser bound than the first step's.
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(d[i], c[i], 1e-2 * std::max(1.0, std::fabs(c[i]))) << "column " << i;
+}
+
+}  // namespace
+}  // namespace sppnet::test
