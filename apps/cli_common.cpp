@@ -88,6 +88,7 @@ namespace {
 
 int parse_and_run(CLI::App& app, int argc, char** argv) {
   try {
+    net::distributed::world();  // under mpirun: MPI starts (and sets each rank's device slot) before any verb runs
     app.parse(argc, argv);
     return verb_status;
   } catch (const CLI::ParseError& e) {

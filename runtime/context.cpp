@@ -157,11 +157,18 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
   return info;
 }
 
-// Default choice: a discrete GPU, else an integrated one, else anything else (lavapipe is a CPU device).
+// Default choice: a discrete GPU, else an integrated one, else anything else (lavapipe is a CPU device). Where
+// there are several of the best kind, $SPPNET_DEVICE_SLOT (a data-parallel run sets it to each rank's place on
+// its machine) picks the slot-th of them, modulo their count: the ranks of one machine take a GPU each.
 uint32_t default_device(const std::vector<DeviceInfo>& infos) {
-  for (const char* t : {"discrete GPU", "integrated GPU", "virtual GPU"})
+  uint32_t slot = 0;
+  if (const char* env = std::getenv("SPPNET_DEVICE_SLOT"); env && *env) slot = uint32_t(std::strtoul(env, nullptr, 10));
+  for (const char* t : {"discrete GPU", "integrated GPU", "virtual GPU"}) {
+    std::vector<uint32_t> kind;
     for (const DeviceInfo& d : infos)
-      if (d.type == t) return d.index;
+      if (d.type == t) kind.push_back(d.index);
+    if (!kind.empty()) return kind[slot % kind.size()];
+  }
   return 0;
 }
 

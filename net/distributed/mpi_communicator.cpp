@@ -37,6 +37,10 @@ MpiCommunicator::MpiCommunicator() {
   if (!started) check(MPI_Init(nullptr, nullptr), "MPI_Init");
   check(MPI_Comm_rank(MPI_COMM_WORLD, &rank_), "MPI_Comm_rank");
   check(MPI_Comm_size(MPI_COMM_WORLD, &size_), "MPI_Comm_size");
+  MPI_Comm node;
+  check(MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node), "MPI_Comm_split_type");
+  check(MPI_Comm_rank(node, &local_rank_), "MPI_Comm_rank");
+  MPI_Comm_free(&node);
 }
 
 MpiCommunicator::~MpiCommunicator() {

@@ -10,6 +10,7 @@ class MpiCommunicator final : public Communicator {
   ~MpiCommunicator() override;  // MPI_Finalize
   int rank() const override { return rank_; }
   int size() const override { return size_; }
+  int local_rank() const { return local_rank_; }  // place among the ranks on this machine (shared memory)
   void allreduce_sum(std::span<float> values) override;
   void allreduce_sum(std::span<double> values) override;
   void allgather(std::span<const float> mine, std::span<float> all) override;
@@ -18,7 +19,7 @@ class MpiCommunicator final : public Communicator {
   [[noreturn]] void abort(int status) override;
 
  private:
-  int rank_ = 0, size_ = 1;
+  int rank_ = 0, size_ = 1, local_rank_ = 0;
 };
 
 // Whether an MPI launcher started this process (mpirun's environment: Open MPI, MPICH's Hydra, PMIx).
