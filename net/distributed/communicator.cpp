@@ -13,6 +13,12 @@ void SingleProcess::allgather(std::span<const float> mine, std::span<float> all)
 
 void SingleProcess::abort(int status) { std::exit(status); }
 
+bool launched_by_mpirun() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
 Share share_of(std::size_t total, int rank, int size) {
   if (size < 1 || rank < 0 || rank >= size) throw std::invalid_argument("share_of: rank outside 0..size-1");
   const std::size_t n = std::size_t(size), r = std::size_t(rank), base = total / n, extra = total % n;

@@ -50,6 +50,8 @@ Share share_of(std::size_t total, int rank, int size);
 Communicator& world();
 // Whether this binary can join MPI ranks at all (built with MPI).
 bool mpi_built();
+// Whether an MPI launcher started this process (mpirun's environment: Open MPI, MPICH's Hydra, PMIx).
+bool launched_by_mpirun();
 // Called with the exit status on the way out: a failure on one of several ranks aborts them all.
 void end_world(int status);
 

@@ -25,12 +25,6 @@ int count_of(std::size_t n, const char* what) {
 
 }  // namespace
 
-bool launched_by_mpirun() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
-}
-
 MpiCommunicator::MpiCommunicator() {
   int started = 0;
   check(MPI_Initialized(&started), "MPI_Initialized");

@@ -22,7 +22,5 @@ class MpiCommunicator final : public Communicator {
   int rank_ = 0, size_ = 1, local_rank_ = 0;
 };
 
-// Whether an MPI launcher started this process (mpirun's environment: Open MPI, MPICH's Hydra, PMIx).
-bool launched_by_mpirun();
 
 }  // namespace sppnet::net::distributed
