@@ -1,5 +1,6 @@
 #include "apps/demo.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -57,6 +58,8 @@ void stage(int n, const char* what) {
 
 // The same step budget and learning-rate schedule for both models: one drop ×0.1 after two thirds of the steps,
 // whatever the number of steps per epoch (the trainer counts its schedule in epochs).
+// Both also ramp the learning rate up over the first tenth of the steps (not in the paper): a full-rate Adam start
+// can leave every ReLU of the 40-D translation head inactive, a constant position output (seen at width 1/4).
 uint32_t lr_step_epochs(uint64_t steps, std::size_t views, uint32_t batch) {
   const double per_epoch = std::max<double>(1.0, std::floor(double(views) / batch));
   return uint32_t(std::max(1.0, std::round(2.0 * double(steps) / 3.0 / per_epoch)));
@@ -76,6 +79,7 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.lr = s.lr;
   t.dropout = s.dropout;
   t.lr_step_epochs = lr_step_epochs(s.steps, views, s.batch);
+  t.warmup_steps = uint32_t(std::min<uint64_t>(s.steps / 10, 1u << 30));
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
 }
@@ -99,8 +103,8 @@ int run_demo(const DemoOptions& o) {
     throw std::invalid_argument(o.output + ": expected a new folder or an earlier demo's, found other files");
   }
   const auto t0 = Clock::now();
-  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (×0.1 after two "
-              "thirds), dropout %g, %u candidates per pose\n",
+  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
+              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
               double(s.dropout), s.per_pose);
 
@@ -156,6 +160,7 @@ int run_demo(const DemoOptions& o) {
                  {"batch", s.batch},
                  {"steps", s.steps},
                  {"lr", s.lr},
+                 {"warmup_steps", s.steps / 10},
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"seed", o.seed},
