@@ -13,8 +13,9 @@ struct RunResult {
   std::string output;  // stdout and stderr
 };
 
-inline RunResult sppnet(const std::string& args) {
-  const std::string cmd = std::string(SPPNET_BINARY) + " " + args + " 2>&1";
+// A shell command line (stderr merged into the output).
+inline RunResult run_shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   RunResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -24,6 +25,8 @@ inline RunResult sppnet(const std::string& args) {
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
 }
+
+inline RunResult sppnet(const std::string& args) { return run_shell(std::string(SPPNET_BINARY) + " " + args); }
 
 inline bool has_line(const std::string& output, const std::string& line) {
   return output.find("\n" + line + "\n") != std::string::npos || output.rfind(line + "\n", 0) == 0;

@@ -67,14 +67,8 @@ TEST_F(CliShards, AMissingShardOrABadOneIsBadInput) {
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {
   if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
   if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
-  const std::string cmd = apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " synth " + q("sharded") +
-                          kSynth + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_TRUE(p);
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-  r.status = WEXITSTATUS(pclose(p));
+  const RunResult r =
+      run_shell(apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " synth " + q("sharded") + kSynth);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("one per MPI rank"), std::string::npos) << r.output;
   EXPECT_EQ(count(r.output, "merged 2 shards"), 1u) << "rank 0 alone merges and reports:\n" << r.output;

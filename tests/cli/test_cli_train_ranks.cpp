@@ -41,14 +41,7 @@ class CliTrainRanks : public ::testing::Test {
     ASSERT_EQ(r.status, 0) << r.output;
   }
   RunResult ranks(const std::string& args) const {
-    const std::string cmd = apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " " + args + " 2>&1";
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-    r.status = WEXITSTATUS(pclose(p));
-    return r;
+    return run_shell(apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " " + args);
   }
 };
 
