@@ -97,6 +97,9 @@ int parse_and_run(CLI::App& app, int argc, char** argv) {
   } catch (const rt::VulkanUnavailable& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;
+  } catch (const rt::DeviceMemoryExhausted& e) {  // the model or batch asked for is too big for the device: not a bug
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -118,6 +118,16 @@ TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   EXPECT_NE(r.output.find("normalised"), std::string::npos) << r.output;
 }
 
+TEST_F(CliTrain, ADeviceTooSmallForTheModelIsAClearErrorNotAnInternalOne) {
+  const RunResult r = run_shell("SPPNET_MEMORY_BUDGET=1M " + std::string(SPPNET_BINARY) + " train " + ws() + kTiny +
+                                " --epochs 1");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: buffer"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("of device memory"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/models/model.sppc")));
+}
+
 TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
   RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 --synthetic");
   EXPECT_EQ(r.status, 2) << r.output;
