@@ -59,8 +59,9 @@ void SyntheticViewBuilder::build(const SyntheticView& s, View& out) const {
     for (int c = 0; c < 128; c += 5) {
       uint64_t bits = rng.next();
       for (int j = c; j < std::min(c + 5, 128); ++j, bits >>= 12) {
-        const float v = float(kp.descriptor[j]) + sigma[j] * normal[uint32_t(bits)];
-        kp.descriptor[j] = uint8_t(std::clamp(std::lround(v), 0l, 255l));
+        // Clamped, then rounded half up by truncation (libm's lroundf was a third of this loop's time).
+        const float v = std::clamp(float(kp.descriptor[j]) + sigma[j] * normal[uint32_t(bits)], 0.f, 255.f);
+        kp.descriptor[j] = uint8_t(v + 0.5f);
       }
     }
   }
