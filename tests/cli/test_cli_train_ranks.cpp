@@ -28,11 +28,8 @@ std::vector<double> last_losses(const std::string& csv) {
   return v;
 }
 
-class CliTrainRanks : public ::testing::Test {
+class CliTrainRanks : public CliWorkspace {
  protected:
-  TempDir dir;
-  TinyDataset data{dir.path()};
-  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
   // Three views, batches of 3 (shares of 2 and 1), dropout on: every part of a step is shared.
   static constexpr const char* kTiny = " --grid 16 --width 0.0625 --batch 3 --dropout 0.3 --lr 3e-3 --seed 4";
   void SetUp() override {
