@@ -7,6 +7,7 @@ namespace sppnet::net {
 namespace {
 
 constexpr uint32_t kGroup = 64;  // local_size_x of the element-wise shaders
+constexpr uint32_t kAdamElementsPerInvocation = 16;  // shaders/adam.comp's ELEMENTS_PER_INVOCATION
 
 void require(const rt::Buffer& b, uint32_t n, const char* op) {
   if (uint64_t(n) * sizeof(float) > b.bytes())
@@ -42,7 +43,8 @@ void Elementwise::dropout(rt::Recording& rec, uint32_t n, const rt::Buffer& x, c
 void Elementwise::adam(rt::Recording& rec, uint32_t n, const rt::Buffer& w, const rt::Buffer& g, const rt::Buffer& m,
                        const rt::Buffer& v, const rt::Buffer& state, const AdamSettings& s) {
   for (const rt::Buffer* b : {&w, &g, &m, &v}) require(*b, n, "adam");
-  rec.dispatch(adam_, {&w, &g, &m, &v, &state}, AdamPush{n, s.beta1, s.beta2, s.eps, s.weight_decay}, rt::groups_for(n, kGroup));
+  rec.dispatch(adam_, {&w, &g, &m, &v, &state}, AdamPush{n, s.beta1, s.beta2, s.eps, s.weight_decay},
+               rt::groups_for((uint64_t(n) + kAdamElementsPerInvocation - 1) / kAdamElementsPerInvocation, kGroup));
 }
 
 }  // namespace sppnet::net
