@@ -35,7 +35,7 @@ add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 add_library(sppnet_pnp_baseline STATIC map_matcher.cpp pnp_baseline.cpp)
 target_link_libraries(sppnet_pnp_baseline PUBLIC sppnet_synth_features)
 add_library(sppnet_eval STATIC eval.cpp)
-target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_pnp_baseline sppnet_query sppnet_verb_common CLI11::CLI11)
+target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_pnp_baseline sppnet_query sppnet_verb_common sppnet_synthesis CLI11::CLI11)
 
 # Localization and feature-contribution maps read query images (SIFT, OpenCV): `sppnet` only.
 add_library(sppnet_query STATIC query_images.cpp)

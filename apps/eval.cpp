@@ -23,6 +23,7 @@
 #include "apps/text_report.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
+#include "synth/synthesis/views_at_poses.h"
 #include "runtime/context.h"
 #include "synth/format_error.h"
 #include "synth/workspace.h"
@@ -60,7 +61,7 @@ struct ReportPaths {
 // See "Report paths" in eval.h.
 ReportPaths report_paths(const EvalRequest& r, const std::vector<ModelInput>& models) {
   const fs::path base = r.csv.empty() ? fs::path(r.workspace) / "reports" /
-                                            (r.views == "test" ? "eval.csv" : "eval_train.csv")
+                                            (r.views == "test" ? "eval.csv" : "eval_" + r.views + ".csv")
                                       : fs::path(r.csv);
   auto beside = [&](const std::string& suffix) {
     return (base.parent_path() / (base.stem().string() + "_" + suffix)).string();
@@ -324,24 +325,47 @@ void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::j
   std::printf("CDF plot: %s\n", doc["svg"].get<std::string>().c_str());
 }
 
+// The test poses as synthetic views (synth's pipeline at each pose, realism included, `synth`'s default settings
+// for the workspace's kind of scene); a pose the pruning rejects is left out, and said.
+std::vector<synth::View> synthetic_test_views(const synth::Workspace& ws, const EvalRequest& r) {
+  synth::SynthesisOptions o;
+  o.augmentation.outdoor = ws.scene.kind == synth::SceneKind::outdoor;
+  o.metres_per_unit = ws.scene.metres_per_unit;
+  o.seed = r.seed;
+  synth::ViewsAtPoses at;
+  try {
+    at = synth::synthesize_at_poses(ws.map, ws.test, o);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(r.workspace + ": " + e.what());
+  }
+  if (at.views.empty()) {
+    throw std::invalid_argument(r.workspace + ": no test pose gave a synthetic view (every one was pruned: inside "
+                                "or near the map's points, or too few projected points)");
+  }
+  if (r.notes && !at.rejected.empty()) {
+    std::fprintf(r.notes, "note: %zu of %zu test poses gave no synthetic view (pruned) and are left out\n",
+                 at.rejected.size(), ws.test.size());
+  }
+  return std::move(at.views);
+}
+
 }  // namespace
 
 nlohmann::json run_eval(const EvalRequest& r) {
-  if (r.views != "test" && r.views != "train") {
-    throw std::invalid_argument("eval: views \"" + r.views + "\": expected test or train");
+  if (r.views != "test" && r.views != "train" && r.views != kViewsSyntheticTest) {
+    throw std::invalid_argument("eval: views \"" + r.views + "\": expected test, train or " + kViewsSyntheticTest);
   }
   if (!r.baseline.empty() && r.baseline != kBaselinePnp) {
     throw std::invalid_argument("eval: baseline \"" + r.baseline + "\": expected " + kBaselinePnp);
   }
   if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
   const synth::Workspace ws = synth::read_workspace(r.workspace);
-  const bool test = r.views == "test";
-  const std::vector<synth::View>& views = test ? ws.test : ws.map.views;
-  if (views.empty()) {
-    throw std::invalid_argument(r.workspace + ": expected " + r.views + " views to evaluate, found none" +
-                                (test ? " (imported without a test list?); evaluate the training views with "
-                                        "--views train"
-                                      : ""));
+  const bool train = r.views == "train";
+  if ((train ? ws.map.views : ws.test).empty()) {
+    throw std::invalid_argument(r.workspace + ": expected " + (train ? "train" : "test") +
+                                " views to evaluate, found none" +
+                                (train ? "" : " (imported without a test list?); evaluate the training views with "
+                                              "--views train"));
   }
   const std::vector<ModelInput> models = load_models(r);
   const ReportPaths paths = report_paths(r, models);
@@ -349,6 +373,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const std::string& csv : paths.model_csv) check_output_file(csv);
   if (!r.baseline.empty()) check_output_file(paths.baseline_csv);
   check_output_file(paths.svg);
+
+  const std::vector<synth::View> synthesised = r.views == kViewsSyntheticTest ? synthetic_test_views(ws, r)
+                                                                               : std::vector<synth::View>{};
+  const std::vector<synth::View>& views = train ? ws.map.views : r.views == "test" ? ws.test : synthesised;
 
   rt::Context ctx;
   if (r.notes) {
@@ -401,7 +429,10 @@ void add_eval_command(CLI::App& app) {
                   "model file, repeatable: one row each, named by the file's stem (default: WS/models/model.sppc)");
   cmd->add_option("--baseline", r.baseline, "also localize by descriptor matching and PnP RANSAC")
       ->check(CLI::IsMember({std::string(kBaselinePnp)}));
-  cmd->add_option("--views", r.views, "which views to predict")->check(CLI::IsMember({"test", "train"}));
+  cmd->add_option("--views", r.views,
+                 "which views to predict: test, train, or synthetic-test (the test poses as synthetic views from the "
+                 "map, realism included: the synthetic domain's error next to the real images)")
+      ->check(CLI::IsMember({"test", "train", kViewsSyntheticTest}));
   cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
   // A negative seed is refused, not wrapped round into another seed without a word.

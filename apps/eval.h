@@ -1,5 +1,5 @@
 #pragma once
-// `sppnet eval WS …`: predicts every test (or training) view of a workspace with one or more trained models and,
+// `sppnet eval WS …`: predicts every test (or training, or synthetic-at-the-test-poses) view of a workspace with one or more trained models and,
 // when asked, localizes them with the geometric baseline (descriptor matching + PnP, pnp_baseline.h); reports each
 // one's median/mean errors, accuracy at the usual thresholds and throughput in one table, writes a per-frame CSV
 // per model and for the baseline, and ONE CDF plot with a curve for each.
@@ -20,11 +20,14 @@
 namespace sppnet::apps {
 
 inline constexpr const char* kBaselinePnp = "pnp";
+// The test poses as synthetic views made from the map (synth/synthesis/views_at_poses.h): next to the real test
+// images they separate what the synthetic domain costs from what the fit costs.
+inline constexpr const char* kViewsSyntheticTest = "synthetic-test";
 
 struct EvalRequest {
   std::string workspace;
   std::vector<std::string> models;  // model files; empty: the workspace's default model (WS/models/model.sppc)
-  std::string views = "test";       // "test" or "train"
+  std::string views = "test";       // "test", "train" or kViewsSyntheticTest
   uint32_t batch = 32;              // views per prediction batch (lowered to the number of views)
   uint64_t seed = 0;                // the grid encoder's keypoint choice per cell
   std::string csv;                  // see "Report paths" above; empty: the default

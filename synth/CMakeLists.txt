@@ -61,6 +61,7 @@ add_library(sppnet_synthesis STATIC
   synthesis/synthetic_store.cpp
   synthesis/synthesis_shard.cpp
   synthesis/synthetic_view_builder.cpp
+  synthesis/views_at_poses.cpp
 )
 target_include_directories(sppnet_synthesis PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(sppnet_synthesis PUBLIC sppnet_synth embree PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -66,6 +68,21 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_LT(trained_m + trained_deg / 10, untrained_m + untrained_deg / 10)
       << "trained " << trained_m << " m " << trained_deg << " deg, untrained " << untrained_m << " m "
       << untrained_deg << " deg";
+
+  // The test poses as synthetic views: one per test frame the pruning keeps, named after it, evaluated like the
+  // real test images (--views synthetic-test; its CSV is eval_synthetic-test.csv by default).
+  const RunResult st = sppnet("eval " + ws + " --views synthetic-test --model " + ws + "/models/synthetic.sppc --json");
+  ASSERT_EQ(st.status, 0) << st.output;
+  const nlohmann::json sd = nlohmann::json::parse(st.output.substr(st.output.find('{')));
+  EXPECT_EQ(sd["view_set"], "synthetic-test");
+  EXPECT_GT(sd["views"].get<int>(), 0);
+  EXPECT_LE(sd["views"].get<int>(), doc["demo"]["test_frames"].get<int>());
+  EXPECT_TRUE(sd["models"][0]["median_m"].is_number()) << sd.dump();
+  std::ifstream csv(ws + "/reports/eval_synthetic-test.csv");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(csv, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), sd["views"].get<size_t>() + 1) << "header + one row per view";
+  EXPECT_EQ(lines[1].rfind("images/test/", 0), 0u) << lines[1];
 }
 
 TEST(CliDemo, ABadDemoFolderIsRefusedBeforeAnyWork) {
