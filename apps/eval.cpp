@@ -194,7 +194,7 @@ struct ModelOutcome {
 ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::vector<synth::View>& views,
                             const EvalRequest& r, const std::string& csv) {
   const uint32_t batch = uint32_t(std::min<size_t>(r.batch, views.size()));
-  net::Predictor predictor(ctx, m.checkpoint.config, m.checkpoint.state, {batch, r.seed, /*contributions=*/false});
+  net::Predictor predictor(ctx, m.checkpoint.config, m.checkpoint.state, {batch, r.seed, /*contributions=*/false, r.encodings});
   std::vector<const synth::View*> inputs;
   for (const synth::View& v : views) inputs.push_back(&v);
   // One untimed batch first: the first run of a recording pays one-off costs that are not throughput.
@@ -211,6 +211,7 @@ ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::ve
   out.json["model"] = m.path;
   out.json["config"] = config_json(m.checkpoint.config);
   out.json["epoch"] = m.checkpoint.epoch;
+  out.json["encodings"] = r.encodings;
   out.json["batch"] = batch;
   out.json["csv"] = csv;
   return out;
@@ -436,6 +437,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
   // A negative seed is refused, not wrapped round into another seed without a word.
+  cmd->add_option("--encodings", r.encodings, kEncodingsHelp)->check(CLI::Range(1, 1024));
   cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell")
       ->check(CLI::Validator(
           [](std::string& v) {

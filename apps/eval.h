@@ -30,6 +30,7 @@ struct EvalRequest {
   std::string views = "test";       // "test", "train" or kViewsSyntheticTest
   uint32_t batch = 32;              // views per prediction batch (lowered to the number of views)
   uint64_t seed = 0;                // the grid encoder's keypoint choice per cell
+  uint32_t encodings = 1;           // keypoint choices averaged per view (net::PredictOptions::encodings)
   std::string csv;                  // see "Report paths" above; empty: the default
   std::string baseline;             // "" (none) or kBaselinePnp
   FILE* notes = stdout;             // model lines and progress; nullptr: none
@@ -38,7 +39,7 @@ struct EvalRequest {
 
 // Runs the evaluation and returns the document `eval --json` prints:
 //   {"workspace", "view_set", "views", "seed", "device", "svg",
-//    "models": [{"name", "model", "config", "epoch", "median_m", "median_deg", "mean_m", "mean_deg",
+//    "models": [{"name", "model", "config", "epoch", "encodings", "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
 //                "fraction"}, …], "batch", "seconds", "views_per_s", "csv"}, …],
 //    "baseline": {"name": "pnp", the same statistics, "localized", "failures", "matches_per_view",

@@ -31,6 +31,7 @@ struct LocalizeArgs : QueryVerbArgs {
   std::string csv;
   std::vector<std::string> images;
   uint32_t batch = 16;
+  uint32_t encodings = 1;
 };
 
 struct Timing {
@@ -102,7 +103,7 @@ void localize(LocalizeArgs& a) {
 
   const uint32_t batch = uint32_t(std::min<std::size_t>(a.batch, queries.size()));
   rt::Context ctx;
-  net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false});
+  net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false, a.encodings});
   std::vector<const synth::View*> inputs;
   for (const Query& q : queries) inputs.push_back(&q.view);
   lap();  // device set-up is not the images' time
@@ -120,6 +121,7 @@ void localize(LocalizeArgs& a) {
                         {"config", config_json(model.config)},
                         {"epoch", model.epoch},
                         {"seed", a.seed},
+                        {"encodings", a.encodings},
                         {"batch", batch},
                         {"device", ctx.info().name},
                         {"images", images},
@@ -147,6 +149,7 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("images", a->images, "query images, taken with the workspace's camera");
   cmd->add_option("--batch", a->batch, "images per prediction batch (lowered to the number of images)")
       ->check(CLI::Range(1, 4096));
+  cmd->add_option("--encodings", a->encodings, kEncodingsHelp)->check(CLI::Range(1, 1024));
   cmd->add_option("--csv", a->csv, "also write the poses to this CSV file (image, c, q)");
 }
 

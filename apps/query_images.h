@@ -38,6 +38,11 @@ synth::SiftOptions query_sift_options(const synth::Workspace& ws, synth::SiftOpt
 std::vector<Query> read_queries(const synth::Workspace& ws, const std::vector<std::string>& images,
                                 const synth::SiftOptions& sift);
 
+// --encodings K of the verbs that predict poses (eval, localize).
+inline constexpr const char* kEncodingsHelp =
+    "random keypoint choices per cell to average each pose over (1: the paper's single choice; the first of K is "
+    "it, so K = 1 and K > 1 share a seed's first encoding)";
+
 // What every verb that predicts query images takes: the workspace, --model, --seed, --json and SIFT's options.
 struct QueryVerbArgs {
   std::string workspace, model;

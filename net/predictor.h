@@ -29,6 +29,11 @@ struct PredictOptions {
   uint32_t batch = 1;
   uint64_t seed = 0;
   bool contributions = true;  // false: poses only (one pass less)
+  // Encodings per view: with K > 1 each view is predicted from K random keypoint choices (encoding k draws what a
+  // single encoding with seed `seed + k` draws, so the first is the K = 1 prediction) and the poses are averaged:
+  // the centres' mean, the quaternions' mean after aligning their signs with the first, normalised. Costs K
+  // inference passes; contributions and filled cells are the first encoding's.
+  uint32_t encodings = 1;
 };
 
 struct Prediction {

@@ -290,6 +290,25 @@ TEST_F(CliEval, RunEvalGivesTheJsonDocumentQuietly) {
   EXPECT_EQ(doc, cli) << doc.dump(2) << "\n" << cli.dump(2);
 }
 
+// --encodings K: said in the JSON; K = 1 is the default's prediction, K = 0 is refused.
+TEST_F(CliEval, EncodingsAreCountedAndZeroIsRefused) {
+  import_seven_scenes();
+  train();
+  const RunResult one = sppnet("eval " + ws() + " --json --csv " + q("one/eval.csv"));
+  const RunResult k1 = sppnet("eval " + ws() + " --encodings 1 --json --csv " + q("k1/eval.csv"));
+  const RunResult k4 = sppnet("eval " + ws() + " --encodings 4 --json --csv " + q("k4/eval.csv"));
+  for (const RunResult* r : {&one, &k1, &k4}) ASSERT_EQ(r->status, 0) << r->output;
+  const nlohmann::json a = document(one), b = document(k1), c = document(k4);
+  EXPECT_EQ(a["models"][0]["encodings"], 1);
+  EXPECT_EQ(c["models"][0]["encodings"], 4);
+  EXPECT_EQ(a["models"][0]["median_m"], b["models"][0]["median_m"]);
+  EXPECT_EQ(a["models"][0]["median_deg"], b["models"][0]["median_deg"]);
+  const RunResult zero = sppnet("eval " + ws() + " --encodings 0 --csv " + q("zero/eval.csv"));
+  EXPECT_EQ(zero.status, 2) << zero.output;
+  EXPECT_NE(zero.output.find("--encodings"), std::string::npos) << zero.output;
+  EXPECT_FALSE(fs::exists(dir.file("zero/eval.csv")));
+}
+
 TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
   import_seven_scenes();
   train();

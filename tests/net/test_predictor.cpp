@@ -155,6 +155,47 @@ TEST_F(PredictorTest, ACheckpointsRegressionFrameIsUndone) {
   }
 }
 
+// K encodings: the first is the K = 1 prediction's (same seed), encoding k that of seed + k; the pose is the
+// centres' mean and the sign-aligned, normalised quaternion mean. Contributions and filled cells are the first's.
+TEST_F(PredictorTest, SeveralEncodingsAverageThePosesOfConsecutiveSeeds) {
+  auto views = random_views(4, 13, 150);  // 150 keypoints on 256 cells: collisions, so the seeds choose
+  net::Checkpoint model;
+  model.config = tiny_config();
+  model.state = trained_state(ctx, views);
+  model.frame.centre = Eigen::Vector3d(3, -2, 1);
+  model.frame.scale = 2;
+  const uint64_t seed = 40;
+  const uint32_t K = 3;
+  net::Predictor averaged(ctx, model, {3, seed, true, K});
+  const auto ptrs = pointers(views);
+  const auto got = averaged.predict(ptrs);  // a full batch, then one view and two of padding
+  std::vector<std::vector<net::Prediction>> single;
+  for (uint32_t k = 0; k < K; ++k) single.push_back(net::Predictor(ctx, model, {1, seed + k, true}).predict(ptrs));
+  ASSERT_EQ(got.size(), views.size());
+  int differing = 0;
+  for (size_t i = 0; i < views.size(); ++i) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    Eigen::Vector4d q = Eigen::Vector4d::Zero();
+    for (uint32_t k = 0; k < K; ++k) {
+      const net::Prediction& p = single[k][i];
+      c += p.pose.c / K;
+      Eigen::Vector4d qk(p.pose.q.w(), p.pose.q.x(), p.pose.q.y(), p.pose.q.z());
+      if (k > 0 && qk.dot(q) < 0) qk = -qk;
+      q += qk;
+    }
+    q.normalize();
+    if (q[0] < 0) q = -q;
+    EXPECT_LE((got[i].pose.c - c).norm(), 1e-5 * (1 + c.norm())) << views[i].name;
+    EXPECT_LE(std::fabs(std::fabs(got[i].pose.q.dot(Eigen::Quaterniond(q[0], q[1], q[2], q[3]))) - 1), 1e-6)
+        << views[i].name;
+    EXPECT_EQ(got[i].keypoint_units, single[0][i].keypoint_units) << views[i].name;
+    EXPECT_EQ(got[i].filled_cells, single[0][i].filled_cells) << views[i].name;
+    differing += (single[1][i].pose.c - single[0][i].pose.c).norm() > 1e-6;
+  }
+  EXPECT_GT(differing, 0) << "the seeds drew the same keypoints for every view: nothing was averaged";
+  EXPECT_THROW(net::Predictor(ctx, model, {1, seed, false, 0}), std::invalid_argument);
+}
+
 TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
   auto views = random_views(2, 10, 50);
   const net::NetworkState state = trained_state(ctx, views);
