@@ -20,6 +20,13 @@ class StoredSyntheticViews final : public net::ViewSource {
     builder_.build(views_[i], scratch);
     return scratch;
   }
+  const synth::View& view_geometry(std::size_t i, synth::View& scratch) const override {
+    builder_.build_geometry(views_[i], scratch);
+    return scratch;
+  }
+  void complete_descriptors(std::size_t i, synth::View& scratch, std::span<const int32_t> keypoints) const override {
+    builder_.build_descriptors(views_[i], scratch, keypoints);
+  }
 
  private:
   std::vector<synth::SyntheticView> views_;

@@ -33,13 +33,21 @@ bool bin(double v, int size, uint32_t grid, uint32_t& cell, float& frac) {
 // grid² entries. Returns the number of filled cells.
 uint32_t encode_into(const std::vector<synth::Keypoint>& kps, int width, int height, uint32_t grid, uint64_t seed,
                      float* rows, int32_t* chosen, std::vector<uint32_t>& seen) {
+  const uint32_t filled = choose_cells(kps, width, height, grid, seed, chosen, seen);
+  write_cells(kps, width, height, grid, chosen, rows);
+  return filled;
+}
+
+}  // namespace
+
+uint32_t choose_cells(const std::vector<synth::Keypoint>& kps, int width, int height, uint32_t grid, uint64_t seed,
+                      int32_t* chosen, std::vector<uint32_t>& seen) {
   check_args(grid, width, height, kps.size());
   const size_t cells = size_t(grid) * grid;
   seen.assign(cells, 0);
   std::fill(chosen, chosen + cells, -1);
-
-  // Pass 1: reservoir choice per cell. Positions are recomputed in pass 2 rather than stored: cheap, and it keeps
-  // the scratch to one counter per cell.
+  // Reservoir choice per cell. Positions are recomputed in write_cells rather than stored: cheap, and it keeps the
+  // scratch to one counter per cell.
   SplitMix64 rng{seed};
   uint32_t filled = 0;
   for (size_t i = 0; i < kps.size(); ++i) {
@@ -55,8 +63,14 @@ uint32_t encode_into(const std::vector<synth::Keypoint>& kps, int width, int hei
       chosen[cell] = int32_t(i);
     }
   }
+  return filled;
+}
 
-  // Pass 2: write every row, zeros for empty cells and padding.
+void write_cells(const std::vector<synth::Keypoint>& kps, int width, int height, uint32_t grid,
+                 const int32_t* chosen, float* rows) {
+  check_args(grid, width, height, kps.size());
+  const size_t cells = size_t(grid) * grid;
+  // Every row, zeros for empty cells and padding.
   std::fill(rows, rows + cells * kEncodedLd, 0.0f);
   for (size_t cell = 0; cell < cells; ++cell) {
     if (chosen[cell] < 0) continue;
@@ -70,10 +84,7 @@ uint32_t encode_into(const std::vector<synth::Keypoint>& kps, int width, int hei
     row[kChCos] = float(std::cos(kp.orientation));
     row[kChLogScale] = float(std::log1p(std::max(kp.scale, 0.0)));
   }
-  return filled;
 }
-
-}  // namespace
 
 GridEncoding encode_grid(const std::vector<synth::Keypoint>& keypoints, int width, int height, uint32_t grid,
                          uint64_t rng_seed) {

@@ -79,6 +79,15 @@ struct GridEncoding {
 GridEncoding encode_grid(const std::vector<synth::Keypoint>& keypoints, int width, int height, uint32_t grid,
                          uint64_t rng_seed);
 
+// The two passes of encode_grid for one view, for a caller that makes descriptors only for the keypoints kept
+// (synthetic views, net/view_source.h): choose_cells picks each cell's keypoint from the positions alone (it reads
+// only x and y) into `chosen` (grid² entries, -1 for an empty cell; `seen` is scratch) and returns the filled
+// cells; write_cells writes the grid² × kEncodedLd rows of those choices, every element (zeros where empty).
+uint32_t choose_cells(const std::vector<synth::Keypoint>& keypoints, int width, int height, uint32_t grid,
+                      uint64_t rng_seed, int32_t* chosen, std::vector<uint32_t>& seen);
+void write_cells(const std::vector<synth::Keypoint>& keypoints, int width, int height, uint32_t grid,
+                 const int32_t* chosen, float* rows);
+
 // One view of a batch: its keypoints and the image size they live in.
 struct GridInput {
   const std::vector<synth::Keypoint>* keypoints = nullptr;

@@ -304,17 +304,20 @@ TrainResult Trainer::run(const Callbacks& cb) {
 void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& order, uint32_t first, uint32_t begin,
                                uint32_t end) {
   if (begin >= end) return;
-  const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
-  std::vector<const synth::View*> views(end - begin);
-  std::vector<uint64_t> seeds(end - begin);
+  const uint32_t grid = static_cast<uint32_t>(opt_.config.grid), cells = grid * grid;
+  // Each view's rows are its own encoding, so halves encode independently. The keypoints are chosen from their
+  // positions first, so a synthetic view makes descriptors for those only (≤ grid² of its ~2 000).
+  std::vector<int32_t> chosen(cells);
+  std::vector<uint32_t> seen;
   for (uint32_t i = begin; i < end; ++i) {
     const uint32_t v = order[first + i];
-    views[i - begin] = &views_.view(v, scratch_[i]);
-    seeds[i - begin] = encoder_seed(opt_.seed, epoch, v);
+    const synth::View& view = views_.view_geometry(v, scratch_[i]);
+    const int width = view.intrinsics.width, height = view.intrinsics.height;
+    choose_cells(view.keypoints, width, height, grid, encoder_seed(opt_.seed, epoch, v), chosen.data(), seen);
+    views_.complete_descriptors(v, scratch_[i], chosen);
+    write_cells(view.keypoints, width, height, grid, chosen.data(),
+                cells_.data() + size_t(i) * cells * Network::kInputStride);
   }
-  // Each view's rows are its own encoding (encode_batch stacks them), so halves encode independently.
-  float* out = cells_.data() + size_t(begin) * grid * grid * Network::kInputStride;
-  encode_batch(std::span<const synth::View* const>(views), grid, seeds, out, nullptr);
 }
 
 void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& l) {

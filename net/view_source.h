@@ -4,6 +4,8 @@
 // this an interface lets training on ~61 000 synthetic views of ~1 000 keypoints stay within a few GiB: only a
 // batch of views is ever materialised.
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "synth/scene.h"
@@ -19,6 +21,13 @@ class ViewSource {
   // View i with its keypoints and intrinsics: either a stored view, or one built into `scratch` and returned.
   // Safe to call from several threads at once when each passes its own scratch.
   virtual const synth::View& view(std::size_t i, synth::View& scratch) const = 0;
+  // view() in two parts, for a caller that reads the descriptors of only some keypoints (the trainer's grid
+  // encoder keeps at most one per cell): view_geometry gives view i whose descriptors may be unspecified, and
+  // complete_descriptors makes those of the listed keypoints (negative entries skipped) what view() gives, in the
+  // view view_geometry returned. The default is a view with every descriptor and nothing left to do.
+  virtual const synth::View& view_geometry(std::size_t i, synth::View& scratch) const { return view(i, scratch); }
+  virtual void complete_descriptors(std::size_t /*i*/, synth::View& /*scratch*/,
+                                    std::span<const int32_t> /*keypoints*/) const {}
 };
 
 // Views already in memory (the workspace's real training views). `views` must outlive the source.
@@ -41,6 +50,13 @@ class ConcatenatedViews final : public ViewSource {
   synth::Pose pose(std::size_t i) const override { return i < a_.size() ? a_.pose(i) : b_.pose(i - a_.size()); }
   const synth::View& view(std::size_t i, synth::View& scratch) const override {
     return i < a_.size() ? a_.view(i, scratch) : b_.view(i - a_.size(), scratch);
+  }
+  const synth::View& view_geometry(std::size_t i, synth::View& scratch) const override {
+    return i < a_.size() ? a_.view_geometry(i, scratch) : b_.view_geometry(i - a_.size(), scratch);
+  }
+  void complete_descriptors(std::size_t i, synth::View& scratch, std::span<const int32_t> keypoints) const override {
+    if (i < a_.size()) a_.complete_descriptors(i, scratch, keypoints);
+    else b_.complete_descriptors(i - a_.size(), scratch, keypoints);
   }
 
  private:

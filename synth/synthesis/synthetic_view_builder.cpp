@@ -31,6 +31,11 @@ std::vector<std::array<float, 128>> track_descriptor_sigma(const Map& map) {
 SyntheticViewBuilder::SyntheticViewBuilder(const Map& map) : map_(map), sigma_(track_descriptor_sigma(map)) {}
 
 void SyntheticViewBuilder::build(const SyntheticView& s, View& out) const {
+  build_geometry(s, out);
+  for (std::size_t i = 0; i < s.keypoints.size(); ++i) build_descriptor(s, i, out.keypoints[i]);
+}
+
+void SyntheticViewBuilder::build_geometry(const SyntheticView& s, View& out) const {
   const View& source = map_.views[s.source];
   out.name = "synthetic/" + std::to_string(s.source) + "-" + std::to_string(s.candidate);
   out.intrinsics = source.intrinsics;
@@ -39,7 +44,6 @@ void SyntheticViewBuilder::build(const SyntheticView& s, View& out) const {
   out.test = false;
   out.synthetic = true;
   out.keypoints.resize(s.keypoints.size());
-  const NormalTable& normal = NormalTable::get();
   for (std::size_t i = 0; i < s.keypoints.size(); ++i) {
     const SynthKeypoint& k = s.keypoints[i];
     Keypoint& kp = out.keypoints[i];
@@ -47,22 +51,34 @@ void SyntheticViewBuilder::build(const SyntheticView& s, View& out) const {
     kp.y = k.y;
     kp.scale = k.scale;
     kp.orientation = k.orientation;
-    if (k.kind != SynthKeypointKind::projected) {
-      kp.descriptor = map_.views[k.a].keypoints[k.b].descriptor;
-      continue;
-    }
-    const Observation& o = map_.points[k.a].track[k.b];
-    kp.descriptor = map_.views[o.view].keypoints[o.keypoint].descriptor;
-    if (!s.descriptor_noise) continue;
-    const std::array<float, 128>& sigma = sigma_[k.a];
-    SynthRandom rng(mix_seed(s.seed, i));
-    for (int c = 0; c < 128; c += 5) {
-      uint64_t bits = rng.next();
-      for (int j = c; j < std::min(c + 5, 128); ++j, bits >>= 12) {
-        // Clamped, then rounded half up by truncation (libm's lroundf was a third of this loop's time).
-        const float v = std::clamp(float(kp.descriptor[j]) + sigma[j] * normal[uint32_t(bits)], 0.f, 255.f);
-        kp.descriptor[j] = uint8_t(v + 0.5f);
-      }
+  }
+}
+
+void SyntheticViewBuilder::build_descriptors(const SyntheticView& s, View& out,
+                                             std::span<const int32_t> keypoints) const {
+  for (const int32_t i : keypoints) {
+    if (i >= 0) build_descriptor(s, std::size_t(i), out.keypoints[std::size_t(i)]);
+  }
+}
+
+void SyntheticViewBuilder::build_descriptor(const SyntheticView& s, std::size_t i, Keypoint& kp) const {
+  const SynthKeypoint& k = s.keypoints[i];
+  if (k.kind != SynthKeypointKind::projected) {
+    kp.descriptor = map_.views[k.a].keypoints[k.b].descriptor;
+    return;
+  }
+  const Observation& o = map_.points[k.a].track[k.b];
+  kp.descriptor = map_.views[o.view].keypoints[o.keypoint].descriptor;
+  if (!s.descriptor_noise) return;
+  const std::array<float, 128>& sigma = sigma_[k.a];
+  const NormalTable& normal = NormalTable::get();
+  SynthRandom rng(mix_seed(s.seed, i));
+  for (int c = 0; c < 128; c += 5) {
+    uint64_t bits = rng.next();
+    for (int j = c; j < std::min(c + 5, 128); ++j, bits >>= 12) {
+      // Clamped, then rounded half up by truncation (libm's lroundf was a third of this loop's time).
+      const float v = std::clamp(float(kp.descriptor[j]) + sigma[j] * normal[uint32_t(bits)], 0.f, 255.f);
+      kp.descriptor[j] = uint8_t(v + 0.5f);
     }
   }
 }

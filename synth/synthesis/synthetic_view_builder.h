@@ -4,6 +4,8 @@
 // point's track (paper §4.2: "Σ determined based on the descriptors in the training data"), drawn from the view's
 // seed and the keypoint's index, so a view is rebuilt identically every time.
 #include <array>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "synth/scene.h"
@@ -21,9 +23,17 @@ class SyntheticViewBuilder {
   explicit SyntheticViewBuilder(const Map& map);
   // Thread-safe.
   void build(const SyntheticView& s, View& out) const;
+  // build() in two parts, for a trainer that needs the descriptors of only the keypoints its grid encoder keeps
+  // (at most one per cell of ~2 000): build_geometry makes everything but the descriptors, which are left
+  // unspecified; build_descriptors then makes those of the listed keypoints (negative entries are skipped), each
+  // exactly as build() makes it (its noise depends only on the view's seed and the keypoint's index).
+  void build_geometry(const SyntheticView& s, View& out) const;
+  void build_descriptors(const SyntheticView& s, View& out, std::span<const int32_t> keypoints) const;
   const std::vector<std::array<float, 128>>& sigma() const { return sigma_; }
 
  private:
+  void build_descriptor(const SyntheticView& s, std::size_t i, Keypoint& kp) const;
+
   const Map& map_;
   std::vector<std::array<float, 128>> sigma_;
 };

@@ -399,3 +399,28 @@ TEST(GridEncoderArgs, BadArgumentsThrow) {
 
 }  // namespace
 }  // namespace sppnet::test
+
+namespace sppnet::test {
+namespace {
+
+// The two passes the trainer runs around making descriptors: the choice reads positions only, and the rows written
+// from it are encode_grid's.
+TEST(GridEncoderPasses, ChooseThenWriteIsEncodeGridAndTheChoiceIgnoresDescriptors) {
+  const int w = 640, h = 480;
+  for (const uint32_t grid : {16u, 32u}) {
+    const auto kps = random_keypoints(2500, w, h, 31 + grid);
+    const GridEncoding whole = net::encode_grid(kps, w, h, grid, 77);
+    std::vector<int32_t> chosen(size_t(grid) * grid);
+    std::vector<uint32_t> seen;
+    auto blank = kps;
+    for (Keypoint& k : blank) k.descriptor.fill(0);
+    EXPECT_EQ(net::choose_cells(blank, w, h, grid, 77, chosen.data(), seen), whole.filled);
+    EXPECT_EQ(chosen, whole.keypoint);
+    std::vector<float> rows(size_t(grid) * grid * net::kEncodedLd, -1.f);
+    net::write_cells(kps, w, h, grid, chosen.data(), rows.data());
+    EXPECT_EQ(rows, whole.cells);
+  }
+}
+
+}  // namespace
+}  // namespace sppnet::test

@@ -147,6 +147,46 @@ class RebuiltViews final : public net::ViewSource {
   const std::vector<synth::View>& views_;
 };
 
+// A source whose geometry-only views carry poisoned descriptors (all 255), made right only where the trainer asks:
+// training must read no descriptor it did not ask for. It counts the keypoints completed.
+class LazyDescriptorViews final : public net::ViewSource {
+ public:
+  explicit LazyDescriptorViews(const std::vector<synth::View>& v) : views_(v) {}
+  std::size_t size() const override { return views_.size(); }
+  synth::Pose pose(std::size_t i) const override { return views_[i].pose; }
+  const synth::View& view(std::size_t i, synth::View& scratch) const override { return scratch = views_[i]; }
+  const synth::View& view_geometry(std::size_t i, synth::View& scratch) const override {
+    scratch = views_[i];
+    for (synth::Keypoint& k : scratch.keypoints) k.descriptor.fill(255);
+    return scratch;
+  }
+  void complete_descriptors(std::size_t i, synth::View& scratch, std::span<const int32_t> keypoints) const override {
+    for (const int32_t k : keypoints) {
+      if (k < 0) continue;
+      scratch.keypoints[size_t(k)].descriptor = views_[i].keypoints[size_t(k)].descriptor;
+      ++completed;
+    }
+  }
+  mutable std::atomic<int> completed{0};
+
+ private:
+  const std::vector<synth::View>& views_;
+};
+
+TEST_F(TrainerTest, DescriptorsAreReadOnlyForTheKeypointsTheEncoderKeeps) {
+  const net::TrainOptions o = tiny(2);
+  StepLosses in_memory, lazy;
+  net::Trainer(ctx, o, source).run(in_memory.callbacks());
+  LazyDescriptorViews lazy_source(views);
+  net::Trainer(ctx, o, lazy_source).run(lazy.callbacks());
+  expect_same_steps(lazy.steps, in_memory.steps);
+  size_t keypoints = 0;
+  for (const synth::View& v : views) keypoints += v.keypoints.size();
+  EXPECT_GT(lazy_source.completed.load(), 0);
+  EXPECT_LE(lazy_source.completed.load(), 2 * 256 * int(views.size())) << "at most one keypoint per cell and view";
+  EXPECT_LT(lazy_source.completed.load(), 2 * int(keypoints)) << "fewer than every keypoint of every view";
+}
+
 TEST_F(TrainerTest, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
   const net::TrainOptions o = tiny(2);
   StepLosses in_memory, rebuilt, joined;

@@ -94,6 +94,37 @@ TEST(SyntheticStore, RoundTripsExactlyAndRefusesAnotherMapOrDamage) {
   }
 }
 
+// Geometry first, then the descriptors of some keypoints: those are what build() makes, and so is the geometry.
+TEST(SyntheticViewBuilder, GeometryThenChosenDescriptorsIsTheWholeBuild) {
+  const Map map = corridor();
+  const std::vector<SyntheticView> views = synthesize_views(map, small_run(1));
+  ASSERT_GT(views.size(), 3u);
+  const SyntheticViewBuilder builder(map);
+  for (std::size_t v = 0; v < 3; ++v) {
+    ASSERT_TRUE(views[v].descriptor_noise);
+    View whole, lazy;
+    builder.build(views[v], whole);
+    builder.build_geometry(views[v], lazy);
+    std::vector<int32_t> some;
+    for (int32_t k = int32_t(v); k < int32_t(whole.keypoints.size()); k += 7) some.push_back(k);
+    some.push_back(-1);  // an empty cell: skipped
+    builder.build_descriptors(views[v], lazy, some);
+    ASSERT_EQ(lazy.keypoints.size(), whole.keypoints.size());
+    EXPECT_EQ(lazy.name, whole.name);
+    EXPECT_EQ(lazy.pose.c, whole.pose.c);
+    EXPECT_EQ(lazy.intrinsics, whole.intrinsics);
+    for (std::size_t k = 0; k < whole.keypoints.size(); ++k) {
+      EXPECT_EQ(lazy.keypoints[k].x, whole.keypoints[k].x);
+      EXPECT_EQ(lazy.keypoints[k].scale, whole.keypoints[k].scale);
+      EXPECT_EQ(lazy.keypoints[k].orientation, whole.keypoints[k].orientation);
+    }
+    for (const int32_t k : some) {
+      if (k < 0) continue;
+      EXPECT_EQ(lazy.keypoints[size_t(k)].descriptor, whole.keypoints[size_t(k)].descriptor) << k;
+    }
+  }
+}
+
 TEST(SyntheticViewBuilder, DescriptorNoiseHasEachTracksDiagonalCovariance) {
   // One point seen by four cameras whose descriptors differ by ±d_c per dimension: σ_c = d_c.
   MapBuilder b;
