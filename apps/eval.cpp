@@ -50,6 +50,7 @@ struct ModelInput {
 struct Series {
   std::string name;
   std::vector<double> position_m, rotation_deg;
+  std::vector<Eigen::Vector3d> camera_error_m;  // ĉ − c in the true camera's axes (NaN when not localized)
   PoseMetrics metrics;
 };
 
@@ -100,12 +101,19 @@ std::string pose_fields(const synth::Pose& p) {
   return s;
 }
 
-// One line per view: its name, true and predicted pose, both errors and the grid cells its keypoints filled.
+// ",x,y,z" of an error in the camera's axes; empty fields when not localized.
+std::string camera_error_fields(const Eigen::Vector3d& e) {
+  if (!e.allFinite()) return ",,,";
+  return "," + exact(e.x()) + "," + exact(e.y()) + "," + exact(e.z());
+}
+
+// One line per view: its name, true and predicted pose, both errors, the grid cells its keypoints filled and the
+// position error in the true camera's axes.
 std::string model_frames_csv(const std::vector<synth::View>& views, const std::vector<net::Prediction>& predictions,
                              const Series& s) {
   std::string out =
       "name,true_x,true_y,true_z,pred_x,pred_y,pred_z,true_qw,true_qx,true_qy,true_qz,pred_qw,pred_qx,pred_qy,pred_qz,"
-      "position_error_m,rotation_error_deg,filled_cells\n";
+      "position_error_m,rotation_error_deg,filled_cells,error_camera_x_m,error_camera_y_m,error_camera_z_m\n";
   for (size_t i = 0; i < views.size(); ++i) {
     const synth::Pose &t = views[i].pose, &p = predictions[i].pose;
     out += csv_field(views[i].name);
@@ -115,7 +123,7 @@ std::string model_frames_csv(const std::vector<synth::View>& views, const std::v
       for (double v : {q->w(), q->x(), q->y(), q->z()}) out += "," + exact(v);
     }
     out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
-           std::to_string(predictions[i].filled_cells) + "\n";
+           std::to_string(predictions[i].filled_cells) + camera_error_fields(s.camera_error_m[i]) + "\n";
   }
   return out;
 }
@@ -126,23 +134,26 @@ std::string baseline_frames_csv(const std::vector<synth::View>& views, const std
                                 const Series& s) {
   std::string out =
       "name,true_x,true_y,true_z,true_qw,true_qx,true_qy,true_qz,est_x,est_y,est_z,est_qw,est_qx,est_qy,est_qz,"
-      "position_error_m,rotation_error_deg,localized,matches,inliers\n";
+      "position_error_m,rotation_error_deg,localized,matches,inliers,error_camera_x_m,error_camera_y_m,"
+      "error_camera_z_m\n";
   for (size_t i = 0; i < views.size(); ++i) {
     out += csv_field(views[i].name) + pose_fields(views[i].pose);
     out += results[i].localized ? pose_fields(results[i].pose) : std::string(7, ',');
     out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
            std::to_string(int(results[i].localized)) + "," + std::to_string(results[i].matches) + "," +
-           std::to_string(results[i].inliers) + "\n";
+           std::to_string(results[i].inliers) + camera_error_fields(s.camera_error_m[i]) + "\n";
   }
   return out;
 }
 
 Series series(std::string name, const std::vector<synth::View>& views, std::span<const synth::Pose* const> poses) {
-  Series s{std::move(name), {}, {}, {}};
+  Series s{std::move(name), {}, {}, {}, {}};
   for (size_t i = 0; i < views.size(); ++i) {
     const bool failed = poses[i] == nullptr;
     s.position_m.push_back(failed ? INFINITY : synth::position_error(views[i].pose, *poses[i]));
     s.rotation_deg.push_back(failed ? INFINITY : synth::rotation_error_deg(views[i].pose, *poses[i]));
+    s.camera_error_m.push_back(failed ? Eigen::Vector3d::Constant(NAN)
+                                      : synth::position_error_in_camera(views[i].pose, *poses[i]));
   }
   s.metrics = pose_metrics(s.position_m, s.rotation_deg);
   return s;
@@ -154,6 +165,23 @@ std::string accuracy_key(const Threshold& t) {
   char key[48];
   std::snprintf(key, sizeof key, "%gm_%gdeg", t.position_m, t.rotation_deg);
   return key;
+}
+
+// The position error along the true camera's axes over the localized views: per axis the median of |error| (how
+// far off) and the mean (which way off, e.g. pulled along the optical axis towards the training path).
+nlohmann::json camera_axes_json(const Series& s) {
+  nlohmann::json median_abs = nlohmann::json::array(), signed_mean = nlohmann::json::array();
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> magnitude, value;
+    for (const Eigen::Vector3d& e : s.camera_error_m) {
+      if (!e.allFinite()) continue;
+      magnitude.push_back(std::abs(e[axis]));
+      value.push_back(e[axis]);
+    }
+    median_abs.push_back(value.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(magnitude)));
+    signed_mean.push_back(value.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean(value)));
+  }
+  return {{"median_abs", median_abs}, {"mean", signed_mean}};
 }
 
 // The statistics every row shares (models and the baseline).
@@ -175,6 +203,7 @@ nlohmann::json metrics_json(const Series& s, double seconds) {
           {"mean_deg", finite_or_null(m.mean_rotation_deg)},
           {"acc", acc},
           {"accuracy", accuracy},
+          {"camera_axes_m", camera_axes_json(s)},
           {"seconds", seconds},
           {"views_per_s", double(m.views) / seconds}};
 }
@@ -309,6 +338,18 @@ void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::j
                 number(m.mean_rotation_deg, "%.3f").c_str());
     for (const Accuracy& a : m.accuracy) std::printf(" %11.1f %%", 100 * a.fraction);
     std::printf(" %10.1f\n", row->json["views_per_s"].get<double>());
+  }
+  std::printf("position error along the true camera's axes, median |error| (mean error):\n");
+  for (const ModelOutcome* row : rows) {
+    const nlohmann::json& axes = row->json["camera_axes_m"];
+    std::printf("  %-*s", name_width, row->series.name.c_str());
+    const char* axis_names[] = {"x (right)", "y (down)", "z (forward)"};
+    for (int axis = 0; axis < 3; ++axis) {
+      const nlohmann::json &m = axes["median_abs"][axis], &e = axes["mean"][axis];
+      std::printf("  %s %s m (%s)", axis_names[axis], m.is_number() ? number(m.get<double>(), "%.3f").c_str() : "-",
+                  e.is_number() ? number(e.get<double>(), "%+.3f").c_str() : "-");
+    }
+    std::printf("\n");
   }
   for (const nlohmann::json& m : doc["models"]) {
     std::printf("%s: %s, batch %u (views/s after a warm-up batch); per-frame errors: %s\n",

@@ -41,7 +41,8 @@ struct EvalRequest {
 //   {"workspace", "view_set", "views", "seed", "device", "svg",
 //    "models": [{"name", "model", "config", "epoch", "encodings", "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
-//                "fraction"}, …], "batch", "seconds", "views_per_s", "csv"}, …],
+//                "fraction"}, …], "camera_axes_m": {"median_abs": [x, y, z], "mean": [x, y, z]},
+//                "batch", "seconds", "views_per_s", "csv"}, …],
 //    "baseline": {"name": "pnp", the same statistics, "localized", "failures", "matches_per_view",
 //                 "inliers_per_view", the matching and RANSAC settings, "csv"}}   (only when a baseline ran)
 // Errors of views the baseline did not localize are +∞, so a median or mean that is infinite is null in JSON.

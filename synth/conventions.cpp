@@ -52,6 +52,10 @@ std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, co
 
 double position_error(const Pose& a, const Pose& b) { return (a.c - b.c).norm(); }
 
+Eigen::Vector3d position_error_in_camera(const Pose& truth, const Pose& estimate) {
+  return truth.rotation() * (estimate.c - truth.c);
+}
+
 double rotation_error_deg(const Pose& a, const Pose& b) {
   // |⟨q, q̂⟩| makes q and −q the same rotation; clamp because rounding can push the dot past 1.
   const double d = std::min(1.0, std::abs(a.q.normalized().dot(b.q.normalized())));

@@ -49,6 +49,9 @@ std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, co
 
 double position_error(const Pose& a, const Pose& b);        // ‖c − ĉ‖
 double rotation_error_deg(const Pose& a, const Pose& b);    // 2·acos(|⟨q, q̂⟩|), degrees, sign-free
+// ĉ − c in the axes of camera `truth` (x right, y down, z forward): which way an estimate is off, e.g. along the
+// optical axis (depth) or across it.
+Eigen::Vector3d position_error_in_camera(const Pose& truth, const Pose& estimate);
 
 struct Keypoint {
   double x = 0, y = 0;        // pixels, corner convention

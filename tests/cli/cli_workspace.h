@@ -47,6 +47,7 @@ inline Table read_csv(const std::string& path) {
     std::vector<std::string> cells;
     std::istringstream s(line);
     for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");  // getline drops a last, empty field
     rows.push_back(cells);
   }
   return rows;

@@ -21,7 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kColumns = 18, kPosition = 15, kRotation = 16, kFilled = 17;
+constexpr int kColumns = 21, kPosition = 15, kRotation = 16, kFilled = 17, kCameraX = 18;
 
 using CliEval = CliWorkspace;
 
@@ -80,6 +80,17 @@ TEST_F(CliEval, JsonCsvAndPlotAgree) {
   EXPECT_NEAR(2 * std::acos(std::min(dot, 1.0)) * 180 / M_PI, num(kRotation), 1e-6);
   EXPECT_GT(std::stoi(row[kFilled]), 0);
   EXPECT_EQ(j["accuracy"][2]["fraction"], num(kPosition) <= 5 && num(kRotation) <= 10 ? 1.0 : 0.0);
+  // The error in the true camera's axes: R (ĉ − c), of the same length as the position error; with one view its
+  // median |·| and mean are its own.
+  EXPECT_EQ(csv[0][kCameraX], "error_camera_x_m");
+  const Eigen::Vector3d in_camera(num(kCameraX), num(kCameraX + 1), num(kCameraX + 2));
+  const Eigen::Vector3d want = truth.pose.rotation() * (Eigen::Vector3d(num(4), num(5), num(6)) - truth.pose.c);
+  EXPECT_LE((in_camera - want).norm(), 1e-12);
+  EXPECT_NEAR(in_camera.norm(), num(kPosition), 1e-12);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(j["camera_axes_m"]["median_abs"][axis].get<double>(), std::abs(in_camera[axis]), 1e-12) << axis;
+    EXPECT_NEAR(j["camera_axes_m"]["mean"][axis].get<double>(), in_camera[axis], 1e-12) << axis;
+  }
 
   const std::string svg = dir.file("ws/reports/eval_cdf.svg");
   ASSERT_TRUE(fs::exists(svg));
@@ -162,11 +173,11 @@ TEST_F(CliEval, SeveralModelsAndTheBaseline) {
   EXPECT_EQ(p["csv"], dir.file("ws/reports/eval_pnp.csv"));
   const Table pnp = read_csv(p["csv"]);
   ASSERT_EQ(pnp.size(), 2u);
-  ASSERT_EQ(pnp[0].size(), 20u);
+  ASSERT_EQ(pnp[0].size(), 23u);
   EXPECT_EQ(pnp[0][17], "localized");
   EXPECT_EQ(pnp[0][18], "matches");
   EXPECT_EQ(pnp[0][19], "inliers");
-  ASSERT_EQ(pnp[1].size(), 20u) << "empty estimate fields are still fields";
+  ASSERT_EQ(pnp[1].size(), 23u) << "empty estimate fields are still fields";
   EXPECT_EQ(pnp[1][0], TinyDataset::seven_scenes_name(2));
   EXPECT_EQ(std::stod(pnp[1][18]), p["matches_per_view"]["median"].get<double>());
   EXPECT_EQ(std::stod(pnp[1][19]), p["inliers_per_view"]["median"].get<double>());
@@ -229,7 +240,7 @@ TEST_F(CliEval, BaselineRecoversKnownPosesAndCountsFailures) {
 
   const Table csv = read_csv(dir.file("ws/reports/eval_pnp.csv"));
   ASSERT_EQ(csv.size(), 3u);
-  ASSERT_EQ(csv[1].size(), 20u);
+  ASSERT_EQ(csv[1].size(), 23u);
   EXPECT_EQ(csv[1][0], "seen.png");
   EXPECT_EQ(csv[1][17], "1");
   EXPECT_LT(std::stod(csv[1][15]), 0.01) << "position error of the recovered pose";
