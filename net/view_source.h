@@ -22,9 +22,10 @@ class ViewSource {
   // Safe to call from several threads at once when each passes its own scratch.
   virtual const synth::View& view(std::size_t i, synth::View& scratch) const = 0;
   // view() in two parts, for a caller that reads the descriptors of only some keypoints (the trainer's grid
-  // encoder keeps at most one per cell): view_geometry gives view i whose descriptors may be unspecified, and
-  // complete_descriptors makes those of the listed keypoints (negative entries skipped) what view() gives, in the
-  // view view_geometry returned. The default is a view with every descriptor and nothing left to do.
+  // encoder keeps at most one per cell): view_geometry gives view i, whose descriptors may be unspecified when it
+  // is built into `scratch`, and complete_descriptors then makes those of the listed keypoints (negative entries
+  // skipped) in `scratch` what view() gives. A view of the source's own (not `scratch`) must come complete. The
+  // default is view() and nothing left to do.
   virtual const synth::View& view_geometry(std::size_t i, synth::View& scratch) const { return view(i, scratch); }
   virtual void complete_descriptors(std::size_t /*i*/, synth::View& /*scratch*/,
                                     std::span<const int32_t> /*keypoints*/) const {}
