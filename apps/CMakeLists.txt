@@ -34,7 +34,7 @@ add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 # The geometric baseline (descriptor matching against the map, PnP RANSAC: OpenCV), unit-tested on its own.
 add_library(sppnet_pnp_baseline STATIC map_matcher.cpp pnp_baseline.cpp)
 target_link_libraries(sppnet_pnp_baseline PUBLIC sppnet_synth_features)
-add_library(sppnet_eval STATIC eval.cpp)
+add_library(sppnet_eval STATIC eval.cpp eval_frames_csv.cpp)
 target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_pnp_baseline sppnet_query sppnet_verb_common sppnet_synthesis CLI11::CLI11)
 
 # Localization and feature-contribution maps read query images (SIFT, OpenCV): `sppnet` only.

@@ -15,6 +15,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/bad_input.h"
+#include "apps/eval_frames_csv.h"
 #include "apps/model_file.h"
 #include "apps/pnp_baseline.h"
 #include "apps/pose_metrics.h"
@@ -23,9 +24,9 @@
 #include "apps/text_report.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
-#include "synth/synthesis/views_at_poses.h"
 #include "runtime/context.h"
 #include "synth/format_error.h"
+#include "synth/synthesis/views_at_poses.h"
 #include "synth/workspace.h"
 
 namespace sppnet::apps {
@@ -94,57 +95,7 @@ std::vector<ModelInput> load_models(const EvalRequest& r) {
   return models;
 }
 
-std::string pose_fields(const synth::Pose& p) {
-  std::string s;
-  for (int i = 0; i < 3; ++i) s += "," + exact(p.c[i]);
-  for (double v : {p.q.w(), p.q.x(), p.q.y(), p.q.z()}) s += "," + exact(v);
-  return s;
-}
-
-// ",x,y,z" of an error in the camera's axes; empty fields when not localized.
-std::string camera_error_fields(const Eigen::Vector3d& e) {
-  if (!e.allFinite()) return ",,,";
-  return "," + exact(e.x()) + "," + exact(e.y()) + "," + exact(e.z());
-}
-
-// One line per view: its name, true and predicted pose, both errors, the grid cells its keypoints filled and the
-// position error in the true camera's axes.
-std::string model_frames_csv(const std::vector<synth::View>& views, const std::vector<net::Prediction>& predictions,
-                             const Series& s) {
-  std::string out =
-      "name,true_x,true_y,true_z,pred_x,pred_y,pred_z,true_qw,true_qx,true_qy,true_qz,pred_qw,pred_qx,pred_qy,pred_qz,"
-      "position_error_m,rotation_error_deg,filled_cells,error_camera_x_m,error_camera_y_m,error_camera_z_m\n";
-  for (size_t i = 0; i < views.size(); ++i) {
-    const synth::Pose &t = views[i].pose, &p = predictions[i].pose;
-    out += csv_field(views[i].name);
-    for (int k = 0; k < 3; ++k) out += "," + exact(t.c[k]);
-    for (int k = 0; k < 3; ++k) out += "," + exact(p.c[k]);
-    for (const Eigen::Quaterniond* q : {&t.q, &p.q}) {
-      for (double v : {q->w(), q->x(), q->y(), q->z()}) out += "," + exact(v);
-    }
-    out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
-           std::to_string(predictions[i].filled_cells) + camera_error_fields(s.camera_error_m[i]) + "\n";
-  }
-  return out;
-}
-
-// The baseline's lines: true pose, estimated pose (empty when not localized), errors (inf when not localized),
-// whether it was localized, and its matches and RANSAC inliers.
-std::string baseline_frames_csv(const std::vector<synth::View>& views, const std::vector<PnpLocalization>& results,
-                                const Series& s) {
-  std::string out =
-      "name,true_x,true_y,true_z,true_qw,true_qx,true_qy,true_qz,est_x,est_y,est_z,est_qw,est_qx,est_qy,est_qz,"
-      "position_error_m,rotation_error_deg,localized,matches,inliers,error_camera_x_m,error_camera_y_m,"
-      "error_camera_z_m\n";
-  for (size_t i = 0; i < views.size(); ++i) {
-    out += csv_field(views[i].name) + pose_fields(views[i].pose);
-    out += results[i].localized ? pose_fields(results[i].pose) : std::string(7, ',');
-    out += "," + exact(s.position_m[i]) + "," + exact(s.rotation_deg[i]) + "," +
-           std::to_string(int(results[i].localized)) + "," + std::to_string(results[i].matches) + "," +
-           std::to_string(results[i].inliers) + camera_error_fields(s.camera_error_m[i]) + "\n";
-  }
-  return out;
-}
+FrameErrors frame_errors(const Series& s) { return {s.position_m, s.rotation_deg, s.camera_error_m}; }
 
 Series series(std::string name, const std::vector<synth::View>& views, std::span<const synth::Pose* const> poses) {
   Series s{std::move(name), {}, {}, {}, {}};
@@ -235,7 +186,7 @@ ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::ve
   std::vector<const synth::Pose*> poses;
   for (const net::Prediction& p : predictions) poses.push_back(&p.pose);
   ModelOutcome out{series(m.name, views, poses), {}};
-  write_text_atomically(csv, model_frames_csv(views, predictions, out.series));
+  write_text_atomically(csv, model_frames_csv(views, predictions, frame_errors(out.series)));
   out.json = metrics_json(out.series, seconds);
   out.json["model"] = m.path;
   out.json["config"] = config_json(m.checkpoint.config);
@@ -291,7 +242,7 @@ ModelOutcome evaluate_pnp(const synth::Workspace& ws, const IndexedMap& indexed,
     localized += p.localized;
   }
   ModelOutcome out{series(kBaselinePnp, views, poses), {}};
-  write_text_atomically(csv, baseline_frames_csv(views, results, out.series));
+  write_text_atomically(csv, baseline_frames_csv(views, results, frame_errors(out.series)));
   out.json = metrics_json(out.series, seconds);
   out.json["localized"] = localized;
   out.json["failures"] = views.size() - localized;
@@ -370,9 +321,8 @@ void print_table(const std::vector<const ModelOutcome*>& rows, const nlohmann::j
 // The test poses as synthetic views (synth's pipeline at each pose, realism included, `synth`'s default settings
 // for the workspace's kind of scene); a pose the pruning rejects is left out, and said.
 std::vector<synth::View> synthetic_test_views(const synth::Workspace& ws, const EvalRequest& r) {
-  synth::SynthesisOptions o;
-  o.augmentation.outdoor = ws.scene.kind == synth::SceneKind::outdoor;
-  o.metres_per_unit = ws.scene.metres_per_unit;
+  synth::SynthesisOptions o =
+      synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor, ws.scene.metres_per_unit);
   o.seed = r.seed;
   synth::ViewsAtPoses at;
   try {

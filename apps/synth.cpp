@@ -106,9 +106,11 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   if (ranked && ranks.rank() != 0) r.quiet = true;
   synth::Workspace ws = synth::read_workspace(r.workspace);
   synth::SynthesisOptions& o = r.options;
-  o.augmentation.outdoor = ws.scene.kind == synth::SceneKind::outdoor;
-  o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : (o.augmentation.outdoor ? 2.5 : 0.25);
-  o.metres_per_unit = ws.scene.metres_per_unit;
+  const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
+                                                                     ws.scene.metres_per_unit);
+  o.augmentation.outdoor = scene.augmentation.outdoor;
+  o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
+  o.metres_per_unit = scene.metres_per_unit;
   o.shard = shard, o.shards = shards;
   synth::check_synthesis_input(ws.map);
   const std::string path =

@@ -61,4 +61,14 @@ struct SynthesisOptions {
   uint32_t shard = 0, shards = 1;
 };
 
+// The paper's settings for a scene: outdoor ranges (shifts along the ground plane, ±2.5 m) or indoor ones (±0.25 m
+// per axis), and the scene's scale. What `synth` uses unless told otherwise, and `eval --views synthetic-test`.
+inline SynthesisOptions synthesis_options_for(bool outdoor, double metres_per_unit) {
+  SynthesisOptions o;
+  o.augmentation.outdoor = outdoor;
+  o.augmentation.shift_m = outdoor ? 2.5 : 0.25;
+  o.metres_per_unit = metres_per_unit;
+  return o;
+}
+
 }  // namespace sppnet::synth
