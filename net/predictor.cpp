@@ -9,9 +9,7 @@
 namespace sppnet::net {
 
 uint64_t prediction_seed(uint64_t seed, const std::string& view_name) {
-  uint64_t h = 0xCBF29CE484222325ull;  // FNV-1a of the name, then mixed with the seed
-  for (unsigned char ch : view_name) h = (h ^ ch) * 0x100000001B3ull;
-  SplitMix64 g{seed ^ h};
+  SplitMix64 g{seed ^ synth::name_hash(view_name)};  // the name's hash, mixed with the seed
   return g.next();
 }
 

@@ -52,6 +52,12 @@ std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, co
 
 double position_error(const Pose& a, const Pose& b) { return (a.c - b.c).norm(); }
 
+uint64_t name_hash(const std::string& name) {
+  uint64_t h = 0xCBF29CE484222325ull;
+  for (const unsigned char ch : name) h = (h ^ ch) * 0x100000001B3ull;
+  return h;
+}
+
 Eigen::Vector3d position_error_in_camera(const Pose& truth, const Pose& estimate) {
   return truth.rotation() * (estimate.c - truth.c);
 }

@@ -49,6 +49,9 @@ std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, co
 
 double position_error(const Pose& a, const Pose& b);        // ‖c − ĉ‖
 double rotation_error_deg(const Pose& a, const Pose& b);    // 2·acos(|⟨q, q̂⟩|), degrees, sign-free
+// FNV-1a of a view's name: what seeds that follow a view (not its place in a list) derive from.
+uint64_t name_hash(const std::string& name);
+
 // ĉ − c in the axes of camera `truth` (x right, y down, z forward): which way an estimate is off, e.g. along the
 // optical axis (depth) or across it.
 Eigen::Vector3d position_error_in_camera(const Pose& truth, const Pose& estimate);

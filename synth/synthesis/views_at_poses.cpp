@@ -1,7 +1,6 @@
 #include "synth/synthesis/views_at_poses.h"
 
 #include <limits>
-#include <string>
 
 #include "synth/synthesis/pose_augmentation.h"
 #include "synth/synthesis/synthesizer.h"
@@ -22,13 +21,6 @@ uint32_t nearest_source(const Map& map, const View& v) {
   return best;
 }
 
-// FNV-1a of the view's name: its random choices do not depend on which other views are asked for, or their order.
-uint64_t name_hash(const std::string& name) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (const unsigned char ch : name) h = (h ^ ch) * 0x100000001b3ull;
-  return h;
-}
-
 }  // namespace
 
 ViewsAtPoses synthesize_at_poses(const Map& map, const std::vector<View>& at, const SynthesisOptions& options) {
@@ -37,6 +29,7 @@ ViewsAtPoses synthesize_at_poses(const Map& map, const std::vector<View>& at, co
   const SyntheticViewBuilder builder(map);
   ViewsAtPoses out;
   for (std::size_t i = 0; i < at.size(); ++i) {
+    // Seeded by the view's name: its random choices do not depend on which other views are asked for.
     const uint32_t source = nearest_source(map, at[i]);
     const Candidate c{source, ~0u, at[i].pose, candidate_seed(options.seed ^ name_hash(at[i].name), source, ~0u)};
     const CandidateResult r = synthesizer.make(c);
