@@ -87,6 +87,8 @@ void add_global_options(CLI::App& app) {
 namespace {
 
 int parse_and_run(CLI::App& app, int argc, char** argv) {
+  // Every refusal starts "error: ", a bad command line's too (CLI11 alone prints the bare message).
+  app.failure_message([](const CLI::App* a, const CLI::Error& e) { return "error: " + CLI::FailureMessage::simple(a, e); });
   try {
     net::distributed::world();  // under mpirun: MPI starts (and sets each rank's device slot) before any verb runs
     app.parse(argc, argv);

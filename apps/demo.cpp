@@ -57,16 +57,11 @@ void stage(int n, const char* what) {
 }
 
 // The same step budget and learning-rate schedule for both models: one drop ×0.1 after two thirds of the steps,
-// whatever the number of steps per epoch (the trainer counts its schedule in epochs).
+// counted in steps (an epoch is 2 steps of the real views and ~100 of the real and synthetic ones).
 // Both also ramp the learning rate up over the first tenth of the steps (not in the paper): a full-rate Adam start
 // can leave every ReLU of the 40-D translation head inactive, a constant position output (seen at width 1/4).
-uint32_t lr_step_epochs(uint64_t steps, std::size_t views, uint32_t batch) {
-  const double per_epoch = std::max<double>(1.0, std::floor(double(views) / batch));
-  return uint32_t(std::max(1.0, std::round(2.0 * double(steps) / 3.0 / per_epoch)));
-}
-
 TrainSummary train_model(const std::string& ws, const std::string& model, const DemoSettings& s, uint64_t seed,
-                         bool synthetic, std::size_t views) {
+                         bool synthetic) {
   TrainRequest t;
   t.workspace = ws;
   t.model = model;
@@ -78,7 +73,7 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.synthetic = synthetic;
   t.lr = s.lr;
   t.dropout = s.dropout;
-  t.lr_step_epochs = lr_step_epochs(s.steps, views, s.batch);
+  t.lr_step_steps = uint32_t(std::clamp<uint64_t>(2 * s.steps / 3, 1, 1u << 30));
   t.warmup_steps = uint32_t(std::min<uint64_t>(s.steps / 10, 1u << 30));
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
@@ -136,10 +131,10 @@ int run_demo(const DemoOptions& o) {
   const std::string real_model = (fs::path(ws) / "models" / "real.sppc").string();
   const std::string synth_model = (fs::path(ws) / "models" / "synthetic.sppc").string();
   stage(4, "training on the real views only");
-  const TrainSummary real = train_model(ws, real_model, s, o.seed, false, mapped.train_views);
+  const TrainSummary real = train_model(ws, real_model, s, o.seed, false);
   stage(5, "training on the real and the synthetic views");
   const TrainSummary synthetic =
-      train_model(ws, synth_model, s, o.seed, true, mapped.train_views + synthesised.kept);
+      train_model(ws, synth_model, s, o.seed, true);
 
   stage(6, "evaluating both on the test path, next to the PnP baseline");
   fs::create_directories(reports);
@@ -161,6 +156,7 @@ int run_demo(const DemoOptions& o) {
                  {"steps", s.steps},
                  {"lr", s.lr},
                  {"warmup_steps", s.steps / 10},
+                 {"lr_step_steps", 2 * s.steps / 3},
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"seed", o.seed},

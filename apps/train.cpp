@@ -60,6 +60,7 @@ net::TrainOptions train_options(const TrainRequest& r) {
   o.batch = r.batch;
   o.lr = r.lr;
   o.lr_step_epochs = r.lr_step_epochs;
+  o.lr_step_steps = r.lr_step_steps;
   o.lr_factor = r.lr_factor;
   o.warmup_steps = r.warmup_steps;
   o.dropout = r.dropout;
@@ -244,7 +245,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--minutes", a->minutes, "wall-clock budget of this run")->check(CLI::Range(0.001, 1e6));
   cmd->add_option("--batch", a->batch, "views per batch")->check(CLI::Range(1, 4096));
   cmd->add_option("--lr", a->lr, "initial learning rate, in (0, 1]");
-  cmd->add_option("--lr-step", a->lr_step_epochs, "epochs between learning-rate drops");
+  CLI::Option* lr_step = cmd->add_option("--lr-step", a->lr_step_epochs, "epochs between learning-rate drops");
+  cmd->add_option("--lr-step-steps", a->lr_step_steps, "steps between learning-rate drops (instead of --lr-step)")
+      ->check(CLI::Range(1, 1 << 30))
+      ->excludes(lr_step);
   cmd->add_option("--lr-factor", a->lr_factor, "learning-rate factor at each drop, in (0, 1]");
   cmd->add_option("--warmup-steps", a->warmup_steps, "steps over which the learning rate rises linearly from 0 (default 0: none)");
   cmd->add_option("--dropout", a->dropout, "dropout probability of fc6/fc7, in [0, 1)");

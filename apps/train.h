@@ -28,6 +28,7 @@ struct TrainRequest {
   uint32_t batch = 300;          // lowered to the number of views when there are fewer
   float lr = 1e-3f;
   uint32_t lr_step_epochs = 100;
+  uint32_t lr_step_steps = 0;    // > 0: drops every this many steps instead of lr_step_epochs epochs
   float lr_factor = 0.1f;
   uint32_t warmup_steps = 0;     // linear learning-rate ramp over the first steps
   float dropout = 0.5f;

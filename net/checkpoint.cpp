@@ -23,6 +23,7 @@ constexpr char kMagic[4] = {'S', 'P', 'P', 'C'};
 constexpr std::size_t kChecksumBytes = 4, kSizeOffset = 8;
 constexpr std::size_t header_bytes(uint32_t version) { return version == 1 ? 64 : 128; }
 constexpr uint32_t kNormalisedTargets = 1;
+constexpr uint32_t kLrStepInSteps = 2;  // the lr-step word counts steps, not epochs
 
 uint32_t crc32_of(const unsigned char* p, std::size_t n) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -166,12 +167,12 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   const TrainingSettings& t = c.training;
   for (int i = 0; i < 3; ++i) w.f64(c.frame.centre[i]);
   w.f64(c.frame.scale);
-  w.u32(t.lr_step_epochs);
+  w.u32(t.lr_step_steps ? t.lr_step_steps : t.lr_step_epochs);
   w.f32(t.lr_factor);
   w.u32(t.batch);
   w.f32(t.dropout);
   w.f32(t.weight_decay);
-  w.u32(t.normalised_targets ? kNormalisedTargets : 0);
+  w.u32((t.normalised_targets ? kNormalisedTargets : 0) | (t.lr_step_steps ? kLrStepInSteps : 0));
   w.u64(t.views);
   if (w.bytes.size() != header_bytes(kCheckpointVersion)) throw std::logic_error("checkpoint header size");
   for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.floats(*v);
@@ -257,8 +258,14 @@ Checkpoint read_checkpoint(const std::string& path) {
     t.weight_decay = in.f32();
     const uint32_t flags = in.u32();
     t.views = in.u64();
-    if (flags > kNormalisedTargets) throw CheckpointError(path, "flags 0 or 1", std::to_string(flags));
+    if (flags > (kNormalisedTargets | kLrStepInSteps))
+      throw CheckpointError(path, "flags 0 to 3", std::to_string(flags));
     t.normalised_targets = (flags & kNormalisedTargets) != 0;
+    if (flags & kLrStepInSteps) {
+      if (t.lr_step_epochs == 0) throw CheckpointError(path, "a step count between lr drops above 0", "0");
+      t.lr_step_steps = t.lr_step_epochs;
+      t.lr_step_epochs = TrainingSettings{}.lr_step_epochs;
+    }
     if (!c.frame.centre.allFinite() || !std::isfinite(c.frame.scale) || c.frame.scale <= 0) {
       throw CheckpointError(path, "a regression frame of finite centre and positive scale", describe_frame(c.frame));
     }
@@ -294,7 +301,10 @@ std::vector<std::string> training_changes(const Checkpoint& c, const TrainingSet
                       (wanted.normalised_targets ? "normalised" : "raw") + ")");
   }
   if (c.version == 1) return changes;
-  differs("lr step", t.lr_step_epochs, wanted.lr_step_epochs);
+  if (t.lr_step_steps || wanted.lr_step_steps)
+    differs("lr step in steps", t.lr_step_steps, wanted.lr_step_steps);
+  else
+    differs("lr step", t.lr_step_epochs, wanted.lr_step_epochs);
   differs("lr factor", t.lr_factor, wanted.lr_factor);
   differs("warm-up steps", t.warmup_steps, wanted.warmup_steps);
   differs("batch", t.batch, wanted.batch);

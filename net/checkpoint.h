@@ -41,6 +41,7 @@ class CheckpointError : public std::runtime_error {
 struct TrainingSettings {
   float lr = 1e-3f;               // base learning rate
   uint32_t lr_step_epochs = 100;  // epochs between drops
+  uint32_t lr_step_steps = 0;     // > 0: steps between drops instead (stored in the same word, with a flag)
   float lr_factor = 0.1f;
   uint32_t warmup_steps = 0;      // linear learning-rate ramp (0 in files written before it existed)
   uint32_t batch = 300;

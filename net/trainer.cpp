@@ -100,7 +100,9 @@ uint64_t shuffle_seed(uint64_t seed, uint32_t epoch) { return mix(seed, 1, epoch
 uint64_t encoder_seed(uint64_t seed, uint32_t epoch, uint32_t view) { return mix(seed, 2, epoch, view); }
 
 float lr_of(const TrainOptions& o, uint32_t epoch, uint32_t step) {
-  const uint32_t drops = o.lr_step_epochs == 0 ? 0 : epoch / o.lr_step_epochs;
+  const uint32_t drops = o.lr_step_steps ? (std::max(step, 1u) - 1) / o.lr_step_steps
+                         : o.lr_step_epochs == 0 ? 0
+                                                 : epoch / o.lr_step_epochs;
   const double ramp = o.warmup_steps == 0 ? 1.0 : std::min(1.0, double(step) / double(o.warmup_steps));
   return static_cast<float>(double(o.lr) * std::pow(double(o.lr_factor), double(drops)) * ramp);
 }
@@ -131,6 +133,7 @@ TrainingSettings training_settings(const TrainOptions& o, uint64_t views) {
   TrainingSettings t;
   t.lr = o.lr;
   t.lr_step_epochs = o.lr_step_epochs;
+  t.lr_step_steps = o.lr_step_steps;
   t.lr_factor = o.lr_factor;
   t.warmup_steps = o.warmup_steps;
   t.batch = o.batch;

@@ -52,6 +52,9 @@ struct TrainOptions {
   uint32_t batch = 300;
   float lr = 1e-3f;               // learning rate of the first lr_step_epochs epochs
   uint32_t lr_step_epochs = 100;  // every this many epochs the learning rate is multiplied by lr_factor
+  // When > 0, the drops come every this many steps instead (lr_step_epochs unused): a schedule that means the same
+  // on 100 views and on 5 000, where an epoch is 2 steps or 100.
+  uint32_t lr_step_steps = 0;
   float lr_factor = 0.1f;
   // The learning rate rises linearly over the first this many steps (0: none). Adam's first steps move every weight
   // by about lr in a coordinated direction; fc6 sums ~10³ max-pooled features of ~+3, so a full-rate start can push
@@ -73,7 +76,8 @@ struct TrainOptions {
 };
 
 // Learning rate of the 1-based global `step` in 0-based `epoch`:
-// lr · lr_factor^⌊epoch / lr_step_epochs⌋ · min(1, step / warmup_steps).
+// lr · lr_factor^drops · min(1, step / warmup_steps), drops = ⌊epoch / lr_step_epochs⌋, or with lr_step_steps
+// ⌊(step − 1) / lr_step_steps⌋ (steps 1 … lr_step_steps run at the full rate).
 float lr_of(const TrainOptions& o, uint32_t epoch, uint32_t step);
 
 // Refuses (std::invalid_argument naming the option) what cannot train: non-finite or absurd rates (lr outside

@@ -101,7 +101,8 @@ TEST_F(CliTrain, LeftoversOfKilledRunsAreRemovedAndLiveOnesKept) {
 }
 
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
-  for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf"}) {
+  for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf",
+                          " --lr-step 3 --lr-step-steps 10", " --lr-step-steps 0"}) {
     const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
@@ -152,7 +153,7 @@ TEST_F(CliTrain, PredictingVerbsRefuseAModelWithNonFiniteWeights) {
   net::Checkpoint c = net::read_checkpoint(model);
   c.state.params[c.state.params.size() / 3] = std::numeric_limits<float>::quiet_NaN();
   net::write_checkpoint(model, c);  // a well-formed file of a diverged model
-  for (const std::string verb : {"eval " + ws() + " --views train", "localize " + ws() + " " + q("seq1/frame00001.png")}) {
+  for (const std::string& verb : {"eval " + ws() + " --views train", "localize " + ws() + " " + q("seq1/frame00001.png")}) {
     const RunResult r = sppnet(verb);
     EXPECT_EQ(r.status, 2) << verb << ": " << r.output;
     EXPECT_NE(r.output.find("error: " + model + ": expected finite parameters, found NaN"), std::string::npos)

@@ -160,6 +160,29 @@ TEST_F(CheckpointTest, ChangedTrainingSettingsAreListed) {
                                                "warm-up steps 25 (now 0)", "batch 17 (now 10)"}));
 }
 
+TEST_F(CheckpointTest, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
+  net::Checkpoint a = sample(tiny_config(), 12);
+  a.training.lr_step_steps = 400;
+  a.training.lr_step_epochs = net::TrainingSettings{}.lr_step_epochs;  // what a read gives back beside steps
+  net::write_checkpoint(path, a);
+  const net::Checkpoint b = net::read_checkpoint(path);
+  EXPECT_TRUE(b.training == a.training);
+  EXPECT_EQ(b.training.lr_step_steps, 400u);
+  net::TrainingSettings wanted = b.training;
+  wanted.lr_step_steps = 300;
+  EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr step in steps 400 (now 300)"});
+  wanted.lr_step_steps = 0;  // back to epochs
+  EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr step in steps 400 (now 0)"});
+}
+
+TEST_F(CheckpointTest, UnknownFlagsAreRefused) {
+  auto d = bytes_of(path);
+  d[116] = 4;  // the flags word: only bits 0 (normalised targets) and 1 (lr step in steps) exist
+  reseal(d);
+  put(path, d);
+  expect_refused("flags 0 to 3");
+}
+
 TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {
   auto d = bytes_of(path);
   const double zero = 0;

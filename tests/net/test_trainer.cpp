@@ -229,6 +229,19 @@ TEST_F(TrainerTest, TheLearningRateWarmsUpLinearlyThenDropsByEpochs) {
   EXPECT_FLOAT_EQ(net::lr_of(o, 6, 80), 0.5e-3f);
 }
 
+TEST_F(TrainerTest, ALearningRateScheduleInStepsIgnoresEpochs) {
+  net::TrainOptions o = tiny(1);
+  o.lr = 2e-3f;
+  o.lr_step_epochs = 1;  // would drop every epoch; the step count takes precedence
+  o.lr_step_steps = 400;
+  o.lr_factor = 0.1f;
+  EXPECT_FLOAT_EQ(net::lr_of(o, 0, 1), 2e-3f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 7, 400), 2e-3f);  // steps 1 … 400 at the full rate, whatever the epoch
+  EXPECT_FLOAT_EQ(net::lr_of(o, 7, 401), 2e-4f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 9, 800), 2e-4f);
+  EXPECT_FLOAT_EQ(net::lr_of(o, 9, 801), 2e-5f);
+}
+
 TEST_F(TrainerTest, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
   // In a frame of scale s every position error is s times smaller, so s_T starts at −ln s: e^(−s_T) · error in the
   // frame is then the paper's e^0 · error in world units, and s_q keeps its −3.
