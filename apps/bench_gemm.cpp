@@ -118,16 +118,17 @@ int bench_gemm(const BenchGemmOptions& o) {
   report["driver"] = ctx.info().driver;
   report["grid"] = o.grid;
   report["batch"] = o.batch;
+  report["width"] = o.width;
   report["eigen_threads"] = Eigen::nbThreads();
   if (!o.json)
-    std::printf("device: %s (%s)\nEigen threads: %d, grid %d, batch %d, median of %d\n\n%-22s %3s %6s %5s %6s %9s %9s %7s %9s\n",
-                ctx.info().name.c_str(), ctx.info().driver.c_str(), Eigen::nbThreads(), o.grid, o.batch, o.reps,
+    std::printf("device: %s (%s)\nEigen threads: %d, grid %d, width %g, batch %d, median of %d\n\n%-22s %3s %6s %5s %6s %9s %9s %7s %9s\n",
+                ctx.info().name.c_str(), ctx.info().driver.c_str(), Eigen::nbThreads(), o.grid, o.width, o.batch, o.reps,
                 "layer", "op", "m", "n", "k", "vk GF/s", "eigen GF/s", "ratio", "rel.err");
 
   double vk_time = 0, eigen_time = 0, flops = 0;
   nlohmann::json shapes = nlohmann::json::array();
   uint32_t seed = 1;
-  for (const net::SppGemm& g : net::spp_training_gemms(o.grid, o.batch)) {
+  for (const net::SppGemm& g : net::spp_training_gemms(o.grid, o.batch, o.width)) {
     if (!o.only.empty() && g.layer.find(o.only) == std::string::npos) continue;
     const net::GemmDims& d = g.dims;
     std::vector<float> a = random_floats(d.a_extent(g.op), seed++), b = random_floats(d.b_extent(g.op), seed++);

@@ -10,6 +10,7 @@ struct BenchGemmOptions {
   bool json = false;
   int grid = 16;
   int batch = 300;
+  double width = 1.0;               // the paper's width (parameter multiplier) of the network's layers
   int reps = 5;                     // timed runs per side (median reported), after one warm-up
   std::optional<uint32_t> device;
   std::string tile;                 // "LXxLY/TMxTN" to override the device's default tile

@@ -44,6 +44,8 @@ void add_bench_commands(CLI::App& app) {
   gemm->add_flag("--json", o->json, "print one JSON document");
   gemm->add_option("--grid", o->grid, "grid size (16 indoor, 32 outdoor)")->check(CLI::IsMember({16, 32}));
   gemm->add_option("--batch", o->batch, "views per batch")->check(CLI::Range(1, 4096));
+  gemm->add_option("--width", o->width, "the paper's \"width\" of the network whose products are timed (0.25, 1, 4)")
+      ->check(CLI::Range(0.01, 16.0));
   gemm->add_option("--reps", o->reps, "timed runs per side")->check(CLI::Range(1, 1000));
   gemm->add_option("--tile", o->tile, "register tile LXxLY/TMxTN (default: the device's)");
   gemm->add_option("--only", o->only, "only layers whose name contains this text");
