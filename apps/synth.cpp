@@ -118,11 +118,11 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
           .string();
   if (!r.quiet) {
     std::printf("synthesising from %zu training views and %zu map points: %u candidates per pose, %s ranges "
-                "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s\n",
+                "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s (%g per projected point)\n",
                 ws.map.views.size(), ws.map.points.size(), o.augmentation.per_pose,
                 o.augmentation.outdoor ? "outdoor" : "indoor", o.augmentation.shift_m, o.augmentation.turn_deg,
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
-                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off");
+                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction);
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     std::fflush(stdout);
   }
@@ -164,6 +164,10 @@ void add_synth_command(CLI::App& app) {
                 "no descriptor or pixel noise (the paper's Net′)");
   cmd->add_flag("--no-outliers", [&o](int64_t) { o.realism.outliers = false; },
                 "no random or homography outliers (the paper's Net′°)");
+  cmd->add_option("--outlier-fraction", o.realism.outlier_fraction,
+                  "random outliers per projected point, and as many unmatched keypoints moved by a homography "
+                  "(default 0.25, the paper's)")
+      ->check(CLI::Range(0.0, 10.0));
   cmd->add_option("--seed", o.seed, "seed of every random choice")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
   cmd->add_option("--shard", r->shard,

@@ -1,6 +1,8 @@
 // Sharded synthesis as a user runs it: `synth --shard I/N` twice and `synth --merge` write the very synth.views of
 // one `synth` run, and so does `mpirun -np 2 sppnet synth` (skipped, saying why, where MPI was not built or mpirun
 // is missing). Bad shards are bad input.
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -62,6 +64,29 @@ TEST_F(CliShards, AMissingShardOrABadOneIsBadInput) {
   expect_bad_input(sppnet("synth " + q("sharded") + " --merge"), dir.file("sharded") + ": expected all 3 shards");
   expect_bad_input(sppnet("synth " + q("sharded") + " --shard 2/2"), "synth: expected --shard I/N with 0 <= I < N");
   expect_bad_input(sppnet("synth " + q("sharded") + " --shard x"), "synth: expected --shard I/N");
+}
+
+// Not about shards, but on the same workspace: --outlier-fraction sets the random outliers per projected point.
+TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
+  auto counts = [&](const std::string& fraction) {
+    const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --outlier-fraction " + fraction);
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("(" + fraction + " per projected point)"), std::string::npos) << r.output;
+    double projected = -1, outliers = -1, homography = -1;
+    const size_t at = r.output.find("(projected ");
+    EXPECT_NE(at, std::string::npos) << r.output;
+    if (at != std::string::npos)
+      std::sscanf(r.output.c_str() + at, "(projected %lf, outliers %lf, homography %lf)", &projected, &outliers,
+                  &homography);
+    return std::array<double, 3>{projected, outliers, homography};
+  };
+  const auto none = counts("0"), one = counts("1");
+  EXPECT_GT(none[0], 0);
+  EXPECT_EQ(none[1], 0);
+  EXPECT_EQ(none[2], 0);
+  EXPECT_EQ(one[0], none[0]);                // the projected points do not depend on it
+  EXPECT_NEAR(one[1], one[0], 0.5 + 1e-9);   // one per projected point, rounded per view
+  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction -1"), "--outlier-fraction");
 }
 
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {
