@@ -32,7 +32,7 @@ target_link_libraries(sppnet_train PUBLIC sppnet_verb_common sppnet_synthetic_vi
 # Evaluation reports: statistics and the CDF plot are plain C++ (unit-tested on their own); the verb reads workspaces.
 add_library(sppnet_report STATIC pose_metrics.cpp svg_plot.cpp)
 # The geometric baseline (descriptor matching against the map, PnP RANSAC: OpenCV), unit-tested on its own.
-add_library(sppnet_pnp_baseline STATIC map_matcher.cpp pnp_baseline.cpp)
+add_library(sppnet_pnp_baseline STATIC map_matcher.cpp map_matched_keypoints.cpp pnp_baseline.cpp)
 target_link_libraries(sppnet_pnp_baseline PUBLIC sppnet_synth_features)
 add_library(sppnet_eval STATIC eval.cpp eval_frames_csv.cpp)
 target_link_libraries(sppnet_eval PUBLIC sppnet_report sppnet_pnp_baseline sppnet_query sppnet_verb_common sppnet_synthesis CLI11::CLI11)

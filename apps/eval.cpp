@@ -16,6 +16,7 @@
 
 #include "apps/bad_input.h"
 #include "apps/eval_frames_csv.h"
+#include "apps/map_matched_keypoints.h"
 #include "apps/model_file.h"
 #include "apps/pnp_baseline.h"
 #include "apps/pose_metrics.h"
@@ -205,6 +206,7 @@ struct IndexedMap {
   double seconds = 0;
 };
 
+// The map's descriptors in a kd-tree, for the baseline and for --keypoints map-matched.
 IndexedMap index_map(const synth::Workspace& ws, const EvalRequest& r, const PnpOptions& options) {
   const auto start = Clock::now();
   IndexedMap out;
@@ -215,10 +217,10 @@ IndexedMap index_map(const synth::Workspace& ws, const EvalRequest& r, const Pnp
   }
   out.seconds = seconds_since(start);
   if (r.notes) {
-    std::fprintf(r.notes, "baseline pnp: %zu map descriptors of %zu points indexed in %.2f s; matching and RANSAC "
-                 "on %d threads\n", out.matcher->descriptors(), ws.map.points.size(), out.seconds,
-                 cv::getNumThreads());
-    if (r.views == "train") {
+    std::fprintf(r.notes, "%s: %zu map descriptors of %zu points indexed in %.2f s; matching%s on %d threads\n",
+                 r.baseline.empty() ? "map matching" : "baseline pnp", out.matcher->descriptors(),
+                 ws.map.points.size(), out.seconds, r.baseline.empty() ? "" : " and RANSAC", cv::getNumThreads());
+    if (r.views == "train" && !r.baseline.empty()) {
       std::fprintf(r.notes, "note: the training views are the map's own, so the baseline matches their own "
                    "observations\n");
     }
@@ -351,6 +353,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
   if (!r.baseline.empty() && r.baseline != kBaselinePnp) {
     throw std::invalid_argument("eval: baseline \"" + r.baseline + "\": expected " + kBaselinePnp);
   }
+  const bool map_matched = r.keypoints == kKeypointsMapMatched;
+  if (!map_matched && r.keypoints != "all") {
+    throw std::invalid_argument("eval: keypoints \"" + r.keypoints + "\": expected all or " + kKeypointsMapMatched);
+  }
   if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
   const synth::Workspace ws = synth::read_workspace(r.workspace);
   const bool train = r.views == "train";
@@ -380,11 +386,19 @@ nlohmann::json run_eval(const EvalRequest& r) {
     std::fflush(r.notes);
   }
   const PnpOptions pnp_options;
-  const IndexedMap indexed = r.baseline.empty() ? IndexedMap{} : index_map(ws, r, pnp_options);
+  const IndexedMap indexed = r.baseline.empty() && !map_matched ? IndexedMap{} : index_map(ws, r, pnp_options);
+  const MatchedKeypoints matched = map_matched ? keep_map_matched_keypoints(*indexed.matcher, views) : MatchedKeypoints{};
+  if (map_matched && r.notes) {
+    std::fprintf(r.notes, "keypoints: the models see the %zu of %zu (%.0f %%) that match a map point\n", matched.kept,
+                 matched.keypoints, matched.keypoints ? 100.0 * double(matched.kept) / double(matched.keypoints) : 0.0);
+    std::fflush(r.notes);
+  }
+  const std::vector<synth::View>& model_views = map_matched ? matched.views : views;
   std::vector<ModelOutcome> outcomes;
-  for (size_t i = 0; i < models.size(); ++i) outcomes.push_back(evaluate_model(ctx, models[i], views, r, paths.model_csv[i]));
+  for (size_t i = 0; i < models.size(); ++i)
+    outcomes.push_back(evaluate_model(ctx, models[i], model_views, r, paths.model_csv[i]));
   std::optional<ModelOutcome> baseline;
-  if (indexed.matcher) baseline = evaluate_pnp(ws, indexed, pnp_options, views, paths.baseline_csv);
+  if (!r.baseline.empty()) baseline = evaluate_pnp(ws, indexed, pnp_options, views, paths.baseline_csv);
 
   std::vector<const ModelOutcome*> rows;
   for (const ModelOutcome& o : outcomes) rows.push_back(&o);
@@ -399,7 +413,8 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const ModelOutcome* row : rows) caption += (row == rows.front() ? ", " : " vs ") + row->series.name;
   write_text_atomically(paths.svg, cdf_plot_svg(panels, caption));
 
-  nlohmann::json doc = {{"workspace", r.workspace}, {"view_set", r.views},      {"views", views.size()},
+  nlohmann::json doc = {{"workspace", r.workspace}, {"view_set", r.views},      {"keypoints", r.keypoints},
+                        {"views", views.size()},
                         {"seed", r.seed},           {"device", ctx.info().name}, {"svg", paths.svg},
                         {"models", nlohmann::json::array()}};
   for (const ModelOutcome& o : outcomes) doc["models"].push_back(o.json);
@@ -426,6 +441,10 @@ void add_eval_command(CLI::App& app) {
                  "which views to predict: test, train, or synthetic-test (the test poses as synthetic views from the "
                  "map, realism included: the synthetic domain's error next to the real images)")
       ->check(CLI::IsMember({"test", "train", kViewsSyntheticTest}));
+  cmd->add_option("--keypoints", r.keypoints,
+                  "the models' input: all keypoints, or map-matched (only those matching a map point by "
+                  "descriptor, as the baseline matches: how much error the keypoints the map lacks cause)")
+      ->check(CLI::IsMember({"all", kKeypointsMapMatched}));
   cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
   // A negative seed is refused, not wrapped round into another seed without a word.

@@ -23,6 +23,8 @@ inline constexpr const char* kBaselinePnp = "pnp";
 // The test poses as synthetic views made from the map (synth/synthesis/views_at_poses.h): next to the real test
 // images they separate what the synthetic domain costs from what the fit costs.
 inline constexpr const char* kViewsSyntheticTest = "synthetic-test";
+// `--keypoints map-matched`: the models see only the keypoints that match a map point (map_matched_keypoints.h).
+inline constexpr const char* kKeypointsMapMatched = "map-matched";
 
 struct EvalRequest {
   std::string workspace;
@@ -33,12 +35,13 @@ struct EvalRequest {
   uint32_t encodings = 1;           // keypoint choices averaged per view (net::PredictOptions::encodings)
   std::string csv;                  // see "Report paths" above; empty: the default
   std::string baseline;             // "" (none) or kBaselinePnp
+  std::string keypoints = "all";    // "all" or kKeypointsMapMatched (the models' input; the baseline sees all)
   FILE* notes = stdout;             // model lines and progress; nullptr: none
   bool print_table = true;          // the table (and report paths) on stdout; false: quiet
 };
 
 // Runs the evaluation and returns the document `eval --json` prints:
-//   {"workspace", "view_set", "views", "seed", "device", "svg",
+//   {"workspace", "view_set", "keypoints" ("all" or "map-matched"), "views", "seed", "device", "svg",
 //    "models": [{"name", "model", "config", "epoch", "encodings", "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
 //                "fraction"}, …], "camera_axes_m": {"median_abs": [x, y, z], "mean": [x, y, z]},

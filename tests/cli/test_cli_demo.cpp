@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -83,6 +84,27 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), sd["views"].get<size_t>() + 1) << "header + one row per view";
   EXPECT_EQ(lines[1].rfind("images/test/", 0), 0u) << lines[1];
+
+  // Only the keypoints that match a map point: fewer than all (the test images see what the map lacks), not none;
+  // the index is built once for the models' filter and the baseline.
+  const RunResult mm = sppnet("eval " + ws + " --keypoints map-matched --baseline pnp --model " + ws +
+                              "/models/synthetic.sppc --csv " + ws + "/reports/mm.csv");
+  ASSERT_EQ(mm.status, 0) << mm.output;
+  size_t kept = 0, all = 0;
+  const size_t at = mm.output.find("keypoints: the models see the ");
+  ASSERT_NE(at, std::string::npos) << mm.output;
+  ASSERT_EQ(std::sscanf(mm.output.c_str() + at, "keypoints: the models see the %zu of %zu", &kept, &all), 2);
+  EXPECT_GT(kept, 0u);
+  EXPECT_LT(kept, all);
+  const RunResult mj = sppnet("eval " + ws + " --keypoints map-matched --model " + ws + "/models/synthetic.sppc --json");
+  ASSERT_EQ(mj.status, 0) << mj.output;
+  const nlohmann::json md = nlohmann::json::parse(mj.output.substr(mj.output.find('{')));
+  EXPECT_EQ(md["keypoints"], "map-matched");
+  EXPECT_TRUE(md["models"][0]["median_m"].is_number()) << md.dump();
+  EXPECT_EQ(nlohmann::json::parse(st.output.substr(st.output.find('{')))["keypoints"], "all");
+  const RunResult bad = sppnet("eval " + ws + " --keypoints some");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("error: --keypoints"), std::string::npos) << bad.output;
 }
 
 TEST(CliDemo, ABadDemoFolderIsRefusedBeforeAnyWork) {
