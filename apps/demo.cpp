@@ -60,6 +60,8 @@ void stage(int n, const char* what) {
 // counted in steps (an epoch is 2 steps of the real views and ~100 of the real and synthetic ones).
 // Both also ramp the learning rate up over the first tenth of the steps (not in the paper): a full-rate Adam start
 // can leave every ReLU of the 40-D translation head inactive, a constant position output (seen at width 1/4).
+uint32_t lr_drop_step(uint64_t steps) { return uint32_t(std::clamp<uint64_t>(2 * steps / 3, 1, 1u << 30)); }
+
 TrainSummary train_model(const std::string& ws, const std::string& model, const DemoSettings& s, uint64_t seed,
                          bool synthetic) {
   TrainRequest t;
@@ -73,7 +75,7 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.synthetic = synthetic;
   t.lr = s.lr;
   t.dropout = s.dropout;
-  t.lr_step_steps = uint32_t(std::clamp<uint64_t>(2 * s.steps / 3, 1, 1u << 30));
+  t.lr_step_steps = lr_drop_step(s.steps);
   t.warmup_steps = uint32_t(std::min<uint64_t>(s.steps / 10, 1u << 30));
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
@@ -156,7 +158,7 @@ int run_demo(const DemoOptions& o) {
                  {"steps", s.steps},
                  {"lr", s.lr},
                  {"warmup_steps", s.steps / 10},
-                 {"lr_step_steps", 2 * s.steps / 3},
+                 {"lr_step_steps", lr_drop_step(s.steps)},
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"seed", o.seed},
