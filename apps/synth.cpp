@@ -118,11 +118,12 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
           .string();
   if (!r.quiet) {
     std::printf("synthesising from %zu training views and %zu map points: %u candidates per pose, %s ranges "
-                "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s (%g per projected point)\n",
+                "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s (%g per projected point, descriptors of %s)\n",
                 ws.map.views.size(), ws.map.points.size(), o.augmentation.per_pose,
                 o.augmentation.outdoor ? "outdoor" : "indoor", o.augmentation.shift_m, o.augmentation.turn_deg,
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
-                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction);
+                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction,
+                o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     std::fflush(stdout);
   }
@@ -168,6 +169,12 @@ void add_synth_command(CLI::App& app) {
                   "random outliers per projected point, and as many unmatched keypoints moved by a homography "
                   "(default 0.25, the paper's)")
       ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option_function<std::string>(
+         "--outlier-descriptors",
+         [&o](const std::string& v) { o.realism.unmatched_outlier_descriptors = v == "unmatched"; },
+         "what the random outliers copy: map (a random map point's observation, the paper's) or unmatched (a "
+         "random training keypoint that no map point holds, like the features an off-path image sees)")
+      ->check(CLI::IsMember({"map", "unmatched"}));
   cmd->add_option("--seed", o.seed, "seed of every random choice")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", o.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
   cmd->add_option("--shard", r->shard,

@@ -37,17 +37,30 @@ void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, doubl
   kps.resize(kept);
 }
 
+std::vector<KeypointRef> keypoint_pool(const std::vector<std::vector<uint32_t>>& unmatched) {
+  std::vector<KeypointRef> pool;
+  for (uint32_t v = 0; v < unmatched.size(); ++v)
+    for (uint32_t k : unmatched[v]) pool.push_back({v, k});
+  return pool;
+}
+
 void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
-                         SynthRandom& rng) {
+                         SynthRandom& rng, std::span<const KeypointRef> pool) {
   if (map.points.empty()) return;
   for (uint32_t i = 0; i < count; ++i) {
-    const MapPoint& p = map.points[rng.below(uint32_t(map.points.size()))];
-    const Observation& o = p.track[rng.below(uint32_t(p.track.size()))];
-    const Keypoint& src = map.views[o.view].keypoints[o.keypoint];
+    KeypointRef from;
+    if (pool.empty()) {
+      const MapPoint& p = map.points[rng.below(uint32_t(map.points.size()))];
+      const Observation& o = p.track[rng.below(uint32_t(p.track.size()))];
+      from = {o.view, o.keypoint};
+    } else {
+      from = pool[rng.below(uint32_t(pool.size()))];
+    }
+    const Keypoint& src = map.views[from.view].keypoints[from.keypoint];
     SynthKeypoint k;
     k.kind = SynthKeypointKind::outlier;
-    k.a = o.view;
-    k.b = o.keypoint;
+    k.a = from.view;
+    k.b = from.keypoint;
     k.x = float(rng.uniform(0, K.width));
     k.y = float(rng.uniform(0, K.height));
     if (!inside(K, k.x, k.y)) k.x = std::nextafter(float(K.width), 0.f);  // float rounding up to the border

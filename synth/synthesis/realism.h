@@ -3,6 +3,7 @@
 // points, random outliers, and the source image's keypoints that are not in the map moved by a homography.
 // Descriptor noise is not here: it is drawn when a stored view is rebuilt (synthetic_view_builder.h).
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "synth/scene.h"
@@ -19,10 +20,19 @@ std::vector<std::vector<uint32_t>> unmatched_keypoints(const Map& map);
 // Gaussian noise of standard deviation sigma on both coordinates; keypoints pushed out of the image are dropped.
 void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, double sigma, SynthRandom& rng);
 
+// A training keypoint: its view and its index there.
+struct KeypointRef {
+  uint32_t view = 0, keypoint = 0;
+};
+
+// Every training keypoint of `unmatched` (unmatched_keypoints(map)) in one list, view by view.
+std::vector<KeypointRef> keypoint_pool(const std::vector<std::vector<uint32_t>>& unmatched);
+
 // `count` keypoints at uniformly random pixels, each copying the descriptor, scale and orientation of a random
-// observation of a uniformly random map point.
+// observation of a uniformly random map point (the paper's), or, with a non-empty `pool`, of a uniformly random
+// keypoint of the pool.
 void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
-                         SynthRandom& rng);
+                         SynthRandom& rng, std::span<const KeypointRef> pool = {});
 
 // Fits a homography (OpenCV, RANSAC, 3 px) from the source view's pixels of the projected points it observes to
 // their pixels in the new view; with at least `min_inliers` such shared points, moves `count` of the source's

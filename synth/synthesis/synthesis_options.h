@@ -36,6 +36,10 @@ struct RealismOptions {
   double outlier_fraction = 0.25; // … this share of the projected points; and as many of the source image's
                                   //   unmatched keypoints moved by a homography
   uint32_t homography_min_inliers = 50;
+  // The random outliers copy a random training keypoint that is in no map point's track, instead of a map point's
+  // observation (the paper's): an off-path real image holds many features the map never triangulated, and their
+  // descriptors are unlike any map point's (not in the paper; `synth --outlier-descriptors unmatched`).
+  bool unmatched_outlier_descriptors = false;
 };
 
 struct OcclusionOptions {

@@ -87,11 +87,13 @@ struct PreparedMap {
         visibility(map, o.selection),
         unmatched(unmatched_keypoints(map)) {
     if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
+    if (o.realism.unmatched_outlier_descriptors) outlier_pool = keypoint_pool(unmatched);
   }
   PointIndex index;
   MapVisibility visibility;
   std::unique_ptr<SurfaceProxy> proxy;
   std::vector<std::vector<uint32_t>> unmatched;
+  std::vector<KeypointRef> outlier_pool;  // empty: outliers copy map points' observations (the paper's)
 };
 
 namespace {
@@ -177,7 +179,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
   m.projected = uint32_t(v.keypoints.size());
   if (o.realism.outliers) {
     const uint32_t count = uint32_t(std::lround(o.realism.outlier_fraction * double(visible.size())));
-    add_random_outliers(v.keypoints, count, K, map, rng);
+    add_random_outliers(v.keypoints, count, K, map, rng, p.outlier_pool);
     m.outliers = count;
     m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
                                             o.realism.homography_min_inliers, rng);

@@ -66,12 +66,14 @@ TEST_F(CliShards, AMissingShardOrABadOneIsBadInput) {
   expect_bad_input(sppnet("synth " + q("sharded") + " --shard x"), "synth: expected --shard I/N");
 }
 
-// Not about shards, but on the same workspace: --outlier-fraction sets the random outliers per projected point.
+// Not about shards, but on the same workspace: --outlier-fraction sets the random outliers per projected point,
+// --outlier-descriptors what they copy.
 TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   auto counts = [&](const std::string& fraction) {
     const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --outlier-fraction " + fraction);
     EXPECT_EQ(r.status, 0) << r.output;
-    EXPECT_NE(r.output.find("(" + fraction + " per projected point)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("(" + fraction + " per projected point, descriptors of map points)"), std::string::npos)
+        << r.output;
     double projected = -1, outliers = -1, homography = -1;
     const size_t at = r.output.find("(projected ");
     EXPECT_NE(at, std::string::npos) << r.output;
@@ -87,6 +89,10 @@ TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   EXPECT_EQ(one[0], none[0]);                // the projected points do not depend on it
   EXPECT_NEAR(one[1], one[0], 0.5 + 1e-9);   // one per projected point, rounded per view
   expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction -1"), "--outlier-fraction");
+  const RunResult u = sppnet("synth " + q("sharded") + kSynth + " --outlier-descriptors unmatched");
+  EXPECT_EQ(u.status, 0) << u.output;
+  EXPECT_NE(u.output.find("descriptors of unmatched keypoints"), std::string::npos) << u.output;
+  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-descriptors any"), "--outlier-descriptors");
 }
 
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {

@@ -72,7 +72,9 @@ TEST(PoseAugmentation, OutdoorShiftsStayOnTheGroundPlaneAndTurnAboutItsNormal) {
     sum2 += d.dot(e1) * d.dot(e1);
     // The relative rotation (camera→world frames) is a turn about the normal.
     const Eigen::AngleAxisd rel((c.pose.q.conjugate() * src.q).normalized());
-    if (rel.angle() > 1e-9) EXPECT_GT(std::abs(rel.axis().dot(ground.normal)), 1 - 1e-6);
+    if (rel.angle() > 1e-9) {
+      EXPECT_GT(std::abs(rel.axis().dot(ground.normal)), 1 - 1e-6);
+    }
     max_turn = std::max(max_turn, rel.angle() * 180 / M_PI);
   }
   EXPECT_LE(max_shift, 2.5);

@@ -211,6 +211,46 @@ TEST(SynthesisRealism, TheHomographyMovesUnmatchedSourceKeypointsWhereThePlaneSe
   EXPECT_EQ(Synthesizer(few.map, o).make(candidate_at(target)).homography, 0u);
 }
 
+TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoints) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
+  View& src = b.map.views[0];
+  const std::size_t first_unmatched = src.keypoints.size();  // the wall's points' observations come first
+  for (int i = 0; i < 30; ++i) {
+    Keypoint k;
+    k.x = 10 + 20 * i;
+    k.y = 100;
+    k.scale = 7;
+    k.orientation = 0.5f;
+    src.keypoints.push_back(k);
+  }
+  SynthesisOptions o = exact_options();
+  o.realism.outliers = true;
+  o.occlusion.enabled = false;
+  const Candidate c = candidate_at(camera_at({0.5, 0.2, 0.3}, 5));
+  auto outliers_of = [&](const SynthesisOptions& opt) {
+    const CandidateResult r = Synthesizer(b.map, opt).make(c);
+    EXPECT_EQ(r.outcome, CandidateOutcome::kept);
+    EXPECT_EQ(r.outliers, uint32_t(std::lround(0.25 * r.projected)));
+    std::vector<SynthKeypoint> out;
+    for (const SynthKeypoint& k : r.view.keypoints)
+      if (k.kind == SynthKeypointKind::outlier) out.push_back(k);
+    EXPECT_EQ(out.size(), r.outliers);
+    return out;
+  };
+  for (const SynthKeypoint& k : outliers_of(o)) EXPECT_LT(k.b, first_unmatched);  // the paper's: map observations
+  o.realism.unmatched_outlier_descriptors = true;
+  const std::vector<SynthKeypoint> unmatched = outliers_of(o);
+  ASSERT_FALSE(unmatched.empty());
+  for (const SynthKeypoint& k : unmatched) {
+    EXPECT_EQ(k.a, 0u);
+    EXPECT_GE(k.b, first_unmatched);
+    EXPECT_EQ(k.scale, 7.0f);  // the copied keypoint's scale and orientation, at a random pixel
+    EXPECT_EQ(k.orientation, 0.5f);
+  }
+}
+
 TEST(SynthesisRealism, PixelNoiseHasUnitVarianceAndOutliersAQuarterOfTheProjectedPoints) {
   MapBuilder b;
   b.add_camera(camera_at({0, 0, 0}));
