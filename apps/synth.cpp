@@ -12,6 +12,7 @@
 #include "apps/bad_input.h"
 #include "net/distributed/communicator.h"
 #include "synth/format_error.h"
+#include "synth/synthesis/realism.h"
 #include "synth/synthesis/synthesis_shard.h"
 #include "synth/synthesis/synthetic_store.h"
 #include "synth/workspace.h"
@@ -125,6 +126,10 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                 o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction,
                 o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
+    // The synthesizer falls back to the paper's outliers when no training keypoint is left out of the map: say so.
+    if (o.realism.outliers && o.realism.unmatched_outlier_descriptors &&
+        synth::keypoint_pool(synth::unmatched_keypoints(ws.map)).empty())
+      std::printf("note: every training keypoint is in the map, so the outliers copy map points' observations\n");
     std::fflush(stdout);
   }
   const bool tty = !r.quiet && ::isatty(STDOUT_FILENO) != 0;
