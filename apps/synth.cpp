@@ -41,16 +41,17 @@ std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
 }
 
 void print_summary(const synth::SynthesisSummary& s, const std::string& path) {
-  const double per_view = s.kept ? double(s.projected + s.outliers + s.homography) / double(s.kept) : 0.0;
+  const double per_view = s.kept ? double(s.projected + s.outliers + s.homography + s.uncovered) / double(s.kept) : 0.0;
   std::printf("candidates: %llu\nremoved as repeats: %llu\nremoved near the cloud: %llu\nremoved inside a "
               "structure: %llu\nremoved for spread: %llu\nsynthetic views: %llu\nkeypoints per view: %.1f "
-              "(projected %.1f, outliers %.1f, homography %.1f)\noccluded points: %llu\ntime: %.1f s (%.0f "
+              "(projected %.1f, outliers %.1f, homography %.1f, uncovered %.1f)\noccluded points: %llu\ntime: %.1f s (%.0f "
               "candidates/s)\nwritten: %s\n",
               (unsigned long long)s.candidates, (unsigned long long)s.removed_duplicate,
               (unsigned long long)s.removed_near_cloud, (unsigned long long)s.removed_inside,
               (unsigned long long)s.removed_spread, (unsigned long long)s.kept, per_view,
               s.kept ? double(s.projected) / s.kept : 0.0, s.kept ? double(s.outliers) / s.kept : 0.0,
-              s.kept ? double(s.homography) / s.kept : 0.0, (unsigned long long)s.occluded, s.seconds,
+              s.kept ? double(s.homography) / s.kept : 0.0, s.kept ? double(s.uncovered) / s.kept : 0.0,
+              (unsigned long long)s.occluded, s.seconds,
               s.seconds > 0 ? double(s.candidates) / s.seconds : 0.0, path.c_str());
 }
 
@@ -125,11 +126,15 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
                 o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction,
                 o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
+    if (o.realism.uncovered_grid)
+      std::printf("uncovered cells: each cell of a %ux%u grid where no map point projects gets keypoints of the "
+                  "training images that are in no map point\n", o.realism.uncovered_grid, o.realism.uncovered_grid);
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     // The synthesizer falls back to the paper's outliers when no training keypoint is left out of the map: say so.
-    if (o.realism.outliers && o.realism.unmatched_outlier_descriptors &&
+    if (((o.realism.outliers && o.realism.unmatched_outlier_descriptors) || o.realism.uncovered_grid) &&
         synth::keypoint_pool(synth::unmatched_keypoints(ws.map)).empty())
-      std::printf("note: every training keypoint is in the map, so the outliers copy map points' observations\n");
+      std::printf("note: every training keypoint is in the map, so the %s copy map points' observations\n",
+                  o.realism.uncovered_grid ? "outliers and the uncovered cells' keypoints" : "outliers");
     std::fflush(stdout);
   }
   const bool tty = !r.quiet && ::isatty(STDOUT_FILENO) != 0;
@@ -170,6 +175,10 @@ void add_synth_command(CLI::App& app) {
                 "no descriptor or pixel noise (the paper's Net′)");
   cmd->add_flag("--no-outliers", [&o](int64_t) { o.realism.outliers = false; },
                 "no random or homography outliers (the paper's Net′°)");
+  cmd->add_option("--fill-uncovered", o.realism.uncovered_grid,
+                  "N: each cell of an N×N grid where no map point projects gets keypoints copying training keypoints "
+                  "that are in no map point (not in the paper; 0: off)")
+      ->check(CLI::Range(0, 256));
   cmd->add_option("--outlier-fraction", o.realism.outlier_fraction,
                   "random outliers per projected point, and as many unmatched keypoints moved by a homography "
                   "(default 0.25, the paper's)")

@@ -1,5 +1,6 @@
 #include "synth/synthesis/realism.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -44,30 +45,68 @@ std::vector<KeypointRef> keypoint_pool(const std::vector<std::vector<uint32_t>>&
   return pool;
 }
 
+namespace {
+
+// A uniformly random keypoint of the pool, or a random observation of a uniformly random map point.
+KeypointRef random_keypoint(const Map& map, std::span<const KeypointRef> pool, SynthRandom& rng) {
+  if (!pool.empty()) return pool[rng.below(uint32_t(pool.size()))];
+  const MapPoint& p = map.points[rng.below(uint32_t(map.points.size()))];
+  const Observation& o = p.track[rng.below(uint32_t(p.track.size()))];
+  return {o.view, o.keypoint};
+}
+
+// An outlier at uniformly random pixels of [x0, x1) × [y0, y1) copying keypoint `from`.
+SynthKeypoint outlier_in(const Map& map, KeypointRef from, double x0, double x1, double y0, double y1,
+                         const Intrinsics& K, SynthRandom& rng) {
+  const Keypoint& src = map.views[from.view].keypoints[from.keypoint];
+  SynthKeypoint k;
+  k.kind = SynthKeypointKind::outlier;
+  k.a = from.view;
+  k.b = from.keypoint;
+  k.x = float(rng.uniform(x0, x1));
+  k.y = float(rng.uniform(y0, y1));
+  // Float rounding up to the border.
+  if (!(k.x < K.width)) k.x = std::nextafter(float(K.width), 0.f);
+  if (!(k.y < K.height)) k.y = std::nextafter(float(K.height), 0.f);
+  k.scale = float(src.scale);
+  k.orientation = float(src.orientation);
+  return k;
+}
+
+}  // namespace
+
 void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
                          SynthRandom& rng, std::span<const KeypointRef> pool) {
   if (map.points.empty()) return;
   for (uint32_t i = 0; i < count; ++i) {
-    KeypointRef from;
-    if (pool.empty()) {
-      const MapPoint& p = map.points[rng.below(uint32_t(map.points.size()))];
-      const Observation& o = p.track[rng.below(uint32_t(p.track.size()))];
-      from = {o.view, o.keypoint};
-    } else {
-      from = pool[rng.below(uint32_t(pool.size()))];
-    }
-    const Keypoint& src = map.views[from.view].keypoints[from.keypoint];
-    SynthKeypoint k;
-    k.kind = SynthKeypointKind::outlier;
-    k.a = from.view;
-    k.b = from.keypoint;
-    k.x = float(rng.uniform(0, K.width));
-    k.y = float(rng.uniform(0, K.height));
-    if (!inside(K, k.x, k.y)) k.x = std::nextafter(float(K.width), 0.f);  // float rounding up to the border
-    k.scale = float(src.scale);
-    k.orientation = float(src.orientation);
-    kps.push_back(k);
+    const KeypointRef from = random_keypoint(map, pool, rng);
+    kps.push_back(outlier_in(map, from, 0, K.width, 0, K.height, K, rng));
   }
+}
+
+uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
+                                 uint32_t grid, const Intrinsics& K, const Map& map, SynthRandom& rng,
+                                 std::span<const KeypointRef> pool) {
+  if (map.points.empty() || grid == 0 || projected.empty()) return 0;
+  std::vector<uint32_t> count(std::size_t(grid) * grid, 0);
+  for (const VisiblePoint& v : projected) {
+    const uint32_t cx = std::min(grid - 1, uint32_t(v.x * grid / K.width));
+    const uint32_t cy = std::min(grid - 1, uint32_t(v.y * grid / K.height));
+    ++count[std::size_t(cy) * grid + cx];
+  }
+  const auto covered = uint32_t(std::count_if(count.begin(), count.end(), [](uint32_t n) { return n > 0; }));
+  const uint32_t per_cell = std::max<uint32_t>(1, uint32_t(std::lround(double(projected.size()) / covered)));
+  const double w = double(K.width) / grid, h = double(K.height) / grid;
+  uint32_t added = 0;
+  for (uint32_t c = 0; c < count.size(); ++c) {
+    if (count[c]) continue;
+    const double x0 = (c % grid) * w, y0 = (c / grid) * h;
+    for (uint32_t i = 0; i < per_cell; ++i) {
+      kps.push_back(outlier_in(map, random_keypoint(map, pool, rng), x0, x0 + w, y0, y0 + h, K, rng));
+      ++added;
+    }
+  }
+  return added;
 }
 
 uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,

@@ -34,6 +34,16 @@ std::vector<KeypointRef> keypoint_pool(const std::vector<std::vector<uint32_t>>&
 void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const Intrinsics& K, const Map& map,
                          SynthRandom& rng, std::span<const KeypointRef> pool = {});
 
+// Keypoints where the map projects nothing (not in the paper). A camera off the training path sees surfaces no
+// training image saw (from further back: the upper façades and the near ground), and a real image is textured
+// there, while a synthetic view is empty. For every cell of a `grid`×`grid` division of the image that holds no
+// projected point, as many keypoints as the covered cells hold on average, at uniformly random pixels of the cell,
+// each copying a uniformly random keypoint of `pool` (a map point's observation when the pool is empty).
+// Returns how many were added.
+uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
+                                 uint32_t grid, const Intrinsics& K, const Map& map, SynthRandom& rng,
+                                 std::span<const KeypointRef> pool);
+
 // Fits a homography (OpenCV, RANSAC, 3 px) from the source view's pixels of the projected points it observes to
 // their pixels in the new view; with at least `min_inliers` such shared points, moves `count` of the source's
 // unmatched keypoints (drawn at random without replacement) by it and appends those that land in the image, with

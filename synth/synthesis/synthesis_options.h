@@ -40,6 +40,9 @@ struct RealismOptions {
   // observation (the paper's): an off-path real image holds many features the map never triangulated, and their
   // descriptors are unlike any map point's (not in the paper; `synth --outlier-descriptors unmatched`).
   bool unmatched_outlier_descriptors = false;
+  // Cells of an uncovered_grid × uncovered_grid division with no projected point get keypoints copying training
+  // keypoints that no map point holds (realism.h, add_uncovered_keypoints; not in the paper). 0: off.
+  uint32_t uncovered_grid = 0;
 };
 
 struct OcclusionOptions {

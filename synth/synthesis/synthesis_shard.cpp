@@ -14,7 +14,7 @@ namespace {
 std::vector<uint64_t*> counts(SynthesisSummary& s) {
   return {&s.candidates, &s.removed_duplicate, &s.removed_near_cloud, &s.removed_inside, &s.removed_spread,
           &s.kept,       &s.projected,         &s.outliers,           &s.homography,     &s.occluded,
-          &s.homography_views, &s.min_keypoints, &s.max_keypoints};
+          &s.homography_views, &s.min_keypoints, &s.max_keypoints, &s.uncovered};
 }
 
 std::string shard_name(uint32_t shard, uint32_t shards) { return std::to_string(shard) + "/" + std::to_string(shards); }

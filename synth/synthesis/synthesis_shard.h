@@ -2,11 +2,11 @@
 // One shard of a sharded synthesis (SynthesisOptions::shard/shards; `sppnet synth WS --shard I/N`, or one rank
 // of `mpirun -np N sppnet synth WS`), and the merge of all shards into the one-process result.
 //
-// WS/synth-shard-I-of-N.views, in the checked framing of io/checked_file.h with magic "SPSH", version 1. Payload:
+// WS/synth-shard-I-of-N.views, in the checked framing of io/checked_file.h with magic "SPSH", version 2. Payload:
 //
 //   uint32 shard I, uint32 shard count N, uint64 seed
 //   summary: uint64 candidates, removed duplicate, near cloud, inside, spread, kept, projected, outliers,
-//            homography, occluded, homography views, min keypoints, max keypoints; float64 seconds
+//            homography, occluded, homography views, min keypoints, max keypoints, uncovered; float64 seconds
 //   then the payload of a synthetic view store (synthetic_store.h): map fingerprint, views in candidate order
 //
 // Each shard holds the views of its share of the candidates that passed the repeat test; every shard ran that
@@ -22,7 +22,7 @@
 
 namespace sppnet::synth {
 
-inline constexpr io::FileKind kSynthShardKind{"SPSH", 1, "a synthesis shard"};
+inline constexpr io::FileKind kSynthShardKind{"SPSH", 2, "a synthesis shard"};
 
 struct SynthesisShard {
   uint32_t shard = 0, shards = 1;

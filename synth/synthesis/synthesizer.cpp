@@ -28,11 +28,12 @@ std::string SynthesisSummary::json() const {
                    {"spread", removed_spread}}},
       {"views", kept},
       {"keypoints_per_view",
-       {{"mean", double(projected + outliers + homography) / views}, {"min", min_keypoints}, {"max", max_keypoints}}},
+       {{"mean", double(projected + outliers + homography + uncovered) / views}, {"min", min_keypoints}, {"max", max_keypoints}}},
       {"projected_per_view", double(projected) / views},
       {"outliers_per_view", double(outliers) / views},
       {"homography_per_view", double(homography) / views},
       {"homography_views", homography_views},
+      {"uncovered_per_view", double(uncovered) / views},
       {"occluded_points", occluded},
       {"seconds", seconds}};
   return j.dump();
@@ -48,6 +49,7 @@ SynthesisSummary SynthesisSummary::merged(const std::vector<SynthesisSummary>& s
     m.removed_near_cloud += s.removed_near_cloud, m.removed_inside += s.removed_inside;
     m.removed_spread += s.removed_spread, m.kept += s.kept;
     m.projected += s.projected, m.outliers += s.outliers, m.homography += s.homography;
+    m.uncovered += s.uncovered;
     m.occluded += s.occluded, m.homography_views += s.homography_views;
     if (s.kept) m.min_keypoints = std::min(m.min_keypoints, s.min_keypoints);
     m.max_keypoints = std::max(m.max_keypoints, s.max_keypoints);
@@ -87,12 +89,14 @@ struct PreparedMap {
         visibility(map, o.selection),
         unmatched(unmatched_keypoints(map)) {
     if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
-    if (o.realism.unmatched_outlier_descriptors) outlier_pool = keypoint_pool(unmatched);
+    if (o.realism.unmatched_outlier_descriptors || o.realism.uncovered_grid) unmatched_pool = keypoint_pool(unmatched);
+    if (o.realism.unmatched_outlier_descriptors) outlier_pool = unmatched_pool;
   }
   PointIndex index;
   MapVisibility visibility;
   std::unique_ptr<SurfaceProxy> proxy;
   std::vector<std::vector<uint32_t>> unmatched;
+  std::vector<KeypointRef> unmatched_pool;  // every training keypoint in no track, when an option needs them
   std::vector<KeypointRef> outlier_pool;  // empty: outliers copy map points' observations (the paper's)
 };
 
@@ -184,6 +188,8 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
     m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
                                             o.realism.homography_min_inliers, rng);
   }
+  if (o.realism.uncovered_grid)
+    m.uncovered = add_uncovered_keypoints(v.keypoints, visible, o.realism.uncovered_grid, K, map, rng, p.unmatched_pool);
   return m;
 }
 
@@ -231,6 +237,7 @@ std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptio
     s.outliers += m.outliers;
     s.homography += m.homography;
     s.homography_views += m.homography > 0;
+    s.uncovered += m.uncovered;
     s.min_keypoints = std::min<uint64_t>(s.min_keypoints, m.view.keypoints.size());
     s.max_keypoints = std::max<uint64_t>(s.max_keypoints, m.view.keypoints.size());
     views.push_back(std::move(m.view));

@@ -31,6 +31,7 @@ struct SynthesisSummary {
   uint64_t removed_duplicate = 0, removed_near_cloud = 0, removed_inside = 0, removed_spread = 0;
   uint64_t kept = 0;
   uint64_t projected = 0, outliers = 0, homography = 0;  // keypoints of the kept views, by kind
+  uint64_t uncovered = 0;         // keypoints filled into cells where no map point projects (an option)
   uint64_t occluded = 0;          // points that passed the criteria but were hidden by the surface proxy
   uint64_t homography_views = 0;  // kept views with homography-moved keypoints (≥ 50 shared inliers)
   uint64_t min_keypoints = 0, max_keypoints = 0;
@@ -50,7 +51,7 @@ struct CandidateResult {
   CandidateOutcome outcome = CandidateOutcome::kept;
   SyntheticView view;             // when kept
   uint64_t occluded = 0;          // points the surface proxy hid
-  uint32_t projected = 0, outliers = 0, homography = 0;
+  uint32_t projected = 0, outliers = 0, homography = 0, uncovered = 0;
 };
 
 // Steps 3–7 for one candidate at a time, on indexes built once. Thread-safe.

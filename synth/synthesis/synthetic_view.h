@@ -10,7 +10,8 @@ namespace sppnet::synth {
 
 enum class SynthKeypointKind : uint8_t {
   projected = 0,   // a map point: a = point, b = index in its track of the observation its descriptor comes from
-  outlier = 1,     // a random pixel: a, b = view and keypoint whose descriptor, scale and orientation it copies
+  outlier = 1,     // a random pixel (or one of a cell no map point covers): a, b = view and keypoint whose
+                   // descriptor, scale and orientation it copies
   homography = 2,  // a source-image keypoint not in the map, moved by a homography: a, b = view and keypoint
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "synth/synthesis/map_visibility.h"
+#include "synth/synthesis/realism.h"
 #include "synth/synthesis/synthesizer.h"
 #include "tests/synth/synthesis_fixture.h"
 
@@ -249,6 +250,67 @@ TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoi
     EXPECT_EQ(k.scale, 7.0f);  // the copied keypoint's scale and orientation, at a random pixel
     EXPECT_EQ(k.orientation, 0.5f);
   }
+}
+
+TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtTheCoveredCellsDensity) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
+  View& src = b.map.views[0];
+  const std::size_t first_unmatched = src.keypoints.size();
+  for (int i = 0; i < 30; ++i) {
+    Keypoint k;
+    k.x = 10 + 20 * i;
+    k.y = 100;
+    k.scale = 7;
+    k.orientation = 0.5f;
+    src.keypoints.push_back(k);
+  }
+  const Intrinsics& K = src.intrinsics;
+  // Projected points in the left half only, two per covered cell of a 4 × 4 grid: the right half is uncovered.
+  std::vector<VisiblePoint> projected;
+  for (int cx = 0; cx < 2; ++cx)
+    for (int cy = 0; cy < 4; ++cy)
+      for (int i = 0; i < 2; ++i) {
+        VisiblePoint v;
+        v.point = 0;
+        v.x = float((cx + 0.25 + 0.5 * i) * K.width / 4);
+        v.y = float((cy + 0.5) * K.height / 4);
+        projected.push_back(v);
+      }
+  SynthRandom rng(7);
+  std::vector<SynthKeypoint> kps;
+  const std::vector<KeypointRef> pool = keypoint_pool(unmatched_keypoints(b.map));
+  ASSERT_EQ(pool.size(), 30u);
+  EXPECT_EQ(add_uncovered_keypoints(kps, projected, 4, K, b.map, rng, pool), 16u);  // 8 cells × 2
+  ASSERT_EQ(kps.size(), 16u);
+  std::vector<int> per_cell(16, 0);
+  for (const SynthKeypoint& k : kps) {
+    EXPECT_EQ(k.kind, SynthKeypointKind::outlier);
+    EXPECT_EQ(k.a, 0u);
+    EXPECT_GE(k.b, first_unmatched);  // a keypoint no map point holds
+    EXPECT_EQ(k.scale, 7.0f);
+    EXPECT_EQ(k.orientation, 0.5f);
+    ASSERT_GE(k.x, K.width / 2.0);  // never in a covered cell
+    ASSERT_LT(k.x, K.width);
+    ASSERT_GE(k.y, 0);
+    ASSERT_LT(k.y, K.height);
+    ++per_cell[std::size_t(k.y * 4 / K.height) * 4 + std::size_t(k.x * 4 / K.width)];
+  }
+  for (int c = 0; c < 16; ++c) EXPECT_EQ(per_cell[c], c % 4 >= 2 ? 2 : 0) << "cell " << c;
+
+  // Through the synthesizer: off by default (the paper's), counted apart from the outliers when on.
+  SynthesisOptions o = exact_options();
+  o.occlusion.enabled = false;
+  const Candidate c = candidate_at(camera_at({0.5, 0.2, 0.3}, 5));
+  const CandidateResult plain = Synthesizer(b.map, o).make(c);
+  EXPECT_EQ(plain.uncovered, 0u);
+  o.realism.uncovered_grid = 64;  // finer than the wall's points: some cells are uncovered
+  const CandidateResult filled = Synthesizer(b.map, o).make(c);
+  ASSERT_EQ(filled.outcome, CandidateOutcome::kept);
+  EXPECT_GT(filled.uncovered, 0u);
+  EXPECT_EQ(filled.outliers, 0u);
+  EXPECT_EQ(filled.view.keypoints.size(), filled.projected + filled.uncovered);
 }
 
 TEST(SynthesisRealism, PixelNoiseHasUnitVarianceAndOutliersAQuarterOfTheProjectedPoints) {
