@@ -101,7 +101,7 @@ int run_demo(const DemoOptions& o) {
   }
   const auto t0 = Clock::now();
   std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
-              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose\n",
+              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
               double(s.dropout), s.per_pose);
 
@@ -123,11 +123,14 @@ int run_demo(const DemoOptions& o) {
   m.sift.max_features = s.max_features;
   const MapSummary mapped = build_map(m);
 
-  stage(3, "synthesising views from the map (paper §4, with occlusion)");
+  stage(3, "synthesising views from the map (paper §4, with occlusion; cells no map point covers are filled)");
   SynthRequest sr;
   sr.workspace = ws;
   sr.options.augmentation.per_pose = s.per_pose;
   sr.options.seed = o.seed;
+  // Beyond the paper: the cells of the encoder's grid that no map point covers get the training images' unmatched
+  // keypoints, as an off-path real image holds features there that the map never saw (BENCHMARKS.md).
+  sr.options.realism.uncovered_grid = uint32_t(s.grid);
   const synth::SynthesisSummary synthesised = run_synth(sr);
 
   const std::string real_model = (fs::path(ws) / "models" / "real.sppc").string();
@@ -161,6 +164,7 @@ int run_demo(const DemoOptions& o) {
                  {"lr_step_steps", lr_drop_step(s.steps)},
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
+                 {"fill_uncovered_grid", s.grid},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},
                  {"test_frames", rendered.test},

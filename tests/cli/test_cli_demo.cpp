@@ -46,6 +46,15 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_EQ(doc["baseline"]["name"], "pnp");
   EXPECT_GT(doc["demo"]["synthetic_views"].get<int>(), 0);
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
+  // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.
+  EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 16);
+  double uncovered = -1;
+  const size_t kp = r.output.find("keypoints per view: ");
+  ASSERT_NE(kp, std::string::npos) << r.output;
+  const size_t at_uncovered = r.output.find("uncovered ", kp);
+  ASSERT_NE(at_uncovered, std::string::npos) << r.output;
+  ASSERT_EQ(std::sscanf(r.output.c_str() + at_uncovered, "uncovered %lf", &uncovered), 1);
+  EXPECT_GT(uncovered, 0);
   EXPECT_TRUE(fs::exists(doc["svg"].get<std::string>()));
 
   // `info` reports the synthetic views the demo made.

@@ -95,6 +95,29 @@ TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-descriptors any"), "--outlier-descriptors");
 }
 
+TEST_F(CliShards, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
+  auto line_of = [](const std::string& out, const std::string& start) {
+    const size_t at = out.find(start);
+    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
+  };
+  const RunResult one = sppnet("synth " + q("ws") + kSynth + " --fill-uncovered 8");
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_NE(one.output.find("uncovered cells: each cell of a 8x8 grid"), std::string::npos) << one.output;
+  double uncovered = -1;
+  const std::string kp = line_of(one.output, "keypoints per view: ");
+  const size_t u = kp.find("uncovered ");
+  ASSERT_NE(u, std::string::npos) << one.output;
+  ASSERT_EQ(std::sscanf(kp.c_str() + u, "uncovered %lf", &uncovered), 1);
+  EXPECT_GT(uncovered, 0);
+  for (const char* shard : {"0/2", "1/2"})
+    ASSERT_EQ(sppnet("synth " + q("sharded") + kSynth + " --fill-uncovered 8 --shard " + shard).status, 0);
+  const RunResult m = sppnet("synth " + q("sharded") + " --merge");
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_EQ(line_of(m.output, "keypoints per view: "), kp) << m.output;  // the count survives the shard files
+  EXPECT_EQ(views("sharded"), views("ws"));
+  expect_bad_input(sppnet("synth " + q("sharded") + " --fill-uncovered 300"), "--fill-uncovered");
+}
+
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {
   if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
   if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
