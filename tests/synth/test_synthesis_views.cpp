@@ -212,20 +212,31 @@ TEST(SynthesisRealism, TheHomographyMovesUnmatchedSourceKeypointsWhereThePlaneSe
   EXPECT_EQ(Synthesizer(few.map, o).make(candidate_at(target)).homography, 0u);
 }
 
-TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoints) {
+// One camera before a wall of map points, and 30 more keypoints of its image that no map point holds (scale 7,
+// orientation 0.5); the wall's points' observations come first.
+struct WallWithUnmatchedKeypoints {
   MapBuilder b;
-  b.add_camera(camera_at({0, 0, 0}));
-  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
-  View& src = b.map.views[0];
-  const std::size_t first_unmatched = src.keypoints.size();  // the wall's points' observations come first
-  for (int i = 0; i < 30; ++i) {
-    Keypoint k;
-    k.x = 10 + 20 * i;
-    k.y = 100;
-    k.scale = 7;
-    k.orientation = 0.5f;
-    src.keypoints.push_back(k);
+  std::size_t first_unmatched = 0;
+  WallWithUnmatchedKeypoints() {
+    b.add_camera(camera_at({0, 0, 0}));
+    b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
+    View& src = b.map.views[0];
+    first_unmatched = src.keypoints.size();
+    for (int i = 0; i < 30; ++i) {
+      Keypoint k;
+      k.x = 10 + 20 * i;
+      k.y = 100;
+      k.scale = 7;
+      k.orientation = 0.5f;
+      src.keypoints.push_back(k);
+    }
   }
+};
+
+TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoints) {
+  WallWithUnmatchedKeypoints w;
+  MapBuilder& b = w.b;
+  const std::size_t first_unmatched = w.first_unmatched;
   SynthesisOptions o = exact_options();
   o.realism.outliers = true;
   o.occlusion.enabled = false;
@@ -253,19 +264,10 @@ TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoi
 }
 
 TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtTheCoveredCellsDensity) {
-  MapBuilder b;
-  b.add_camera(camera_at({0, 0, 0}));
-  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
-  View& src = b.map.views[0];
-  const std::size_t first_unmatched = src.keypoints.size();
-  for (int i = 0; i < 30; ++i) {
-    Keypoint k;
-    k.x = 10 + 20 * i;
-    k.y = 100;
-    k.scale = 7;
-    k.orientation = 0.5f;
-    src.keypoints.push_back(k);
-  }
+  WallWithUnmatchedKeypoints w;
+  MapBuilder& b = w.b;
+  const std::size_t first_unmatched = w.first_unmatched;
+  const View& src = b.map.views[0];
   const Intrinsics& K = src.intrinsics;
   // Projected points in the left half only, two per covered cell of a 4 × 4 grid: the right half is uncovered.
   std::vector<VisiblePoint> projected;
