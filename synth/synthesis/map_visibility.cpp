@@ -141,4 +141,14 @@ std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose
   return out;
 }
 
+std::vector<uint32_t> points_per_cell(const std::vector<VisiblePoint>& pts, const Intrinsics& K, uint32_t grid) {
+  std::vector<uint32_t> count(std::size_t(grid) * grid, 0);
+  for (const VisiblePoint& v : pts) {
+    const uint32_t cx = std::min(grid - 1, uint32_t(v.x * grid / K.width));
+    const uint32_t cy = std::min(grid - 1, uint32_t(v.y * grid / K.height));
+    ++count[std::size_t(cy) * grid + cx];
+  }
+  return count;
+}
+
 }  // namespace sppnet::synth

@@ -31,6 +31,9 @@ struct VisiblePoint {
   float x = 0, y = 0, scale = 0, orientation = 0;
 };
 
+// How many of `pts` fall in each cell of a `grid` × `grid` division of the image, row by row.
+std::vector<uint32_t> points_per_cell(const std::vector<VisiblePoint>& pts, const Intrinsics& K, uint32_t grid);
+
 class MapVisibility {
  public:
   MapVisibility(const Map& map, const SelectionOptions& options);

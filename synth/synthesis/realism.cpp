@@ -88,12 +88,7 @@ uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vec
                                  uint32_t grid, const Intrinsics& K, const Map& map, SynthRandom& rng,
                                  std::span<const KeypointRef> pool) {
   if (map.points.empty() || grid == 0 || projected.empty()) return 0;
-  std::vector<uint32_t> count(std::size_t(grid) * grid, 0);
-  for (const VisiblePoint& v : projected) {
-    const uint32_t cx = std::min(grid - 1, uint32_t(v.x * grid / K.width));
-    const uint32_t cy = std::min(grid - 1, uint32_t(v.y * grid / K.height));
-    ++count[std::size_t(cy) * grid + cx];
-  }
+  const std::vector<uint32_t> count = points_per_cell(projected, K, grid);
   const auto covered = uint32_t(std::count_if(count.begin(), count.end(), [](uint32_t n) { return n > 0; }));
   const uint32_t per_cell = std::max<uint32_t>(1, uint32_t(std::lround(double(projected.size()) / covered)));
   const double w = double(K.width) / grid, h = double(K.height) / grid;

@@ -114,13 +114,8 @@ bool near_cloud(const PreparedMap& p, const Map& map, const Intrinsics& K, const
 }
 
 uint32_t filled_bins(const std::vector<VisiblePoint>& pts, const Intrinsics& K, uint32_t bins) {
-  std::vector<bool> filled(size_t(bins) * bins, false);
-  for (const VisiblePoint& v : pts) {
-    const uint32_t bx = std::min(bins - 1, uint32_t(v.x * bins / K.width));
-    const uint32_t by = std::min(bins - 1, uint32_t(v.y * bins / K.height));
-    filled[size_t(by) * bins + bx] = true;
-  }
-  return uint32_t(std::count(filled.begin(), filled.end(), true));
+  const std::vector<uint32_t> count = points_per_cell(pts, K, bins);
+  return uint32_t(std::count_if(count.begin(), count.end(), [](uint32_t n) { return n > 0; }));
 }
 
 }  // namespace
