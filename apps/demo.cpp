@@ -36,14 +36,17 @@ struct DemoSettings {
   uint64_t steps;
   int max_features;
   float lr, dropout;
+  uint32_t encodings;  // random keypoint choices per cell each test pose is averaged over (the paper: 1)
 };
 
 DemoSettings settings_for(const DemoOptions& o) {
   // The default fits ten minutes of a 2-core CPU: a network of 1/16 the paper's parameters, whose learning the
   // paper's dropout of 0.5 stalls at this size (so none), and a higher learning rate for the few hundred steps.
-  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 4000, 3e-3f, 0.0f};
-  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 8192, 1e-3f, 0.5f};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 1000, 3e-3f, 0.0f};
+  // Each test pose is the mean over 16 random keypoint choices per cell (not in the paper, which draws one): a
+  // single choice leaves a model trained to ignore outliers with the noise of the one draw (BENCHMARKS.md).
+  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 4000, 3e-3f, 0.0f, 16};
+  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 8192, 1e-3f, 0.5f, 16};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 1000, 3e-3f, 0.0f, 2};
   if (o.steps) s.steps = o.steps;
   return s;
 }
@@ -101,9 +104,10 @@ int run_demo(const DemoOptions& o) {
   }
   const auto t0 = Clock::now();
   std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
-              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled\n",
+              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled, "
+              "test poses averaged over %u keypoint choices\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
-              double(s.dropout), s.per_pose);
+              double(s.dropout), s.per_pose, s.encodings);
 
   stage(1, "rendering the place: a training path and a test path that leaves it");
   fs::remove_all(scene, ec);
@@ -147,12 +151,25 @@ int run_demo(const DemoOptions& o) {
   e.workspace = ws;
   e.models = {real_model, synth_model};
   e.baseline = kBaselinePnp;
+  e.encodings = s.encodings;
   e.csv = (reports / "eval.csv").string();
   nlohmann::json doc = run_eval(e);
+  // The same models with the paper's single keypoint choice per cell, for comparison (quiet; their own CSVs).
+  EvalRequest single = e;
+  single.baseline.clear();
+  single.encodings = 1;
+  single.csv = (reports / "eval_single.csv").string();
+  single.notes = nullptr;
+  single.print_table = false;
+  const nlohmann::json single_doc = run_eval(single);
 
   const nlohmann::json& mr = doc["models"][0];
   const nlohmann::json& ms = doc["models"][1];
   const double dm = reduction(mr, ms, "median_m"), dd = reduction(mr, ms, "median_deg");
+  const nlohmann::json& sr1 = single_doc["models"][0];
+  const nlohmann::json& ss1 = single_doc["models"][1];
+  const double dm1 = reduction(sr1, ss1, "median_m"), dd1 = reduction(sr1, ss1, "median_deg");
+  const auto number_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
   doc["demo"] = {{"setting", s.name},
                  {"preset", o.preset},
                  {"grid", s.grid},
@@ -165,13 +182,19 @@ int run_demo(const DemoOptions& o) {
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"fill_uncovered_grid", s.grid},
+                 {"encodings", s.encodings},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},
                  {"test_frames", rendered.test},
                  {"map_points", mapped.points},
                  {"synthetic_views", synthesised.kept},
-                 {"median_position_reduction", std::isfinite(dm) ? nlohmann::json(dm) : nlohmann::json()},
-                 {"median_rotation_reduction", std::isfinite(dd) ? nlohmann::json(dd) : nlohmann::json()},
+                 {"median_position_reduction", number_or_null(dm)},
+                 {"median_rotation_reduction", number_or_null(dd)},
+                 {"single_encoding",
+                  {{"real", {{"median_m", sr1["median_m"]}, {"median_deg", sr1["median_deg"]}}},
+                   {"synthetic", {{"median_m", ss1["median_m"]}, {"median_deg", ss1["median_deg"]}}},
+                   {"median_position_reduction", number_or_null(dm1)},
+                   {"median_rotation_reduction", number_or_null(dd1)}}},
                  {"seconds", {{"render", rendered.seconds},
                               {"map", mapped.seconds},
                               {"synth", synthesised.seconds},
@@ -182,8 +205,10 @@ int run_demo(const DemoOptions& o) {
   write_text_atomically(json_path, doc.dump(2) + "\n");
 
   std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
-              "rotation error %+.0f %%\n",
-              std::isfinite(dm) ? -100 * dm : NAN, std::isfinite(dd) ? -100 * dd : NAN);
+              "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
+              "single choice: %+.0f %%, %+.0f %%)\n",
+              std::isfinite(dm) ? -100 * dm : NAN, std::isfinite(dd) ? -100 * dd : NAN, s.encodings,
+              std::isfinite(dm1) ? -100 * dm1 : NAN, std::isfinite(dd1) ? -100 * dd1 : NAN);
   std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
               synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), since(t0));
   return 0;

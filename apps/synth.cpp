@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -119,13 +120,17 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
       (fs::path(r.workspace) / (shards > 1 ? synth::synthesis_shard_file(shard, shards) : synth::kSynthViewsFile))
           .string();
   if (!r.quiet) {
+    const double outlier_fraction = synth::outlier_fraction_for(o.realism, ws.map);
     std::printf("synthesising from %zu training views and %zu map points: %u candidates per pose, %s ranges "
                 "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s (%g per projected point, descriptors of %s)\n",
                 ws.map.views.size(), ws.map.points.size(), o.augmentation.per_pose,
                 o.augmentation.outdoor ? "outdoor" : "indoor", o.augmentation.shift_m, o.augmentation.turn_deg,
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
-                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", o.realism.outlier_fraction,
+                o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", outlier_fraction,
                 o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
+    if (o.realism.outliers && o.realism.outlier_fraction_from_training)
+      std::printf("outlier fraction from the training images: %.1f %% of their keypoints are in no map point\n",
+                  100.0 * 2 * outlier_fraction / (1 + 2 * outlier_fraction));
     if (o.realism.uncovered_grid)
       std::printf("uncovered cells: each cell of a %ux%u grid where no map point projects gets keypoints of the "
                   "training images that are in no map point\n", o.realism.uncovered_grid, o.realism.uncovered_grid);
@@ -179,10 +184,21 @@ void add_synth_command(CLI::App& app) {
                   "N: each cell of an N×N grid where no map point projects gets keypoints copying training keypoints "
                   "that are in no map point (not in the paper; 0: off)")
       ->check(CLI::Range(0, 256));
-  cmd->add_option("--outlier-fraction", o.realism.outlier_fraction,
-                  "random outliers per projected point, and as many unmatched keypoints moved by a homography "
-                  "(default 0.25, the paper's)")
-      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option_function<std::string>(
+         "--outlier-fraction",
+         [&o](const std::string& v) {
+           o.realism.outlier_fraction_from_training = v == "auto";
+           if (o.realism.outlier_fraction_from_training) return;
+           char* end = nullptr;
+           const double f = std::strtod(v.c_str(), &end);
+           if (v.empty() || *end != '\0' || !(f >= 0.0 && f <= 10.0))
+             throw CLI::ValidationError("--outlier-fraction",
+                                        "expected a number in [0, 10] or auto, found '" + v + "'");
+           o.realism.outlier_fraction = f;
+         },
+         "random outliers per projected point, and as many unmatched keypoints moved by a homography: a number "
+         "(default 0.25, the paper's) or auto (the training images' share of keypoints in no map point, halved: "
+         "not in the paper)");
   cmd->add_option_function<std::string>(
          "--outlier-descriptors",
          [&o](const std::string& v) { o.realism.unmatched_outlier_descriptors = v == "unmatched"; },

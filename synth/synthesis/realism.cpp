@@ -20,6 +20,18 @@ std::vector<std::vector<uint32_t>> unmatched_keypoints(const Map& map) {
   return out;
 }
 
+double outlier_fraction_of_training(const Map& map) {
+  std::size_t tracked = 0, keypoints = 0;
+  for (const MapPoint& p : map.points) tracked += p.track.size();
+  for (const View& v : map.views) keypoints += v.keypoints.size();
+  if (tracked == 0 || keypoints < tracked) return 0.0;
+  return 0.5 * double(keypoints - tracked) / double(tracked);
+}
+
+double outlier_fraction_for(const RealismOptions& o, const Map& map) {
+  return o.outlier_fraction_from_training ? outlier_fraction_of_training(map) : o.outlier_fraction;
+}
+
 namespace {
 
 bool inside(const Intrinsics& K, double x, double y) { return x >= 0 && x < K.width && y >= 0 && y < K.height; }

@@ -9,6 +9,7 @@
 #include "synth/scene.h"
 #include "synth/synthesis/map_visibility.h"
 #include "synth/synthesis/random.h"
+#include "synth/synthesis/synthesis_options.h"
 #include "synth/synthesis/synthetic_view.h"
 
 namespace sppnet::synth {
@@ -16,6 +17,15 @@ namespace sppnet::synth {
 // Per training view, the indices of its keypoints that belong to no map point (the "outlier keypoints from the
 // training images, not utilized for SfM reconstruction").
 std::vector<std::vector<uint32_t>> unmatched_keypoints(const Map& map);
+
+// The outlier fraction that gives a synthetic view the training images' share of keypoints outside the map: half
+// the training keypoints in no track per keypoint in one, as the random outliers and as many homography-moved
+// keypoints each add that fraction of the projected points. 0 for a map without tracked keypoints.
+double outlier_fraction_of_training(const Map& map);
+
+// The random outliers' fraction `o` asks for: outlier_fraction, or the training images' with
+// outlier_fraction_from_training.
+double outlier_fraction_for(const RealismOptions& o, const Map& map);
 
 // Gaussian noise of standard deviation sigma on both coordinates; keypoints pushed out of the image are dropped.
 void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, double sigma, SynthRandom& rng);

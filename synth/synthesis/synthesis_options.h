@@ -35,6 +35,9 @@ struct RealismOptions {
   bool outliers = true;           // random pixels with descriptors of random map points …
   double outlier_fraction = 0.25; // … this share of the projected points; and as many of the source image's
                                   //   unmatched keypoints moved by a homography
+  // Instead of outlier_fraction, the training images' own share (realism.h, outlier_fraction_of_training; not in
+  // the paper): the paper's fixed 25 % can make synthetic views far noisier than the scene's real images.
+  bool outlier_fraction_from_training = false;
   uint32_t homography_min_inliers = 50;
   // The random outliers copy a random training keypoint that is in no map point's track, instead of a map point's
   // observation (the paper's): an off-path real image holds many features the map never triangulated, and their

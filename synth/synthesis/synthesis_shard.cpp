@@ -32,6 +32,7 @@ void write_synthesis_shard(const std::string& path, const Map& map, const Synthe
   out.u64(shard.seed);
   SynthesisSummary s = shard.summary;
   for (uint64_t* c : counts(s)) out.u64(*c);
+  out.f64(s.outlier_fraction);
   out.f64(s.seconds);
   write_synthetic_view_payload(out, map, shard.views);
   io::finish_checked_file(out, path);
@@ -46,6 +47,7 @@ SynthesisShard read_synthesis_shard(const std::string& path, const Map& map) {
     in.fail("a shard I of N with I < N", shard_name(shard.shard, shard.shards));
   shard.seed = in.u64("the seed");
   for (uint64_t* c : counts(shard.summary)) *c = in.u64("a summary count");
+  shard.summary.outlier_fraction = in.finite_f64("the shard's outlier fraction");
   shard.summary.seconds = in.finite_f64("the shard's seconds");
   shard.views = read_synthetic_view_payload(in, map);
   in.expect_end(std::to_string(shard.views.size()) + " synthetic views");

@@ -2,11 +2,12 @@
 // One shard of a sharded synthesis (SynthesisOptions::shard/shards; `sppnet synth WS --shard I/N`, or one rank
 // of `mpirun -np N sppnet synth WS`), and the merge of all shards into the one-process result.
 //
-// WS/synth-shard-I-of-N.views, in the checked framing of io/checked_file.h with magic "SPSH", version 2. Payload:
+// WS/synth-shard-I-of-N.views, in the checked framing of io/checked_file.h with magic "SPSH", version 3. Payload:
 //
 //   uint32 shard I, uint32 shard count N, uint64 seed
 //   summary: uint64 candidates, removed duplicate, near cloud, inside, spread, kept, projected, outliers,
-//            homography, occluded, homography views, min keypoints, max keypoints, uncovered; float64 seconds
+//            homography, occluded, homography views, min keypoints, max keypoints, uncovered; float64 outlier
+//            fraction, seconds
 //   then the payload of a synthetic view store (synthetic_store.h): map fingerprint, views in candidate order
 //
 // Each shard holds the views of its share of the candidates that passed the repeat test; every shard ran that
@@ -22,7 +23,7 @@
 
 namespace sppnet::synth {
 
-inline constexpr io::FileKind kSynthShardKind{"SPSH", 2, "a synthesis shard"};
+inline constexpr io::FileKind kSynthShardKind{"SPSH", 3, "a synthesis shard"};
 
 struct SynthesisShard {
   uint32_t shard = 0, shards = 1;

@@ -34,6 +34,7 @@ std::string SynthesisSummary::json() const {
       {"homography_per_view", double(homography) / views},
       {"homography_views", homography_views},
       {"uncovered_per_view", double(uncovered) / views},
+      {"outlier_fraction", outlier_fraction},
       {"occluded_points", occluded},
       {"seconds", seconds}};
   return j.dump();
@@ -44,6 +45,7 @@ SynthesisSummary SynthesisSummary::merged(const std::vector<SynthesisSummary>& s
   if (shards.empty()) return m;
   m.candidates = shards[0].candidates;
   m.removed_duplicate = shards[0].removed_duplicate;
+  m.outlier_fraction = shards[0].outlier_fraction;
   m.min_keypoints = UINT64_MAX;
   for (const SynthesisSummary& s : shards) {
     m.removed_near_cloud += s.removed_near_cloud, m.removed_inside += s.removed_inside;
@@ -87,7 +89,8 @@ struct PreparedMap {
           return pts;
         }()),
         visibility(map, o.selection),
-        unmatched(unmatched_keypoints(map)) {
+        unmatched(unmatched_keypoints(map)),
+        outlier_fraction(outlier_fraction_for(o.realism, map)) {
     if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
     if (o.realism.unmatched_outlier_descriptors || o.realism.uncovered_grid) unmatched_pool = keypoint_pool(unmatched);
     if (o.realism.unmatched_outlier_descriptors) outlier_pool = unmatched_pool;
@@ -98,6 +101,7 @@ struct PreparedMap {
   std::vector<std::vector<uint32_t>> unmatched;
   std::vector<KeypointRef> unmatched_pool;  // every training keypoint in no track, when an option needs them
   std::vector<KeypointRef> outlier_pool;  // empty: outliers copy map points' observations (the paper's)
+  double outlier_fraction;                // random outliers per projected point
 };
 
 namespace {
@@ -177,7 +181,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
   if (o.realism.pixel_noise) add_pixel_noise(v.keypoints, K, o.realism.pixel_sigma, rng);
   m.projected = uint32_t(v.keypoints.size());
   if (o.realism.outliers) {
-    const uint32_t count = uint32_t(std::lround(o.realism.outlier_fraction * double(visible.size())));
+    const uint32_t count = uint32_t(std::lround(p.outlier_fraction * double(visible.size())));
     add_random_outliers(v.keypoints, count, K, map, rng, p.outlier_pool);
     m.outliers = count;
     m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
@@ -199,6 +203,7 @@ std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptio
   SynthesisSummary s;
   const std::vector<Candidate> all = augment_poses(map.views, o.augmentation, o.metres_per_unit, o.seed);
   s.candidates = all.size();
+  s.outlier_fraction = o.realism.outliers ? outlier_fraction_for(o.realism, map) : 0.0;
 
   DuplicateFilter repeats(o.pruning.duplicate_m / o.metres_per_unit, o.pruning.duplicate_deg);
   for (const View& v : map.views) repeats.add(v.pose);

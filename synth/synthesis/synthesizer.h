@@ -35,6 +35,7 @@ struct SynthesisSummary {
   uint64_t occluded = 0;          // points that passed the criteria but were hidden by the surface proxy
   uint64_t homography_views = 0;  // kept views with homography-moved keypoints (≥ 50 shared inliers)
   uint64_t min_keypoints = 0, max_keypoints = 0;
+  double outlier_fraction = 0;    // random outliers per projected point (0 without outliers)
   double seconds = 0;
 
   std::string json() const;  // the object scene.json records as "synthesis"

@@ -44,6 +44,16 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
     EXPECT_TRUE(m["acc"].is_object()) << m.dump();
   }
   EXPECT_EQ(doc["baseline"]["name"], "pnp");
+  // The table's poses are averaged over the setting's keypoint choices; the paper's single choice is reported beside.
+  EXPECT_EQ(doc["demo"]["encodings"], 2);
+  for (const auto& m : doc["models"]) EXPECT_EQ(m["encodings"], 2) << m.dump();
+  const nlohmann::json& single = doc["demo"]["single_encoding"];
+  for (const char* name : {"real", "synthetic"}) {
+    EXPECT_TRUE(single[name]["median_m"].is_number()) << single.dump();
+    EXPECT_TRUE(single[name]["median_deg"].is_number()) << single.dump();
+  }
+  EXPECT_TRUE(fs::exists(out + "/reports/eval_single_synthetic.csv"));
+  EXPECT_NE(r.output.find("with the paper's single choice"), std::string::npos) << r.output;
   EXPECT_GT(doc["demo"]["synthetic_views"].get<int>(), 0);
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
   // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.

@@ -89,6 +89,30 @@ TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   EXPECT_EQ(one[0], none[0]);                // the projected points do not depend on it
   EXPECT_NEAR(one[1], one[0], 0.5 + 1e-9);   // one per projected point, rounded per view
   expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction -1"), "--outlier-fraction");
+  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction 1x"),
+                   "--outlier-fraction: expected a number in [0, 10] or auto, found '1x'");
+  // auto: the training images' share of keypoints in no map point, said, and used.
+  const RunResult a = sppnet("synth " + q("sharded") + kSynth + " --outlier-fraction auto");
+  ASSERT_EQ(a.status, 0) << a.output;
+  double share = -1, fraction = -1;
+  const size_t at_share = a.output.find("outlier fraction from the training images: ");
+  ASSERT_NE(at_share, std::string::npos) << a.output;
+  ASSERT_EQ(std::sscanf(a.output.c_str() + at_share, "outlier fraction from the training images: %lf", &share), 1);
+  const size_t at_fraction = a.output.find("outliers on (");
+  ASSERT_NE(at_fraction, std::string::npos) << a.output;
+  ASSERT_EQ(std::sscanf(a.output.c_str() + at_fraction, "outliers on (%lf", &fraction), 1);
+  EXPECT_GT(share, 0);
+  EXPECT_LT(share, 100);
+  EXPECT_NEAR(200 * fraction / (1 + 2 * fraction), share, 0.06);  // the printed share is rounded to 0.1 %
+  const auto automatic = [&] {
+    double projected = -1, outliers = -1;
+    const size_t at = a.output.find("(projected ");
+    EXPECT_NE(at, std::string::npos) << a.output;
+    if (at != std::string::npos) std::sscanf(a.output.c_str() + at, "(projected %lf, outliers %lf", &projected, &outliers);
+    return std::array<double, 2>{projected, outliers};
+  }();
+  EXPECT_EQ(automatic[0], none[0]);
+  EXPECT_NEAR(automatic[1], fraction * automatic[0], 0.5 + 1e-6);
   const RunResult u = sppnet("synth " + q("sharded") + kSynth + " --outlier-descriptors unmatched");
   EXPECT_EQ(u.status, 0) << u.output;
   EXPECT_NE(u.output.find("descriptors of unmatched keypoints"), std::string::npos) << u.output;

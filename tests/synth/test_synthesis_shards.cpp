@@ -43,6 +43,8 @@ void expect_same_counts(const SynthesisSummary& a, const SynthesisSummary& b) {
   EXPECT_EQ(a.occluded, b.occluded);
   EXPECT_EQ(a.homography_views, b.homography_views);
   EXPECT_EQ(a.min_keypoints, b.min_keypoints);
+  EXPECT_EQ(a.uncovered, b.uncovered);
+  EXPECT_EQ(a.outlier_fraction, b.outlier_fraction);
   EXPECT_EQ(a.max_keypoints, b.max_keypoints);
 }
 

@@ -263,6 +263,31 @@ TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoi
   }
 }
 
+TEST(SynthesisRealism, TheOutlierFractionFromTrainingGivesTheTrainingImagesShareOfKeypointsOutsideTheMap) {
+  WallWithUnmatchedKeypoints w;
+  const Map& map = w.b.map;
+  const double tracked = double(w.first_unmatched), unmatched = double(map.views[0].keypoints.size()) - tracked;
+  ASSERT_EQ(unmatched, 30);
+  const double f = outlier_fraction_of_training(map);
+  EXPECT_DOUBLE_EQ(f, 0.5 * unmatched / tracked);
+  // Random outliers and as many homography keypoints, f of the projected points each: the training share again.
+  EXPECT_DOUBLE_EQ(2 * f / (1 + 2 * f), unmatched / (tracked + unmatched));
+  RealismOptions r;
+  EXPECT_EQ(outlier_fraction_for(r, map), 0.25);  // the paper's, unless asked
+  r.outlier_fraction_from_training = true;
+  EXPECT_EQ(outlier_fraction_for(r, map), f);
+  EXPECT_EQ(outlier_fraction_of_training(Map{}), 0.0);
+
+  SynthesisOptions o = exact_options();
+  o.realism.outliers = true;
+  o.realism.outlier_fraction_from_training = true;
+  o.occlusion.enabled = false;
+  const CandidateResult c = Synthesizer(map, o).make(candidate_at(camera_at({0.5, 0.2, 0.3}, 5)));
+  ASSERT_EQ(c.outcome, CandidateOutcome::kept);
+  ASSERT_GT(c.projected, 100u);
+  EXPECT_EQ(c.outliers, uint32_t(std::lround(f * c.projected)));
+}
+
 TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtTheCoveredCellsDensity) {
   WallWithUnmatchedKeypoints w;
   MapBuilder& b = w.b;
