@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "../synth/temp_dir.h"
 #include "apps/mpi_launch.h"
@@ -113,6 +114,11 @@ TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   }();
   EXPECT_EQ(automatic[0], none[0]);
   EXPECT_NEAR(automatic[1], fraction * automatic[0], 0.5 + 1e-6);
+  // scene.json records the fraction the views were made with.
+  std::ifstream scene(dir.file("sharded") + "/scene.json");
+  const nlohmann::json recorded = nlohmann::json::parse(scene)["synthesis"]["outlier_fraction"];
+  ASSERT_TRUE(recorded.is_number()) << recorded.dump();
+  EXPECT_NEAR(recorded.get<double>(), fraction, 1e-5);
   const RunResult u = sppnet("synth " + q("sharded") + kSynth + " --outlier-descriptors unmatched");
   EXPECT_EQ(u.status, 0) << u.output;
   EXPECT_NE(u.output.find("descriptors of unmatched keypoints"), std::string::npos) << u.output;
