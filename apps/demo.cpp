@@ -207,8 +207,7 @@ int run_demo(const DemoOptions& o) {
   std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
               "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
               "single choice: %+.0f %%, %+.0f %%)\n",
-              std::isfinite(dm) ? -100 * dm : NAN, std::isfinite(dd) ? -100 * dd : NAN, s.encodings,
-              std::isfinite(dm1) ? -100 * dm1 : NAN, std::isfinite(dd1) ? -100 * dd1 : NAN);
+              -100 * dm, -100 * dd, s.encodings, -100 * dm1, -100 * dd1);  // reduction() is finite or NaN
   std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
               synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), since(t0));
   return 0;
