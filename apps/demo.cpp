@@ -188,6 +188,7 @@ int run_demo(const DemoOptions& o) {
                  {"test_frames", rendered.test},
                  {"map_points", mapped.points},
                  {"synthetic_views", synthesised.kept},
+                 {"synthetic_nearest_camera_m", synthetic.synthetic_nearest_m},
                  {"median_position_reduction", number_or_null(dm)},
                  {"median_rotation_reduction", number_or_null(dd)},
                  {"single_encoding",

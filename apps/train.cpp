@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -32,6 +34,23 @@ namespace sppnet::apps {
 namespace fs = std::filesystem;
 
 namespace {
+
+// The mean distance from each view of `views` to the nearest camera of `cameras` (world units): the position error
+// of a guess that returns the nearest training camera. A model whose position term on the synthetic views stays
+// above it places them no better than that guess.
+double mean_distance_to_nearest(const net::ViewSource& views, const net::ViewSource& cameras) {
+  if (views.size() == 0 || cameras.size() == 0) return 0;
+  std::vector<Eigen::Vector3d> centres(cameras.size());
+  for (std::size_t j = 0; j < cameras.size(); ++j) centres[j] = cameras.pose(j).c;
+  double sum = 0;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const Eigen::Vector3d c = views.pose(i).c;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& t : centres) best = std::min(best, (c - t).squaredNorm());
+    sum += std::sqrt(best);
+  }
+  return sum / double(views.size());
+}
 
 std::string with_commas(int64_t n) {
   std::string s = std::to_string(n);
@@ -145,6 +164,7 @@ TrainSummary run_train(const TrainRequest& r) {
   s.loss_svg = fs::path(o.checkpoint).replace_extension(".train.svg").string();
   s.real_views = real.size();
   s.synthetic_views = synthetic ? synthetic->size() : 0;
+  s.synthetic_nearest_m = synthetic ? mean_distance_to_nearest(*synthetic, real) : 0;
   if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
   const fs::path model_dir = fs::path(o.checkpoint).parent_path();
   std::error_code ec;
@@ -170,6 +190,11 @@ TrainSummary run_train(const TrainRequest& r) {
   print(out, "training views: %zu real + %zu synthetic, batch %u, %u step%s per epoch, on %s\n", s.real_views,
         s.synthetic_views, o.batch, trainer.batches_per_epoch(), trainer.batches_per_epoch() == 1 ? "" : "s",
         ctx.info().name.c_str());
+  if (s.synthetic_views) {
+    print(out, "synthetic views: %.4g world units (mean) from the nearest training camera; a position term above "
+               "that places them no better than the nearest camera would\n",
+          s.synthetic_nearest_m);
+  }
   print(out, "targets: %s\n",
         o.raw_targets ? "raw world coordinates (--raw-targets)"
                       : ("normalised, " + net::describe_frame(frame)).c_str());

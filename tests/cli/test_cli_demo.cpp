@@ -55,6 +55,12 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_TRUE(fs::exists(out + "/reports/eval_single_synthetic.csv"));
   EXPECT_NE(r.output.find("with the paper's single choice"), std::string::npos) << r.output;
   EXPECT_GT(doc["demo"]["synthetic_views"].get<int>(), 0);
+  // How far the synthetic views lie from the nearest training camera (the position error of guessing that camera):
+  // outdoors a view is shifted at most 2.5 m along each of two ground-plane axes from its source pose.
+  const double nearest = doc["demo"]["synthetic_nearest_camera_m"];
+  EXPECT_GT(nearest, 0.0);
+  EXPECT_LT(nearest, 2.5 * std::sqrt(2.0));
+  EXPECT_NE(r.output.find("from the nearest training camera"), std::string::npos) << r.output;
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
   // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.
   EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 16);
