@@ -46,7 +46,7 @@ struct TrainRequest {
 struct TrainSummary {
   std::string model, log_csv, loss_svg;
   std::size_t real_views = 0, synthetic_views = 0;
-  double synthetic_nearest_m = 0;  // mean distance (world units) of the synthetic views from the nearest training camera
+  double synthetic_nearest_m = 0;  // synthetic views to the nearest training camera, mean (world units)
   uint32_t batches_per_epoch = 0;
   uint32_t first_step = 0, last_step = 0;  // steps done before and after this run
   double epochs = 0;                       // epochs done after it (fractional when a budget ended mid-epoch)
