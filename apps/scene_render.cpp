@@ -1,5 +1,6 @@
 #include "apps/scene_render.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,12 +27,37 @@ synth::render::SceneDescription load_description(const RenderOptions& o) {
   return synth::render::parse_scene_description(text.str(), o.scene_file);
 }
 
+std::string shown(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+void override_test_path(const RenderOptions& o, synth::render::SceneDescription& scene) {
+  if (!std::isnan(o.test_offset)) {
+    const double limit = synth::render::max_test_offset(scene.train_path);
+    if (!(o.test_offset >= 0 && o.test_offset < limit)) {
+      throw std::invalid_argument("--test-offset " + shown(o.test_offset) + ": " + scene.source +
+                                  " takes an offset in [0, " + shown(limit) +
+                                  ") m (0.9·b²/a, the training ellipse's tightest curvature)");
+    }
+    scene.test_path.offset = o.test_offset;
+  }
+  if (!std::isnan(o.test_turn_deg)) {
+    if (!(std::abs(o.test_turn_deg) <= 180)) {
+      throw std::invalid_argument("--test-turn " + shown(o.test_turn_deg) + ": expected degrees in [-180, 180]");
+    }
+    scene.test_path.turn_deg = o.test_turn_deg;
+  }
+}
+
 }  // namespace
 
 RenderSummary render_scene(const RenderOptions& o) {
   if (o.output.empty()) throw std::invalid_argument("no output folder given: sppnet scene render --preset NAME -o DIR");
   if (o.train < 0 || o.test < 0) throw std::invalid_argument("--train and --test take positive frame counts");
-  const synth::render::SceneDescription scene = load_description(o);
+  synth::render::SceneDescription scene = load_description(o);
+  override_test_path(o, scene);
   // A killed render leaves DIR.tmp-PID (hundreds of images) behind; clear those of dead processes.
   {
     std::error_code ec;
@@ -50,9 +76,10 @@ RenderSummary render_scene(const RenderOptions& o) {
   const int n_train = o.train > 0 ? o.train : scene.train_path.frames;
   const int n_test = o.test > 0 ? o.test : scene.test_path.frames;
   if (!o.quiet) {
-    std::printf("scene render: %s (%s) → %s: %d train + %d test frames, %d×%d, seed %llu\n", scene.name.c_str(),
-                scene.outdoor ? "outdoor" : "indoor", o.output.c_str(), n_train, n_test, o.width, o.height,
-                (unsigned long long)o.seed);
+    std::printf("scene render: %s (%s) → %s: %d train + %d test frames, %d×%d, seed %llu; the test path %g m "
+                "inside the training path, turned %g°\n",
+                scene.name.c_str(), scene.outdoor ? "outdoor" : "indoor", o.output.c_str(), n_train, n_test, o.width,
+                o.height, (unsigned long long)o.seed, scene.test_path.offset, scene.test_path.turn_deg);
     std::fflush(stdout);
   }
   const synth::render::FrameProgress progress = [&](const std::string& split, int done, int total) {
@@ -96,6 +123,10 @@ void add_scene_command(CLI::App& app) {
       ->required();
   cmd->add_option("--train", o->train, "training frames (default: the place's)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--test", o->test, "test frames (default: the place's)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--test-offset", o->test_offset,
+                  "metres the test path lies inside the training path (default: the place's); with --test-turn, "
+                  "a validation route to choose settings on, apart from the test path");
+  cmd->add_option("--test-turn", o->test_turn_deg, "degrees the test path's cameras turn in yaw (default: the place's)");
   cmd->add_option("--width", o->width, "image width")->capture_default_str()->check(CLI::Range(8, 8192));
   cmd->add_option("--height", o->height, "image height")->capture_default_str()->check(CLI::Range(8, 8192));
   cmd->add_option("--seed", o->seed, "textures and path jitter")->capture_default_str();

@@ -2,6 +2,7 @@
 // `sppnet scene render --preset courtyard|room -o DIR`: a demo place rendered into images with exact poses
 // (layout in synth/render/render_scene.h), with progress and a summary on stdout. `render_scene` is the same for
 // other verbs (`sppnet demo`). Registered by the `sppnet` executable only (it needs OpenCV and Embree).
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -14,6 +15,9 @@ struct RenderOptions {
   std::string scene_file;            // or a description file of one's own (overrides preset)
   std::string output;                // -o DIR
   int train = 0, test = 0;           // frames per path; 0: the description's counts
+  // Another route off the training path than the description's test path (both NaN: the description's): a
+  // validation route, to choose settings on views other than the test views.
+  double test_offset = NAN, test_turn_deg = NAN;
   int width = 640, height = 480;
   uint64_t seed = 1;
   int threads = 0;                   // 0: all cores

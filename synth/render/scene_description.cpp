@@ -282,17 +282,22 @@ void read_paths(const Reader& r, const json& root, SceneDescription& out) {
   q.offset = r.number(r.field(s, "offset", "test_path"), "test_path.offset", 0, 1e4);
   q.turn_deg = r.number(r.field(s, "turn_deg", "test_path"), "test_path.turn_deg", -180, 180);
   q.frames = r.count(r.field(s, "frames", "test_path"), "test_path.frames");
-  // The test path is the training ellipse's parallel curve: beyond the ellipse's tightest radius of curvature
-  // (b²/a) it would fold over itself.
-  const double a = p.radii.maxCoeff(), b = p.radii.minCoeff();
-  if (q.offset >= 0.9 * b * b / a) {
-    r.fail("test_path.offset", "an offset below 0.9·b²/a = " + std::to_string(0.9 * b * b / a) +
+  const double limit = max_test_offset(p);
+  if (q.offset >= limit) {
+    r.fail("test_path.offset", "an offset below 0.9·b²/a = " + std::to_string(limit) +
                                    " m (the ellipse's tightest curvature)",
            std::to_string(q.offset));
   }
 }
 
 }  // namespace
+
+double max_test_offset(const TrainPath& path) {
+  // The test path is the training ellipse's parallel curve: beyond the ellipse's tightest radius of curvature
+  // (b²/a) it would fold over itself.
+  const double a = path.radii.maxCoeff(), b = path.radii.minCoeff();
+  return 0.9 * b * b / a;
+}
 
 Material parse_material(const std::string& name) {
   for (std::size_t i = 0; i < kMaterialNames.size(); ++i) {

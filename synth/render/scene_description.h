@@ -88,6 +88,9 @@ struct SceneDescription {
   TestPath test_path;
 };
 
+// The largest inward offset of a test path (exclusive): 0.9·b²/a of the training ellipse.
+double max_test_offset(const TrainPath& path);
+
 // Parses the JSON text; every error is a FormatError naming `source` and the offending field.
 SceneDescription parse_scene_description(std::string_view json_text, const std::string& source);
 

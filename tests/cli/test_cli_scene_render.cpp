@@ -1,7 +1,8 @@
 // `sppnet scene render` as a user runs it, at tiny sizes: the folder it writes (images, COLMAP model, pose lists,
 // render.json), its progress and summary lines, a killed run's leftovers cleared, a re-render over its own output,
-// and bad input — an unknown preset, an output that is a file or a foreign folder, a bad description file — ending
-// in one `error:` line, status 2 and nothing written.
+// a validation route in place of the test path, and bad input — an unknown preset, an output that is a file or a
+// foreign folder, a bad description file, an offset the ellipse cannot take — ending in one `error:` line, status 2
+// and nothing written.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -76,6 +77,40 @@ TEST_F(CliSceneRender, WritesTheLayoutTheMapBuilderReads) {
   std::ifstream in2(out + "/render.json");
   EXPECT_EQ(nlohmann::json::parse(in2)["kind"], "indoor");
   expect_only({"place"});
+}
+
+TEST_F(CliSceneRender, ValidationRouteReplacesTheTestPathOnly) {
+  const RunResult a = sppnet("scene render --preset courtyard -o " + q("test") + kTiny);
+  ASSERT_EQ(a.status, 0) << a.output;
+  EXPECT_NE(a.output.find("the test path 3 m inside the training path, turned 25°"), std::string::npos) << a.output;
+  const RunResult b =
+      sppnet("scene render --preset courtyard -o " + q("val") + kTiny + " --test-offset 2 --test-turn -25");
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("the test path 2 m inside the training path, turned -25°"), std::string::npos) << b.output;
+  std::ifstream in(dir.file("val/render.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["test_path"]["offset"], 2.0);
+  EXPECT_EQ(j["test_path"]["turn_deg"], -25.0);
+  // The training half is the same render; the route is another, and 2 m from the training path's centre line.
+  const auto train_a = synth::io::read_cambridge_list(dir.file("test/dataset_train.txt"));
+  const auto train_b = synth::io::read_cambridge_list(dir.file("val/dataset_train.txt"));
+  const auto test_a = synth::io::read_cambridge_list(dir.file("test/dataset_test.txt"));
+  const auto test_b = synth::io::read_cambridge_list(dir.file("val/dataset_test.txt"));
+  ASSERT_EQ(train_a.size(), train_b.size());
+  for (std::size_t i = 0; i < train_a.size(); ++i) {
+    EXPECT_LT(synth::position_error(train_a[i].pose, train_b[i].pose), 1e-12);
+  }
+  ASSERT_EQ(test_a.size(), test_b.size());
+  for (std::size_t i = 0; i < test_a.size(); ++i) {
+    EXPECT_NEAR(synth::position_error(test_a[i].pose, test_b[i].pose), 1.0, 0.2);  // 3 m against 2 m inside
+    EXPECT_NEAR(synth::rotation_error_deg(test_a[i].pose, test_b[i].pose), 50.0, 3.0);
+  }
+  // Offsets the ellipse cannot take are refused before anything is written.
+  expect_bad_input(sppnet("scene render --preset courtyard -o " + q("bad") + kTiny + " --test-offset 4"),
+                   "--test-offset 4: assets/courtyard.json takes an offset in [0, 3.81");
+  expect_bad_input(sppnet("scene render --preset courtyard -o " + q("bad") + kTiny + " --test-turn 200"),
+                   "--test-turn 200: expected degrees in [-180, 180]");
+  expect_only({"test", "val"});
 }
 
 TEST_F(CliSceneRender, BadInputIsOneErrorLine) {
