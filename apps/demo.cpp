@@ -84,6 +84,36 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   return run_train(t);
 }
 
+// `e` again without the baseline, quietly, on another view set or number of keypoint choices (its own CSVs).
+nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32_t encodings, const fs::path& csv) {
+  EvalRequest q = e;
+  q.baseline.clear();
+  q.views = views;
+  q.encodings = encodings;
+  q.csv = csv.string();
+  q.notes = nullptr;
+  q.print_table = false;
+  return run_eval(q);
+}
+
+// {"real": {"median_m", "median_deg"}, "synthetic": {…}} of an eval document of the two models.
+nlohmann::json medians(const nlohmann::json& doc) {
+  nlohmann::json out;
+  for (const char* name : {"real", "synthetic"}) {
+    for (const nlohmann::json& m : doc["models"]) {
+      if (m["name"] == name) out[name] = {{"median_m", m["median_m"]}, {"median_deg", m["median_deg"]}};
+    }
+  }
+  return out;
+}
+
+std::string median_text(const nlohmann::json& m) {
+  if (!m["median_m"].is_number() || !m["median_deg"].is_number()) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f m, %.1f°", m["median_m"].get<double>(), m["median_deg"].get<double>());
+  return buf;
+}
+
 double reduction(const nlohmann::json& real, const nlohmann::json& synthetic, const char* key) {
   if (!real[key].is_number() || !synthetic[key].is_number()) return NAN;
   const double r = real[key].get<double>(), s = synthetic[key].get<double>();
@@ -104,7 +134,7 @@ int run_demo(const DemoOptions& o) {
   }
   const auto t0 = Clock::now();
   std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
-              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled, "
+              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from the source image, "
               "test poses averaged over %u keypoint choices\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
               double(s.dropout), s.per_pose, s.encodings);
@@ -132,9 +162,11 @@ int run_demo(const DemoOptions& o) {
   sr.workspace = ws;
   sr.options.augmentation.per_pose = s.per_pose;
   sr.options.seed = o.seed;
-  // Beyond the paper: the cells of the encoder's grid that no map point covers get the training images' unmatched
-  // keypoints, as an off-path real image holds features there that the map never saw (BENCHMARKS.md).
+  // Beyond the paper: the cells of the encoder's grid that no map point covers get unmatched keypoints of the
+  // view's source image, as an off-path real image holds features there that the map never saw (BENCHMARKS.md;
+  // the source image's rather than any image's: chosen on a validation route, not on the test path).
   sr.options.realism.uncovered_grid = uint32_t(s.grid);
+  sr.options.realism.uncovered_from_source = true;
   const synth::SynthesisSummary synthesised = run_synth(sr);
 
   const std::string real_model = (fs::path(ws) / "models" / "real.sppc").string();
@@ -145,7 +177,7 @@ int run_demo(const DemoOptions& o) {
   const TrainSummary synthetic =
       train_model(ws, synth_model, s, o.seed, true);
 
-  stage(6, "evaluating both on the test path, next to the PnP baseline");
+  stage(6, "evaluating both on the test path, next to the PnP baseline (and on their training images)");
   fs::create_directories(reports);
   EvalRequest e;
   e.workspace = ws;
@@ -154,14 +186,14 @@ int run_demo(const DemoOptions& o) {
   e.encodings = s.encodings;
   e.csv = (reports / "eval.csv").string();
   nlohmann::json doc = run_eval(e);
-  // The same models with the paper's single keypoint choice per cell, for comparison (quiet; their own CSVs).
-  EvalRequest single = e;
-  single.baseline.clear();
-  single.encodings = 1;
-  single.csv = (reports / "eval_single.csv").string();
-  single.notes = nullptr;
-  single.print_table = false;
-  const nlohmann::json single_doc = run_eval(single);
+  // The same models with the paper's single keypoint choice per cell, for comparison.
+  const nlohmann::json single_doc = quiet_eval(e, "test", 1, reports / "eval_single.csv");
+  // Where the error comes from: each model on its own real training images (how well it fits them) and on
+  // synthetic views at the test poses (the test error less what the synthetic domain misses of a real image).
+  const nlohmann::json diagnosis = {
+      {"train", medians(quiet_eval(e, "train", s.encodings, reports / "eval_train.csv"))},
+      {"synthetic_test", medians(quiet_eval(e, kViewsSyntheticTest, s.encodings, reports / "eval_synthetic-test.csv"))},
+      {"test", medians(doc)}};
 
   const nlohmann::json& mr = doc["models"][0];
   const nlohmann::json& ms = doc["models"][1];
@@ -182,6 +214,7 @@ int run_demo(const DemoOptions& o) {
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"fill_uncovered_grid", s.grid},
+                 {"fill_from", sr.options.realism.uncovered_from_source ? "source" : "any"},
                  {"encodings", s.encodings},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},
@@ -192,10 +225,11 @@ int run_demo(const DemoOptions& o) {
                  {"median_position_reduction", number_or_null(dm)},
                  {"median_rotation_reduction", number_or_null(dd)},
                  {"single_encoding",
-                  {{"real", {{"median_m", sr1["median_m"]}, {"median_deg", sr1["median_deg"]}}},
-                   {"synthetic", {{"median_m", ss1["median_m"]}, {"median_deg", ss1["median_deg"]}}},
+                  {{"real", medians(single_doc)["real"]},
+                   {"synthetic", medians(single_doc)["synthetic"]},
                    {"median_position_reduction", number_or_null(dm1)},
                    {"median_rotation_reduction", number_or_null(dd1)}}},
+                 {"diagnosis", diagnosis},
                  {"seconds", {{"render", rendered.seconds},
                               {"map", mapped.seconds},
                               {"synth", synthesised.seconds},
@@ -205,6 +239,14 @@ int run_demo(const DemoOptions& o) {
   const std::string json_path = (reports / "demo.json").string();
   write_text_atomically(json_path, doc.dump(2) + "\n");
 
+  // The cells hold one "°" (two bytes, one column) each, the header none.
+  std::printf("\nwhere the error comes from (medians):              %-17s %s\n", "real-only", "real+synthetic");
+  for (const auto& [key, what] : {std::pair{"train", "real training images (the fit)"},
+                                  {"synthetic_test", "synthetic views at the test poses"},
+                                  {"test", "real test images (the table)"}}) {
+    std::printf("  %-48s %-18s %s\n", what, median_text(diagnosis[key]["real"]).c_str(),
+                median_text(diagnosis[key]["synthetic"]).c_str());
+  }
   std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
               "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
               "single choice: %+.0f %%, %+.0f %%)\n",

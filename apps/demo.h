@@ -3,7 +3,9 @@
 // do it — render the place (a training path and a test path that leaves it), build the map from the training
 // images, synthesise views from the map, train a real-only and a real+synthetic model with the same budget,
 // evaluate both next to the PnP baseline (each test pose averaged over several random keypoint draws per cell, the
-// paper's single draw reported beside), print the table and write DIR/reports/demo.json.
+// paper's single draw reported beside), print the table and write DIR/reports/demo.json. Both models are also
+// evaluated on their real training images and on synthetic views at the test poses, so that the report says
+// where the test error comes from: the fit, the synthetic domain, or the real images' difference from it.
 //
 // The default settings fit a 2-core machine with lavapipe in about ten minutes (grid 16, width 0.0625, a step
 // budget); `--full` uses the paper's (grid 32, width 1, batch 300, dropout 0.5, more steps), and

@@ -132,8 +132,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
       std::printf("outlier fraction from the training images: %.1f %% of their keypoints are in no map point\n",
                   100.0 * 2 * outlier_fraction / (1 + 2 * outlier_fraction));
     if (o.realism.uncovered_grid)
-      std::printf("uncovered cells: each cell of a %ux%u grid where no map point projects gets keypoints of the "
-                  "training images that are in no map point\n", o.realism.uncovered_grid, o.realism.uncovered_grid);
+      std::printf("uncovered cells: each cell of a %ux%u grid where no map point projects gets keypoints of %s "
+                  "that are in no map point\n", o.realism.uncovered_grid, o.realism.uncovered_grid,
+                  o.realism.uncovered_from_source ? "the view's source image" : "any training image");
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     // The synthesizer falls back to the paper's outliers when no training keypoint is left out of the map: say so.
     if (((o.realism.outliers && o.realism.unmatched_outlier_descriptors) || o.realism.uncovered_grid) &&
@@ -184,6 +185,11 @@ void add_synth_command(CLI::App& app) {
                   "N: each cell of an N×N grid where no map point projects gets keypoints copying training keypoints "
                   "that are in no map point (not in the paper; 0: off)")
       ->check(CLI::Range(0, 256));
+  cmd->add_option_function<std::string>(
+         "--fill-from", [&o](const std::string& v) { o.realism.uncovered_from_source = v == "source"; },
+         "what --fill-uncovered copies: source (the unmatched keypoints of the view's source image, the default) or "
+         "any (of any training image)")
+      ->check(CLI::IsMember({"source", "any"}));
   cmd->add_option_function<std::string>(
          "--outlier-fraction",
          [&o](const std::string& v) {

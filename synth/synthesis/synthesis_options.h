@@ -46,6 +46,10 @@ struct RealismOptions {
   // Cells of an uncovered_grid × uncovered_grid division with no projected point get keypoints copying training
   // keypoints that no map point holds (realism.h, add_uncovered_keypoints; not in the paper). 0: off.
   uint32_t uncovered_grid = 0;
+  // The fill copies the unmatched keypoints of the view's source image (features of the same place the map
+  // lacks), or, false, of any training image: those tie the view to places it is not (`synth --fill-from any`).
+  // A source image with none falls back to any.
+  bool uncovered_from_source = true;
 };
 
 struct OcclusionOptions {

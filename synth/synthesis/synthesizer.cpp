@@ -6,7 +6,9 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -94,6 +96,14 @@ struct PreparedMap {
     if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
     if (o.realism.unmatched_outlier_descriptors || o.realism.uncovered_grid) unmatched_pool = keypoint_pool(unmatched);
     if (o.realism.unmatched_outlier_descriptors) outlier_pool = unmatched_pool;
+    std::size_t first = 0;
+    for (const auto& u : unmatched) first_unmatched.push_back(std::exchange(first, first + u.size()));
+  }
+  // The unmatched keypoints the uncovered cells of a view made from `source` copy (realism.uncovered_from_source).
+  std::span<const KeypointRef> fill_pool(uint32_t source, const RealismOptions& r) const {
+    if (!r.uncovered_from_source || unmatched[source].empty()) return unmatched_pool;
+    // keypoint_pool lists the views in order, so a view's unmatched keypoints are one run of the pool.
+    return std::span<const KeypointRef>(unmatched_pool).subspan(first_unmatched[source], unmatched[source].size());
   }
   PointIndex index;
   MapVisibility visibility;
@@ -101,6 +111,7 @@ struct PreparedMap {
   std::vector<std::vector<uint32_t>> unmatched;
   std::vector<KeypointRef> unmatched_pool;  // every training keypoint in no track, when an option needs them
   std::vector<KeypointRef> outlier_pool;  // empty: outliers copy map points' observations (the paper's)
+  std::vector<std::size_t> first_unmatched;  // per view, its first keypoint in unmatched_pool
   double outlier_fraction;                // random outliers per projected point
 };
 
@@ -188,7 +199,8 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
                                             o.realism.homography_min_inliers, rng);
   }
   if (o.realism.uncovered_grid)
-    m.uncovered = add_uncovered_keypoints(v.keypoints, visible, o.realism.uncovered_grid, K, map, rng, p.unmatched_pool);
+    m.uncovered = add_uncovered_keypoints(v.keypoints, visible, o.realism.uncovered_grid, K, map, rng,
+                                          p.fill_pool(c.source, o.realism));
   return m;
 }
 

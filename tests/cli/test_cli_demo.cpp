@@ -61,9 +61,24 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_GT(nearest, 0.0);
   EXPECT_LT(nearest, 2.5 * std::sqrt(2.0));
   EXPECT_NE(r.output.find("from the nearest training camera"), std::string::npos) << r.output;
+  // Where the error comes from: both models on their real training images, on synthetic views at the test poses
+  // and on the real test images (the table's medians again). The real-only model fits the 24 images it was
+  // trained on better than it places the test path's.
+  const nlohmann::json& diagnosis = doc["demo"]["diagnosis"];
+  for (const char* set : {"train", "synthetic_test", "test"}) {
+    for (const char* name : {"real", "synthetic"}) {
+      EXPECT_TRUE(diagnosis[set][name]["median_m"].is_number()) << set << " " << name << " " << diagnosis.dump();
+      EXPECT_TRUE(diagnosis[set][name]["median_deg"].is_number()) << set << " " << name << " " << diagnosis.dump();
+    }
+  }
+  EXPECT_EQ(diagnosis["test"]["synthetic"]["median_m"], doc["models"][1]["median_m"]);
+  EXPECT_LT(diagnosis["train"]["real"]["median_m"].get<double>(), diagnosis["test"]["real"]["median_m"].get<double>());
+  EXPECT_NE(r.output.find("where the error comes from"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("real training images (the fit)"), std::string::npos) << r.output;
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
   // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.
   EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 16);
+  EXPECT_EQ(doc["demo"]["fill_from"], "source");
   double uncovered = -1;
   const size_t kp = r.output.find("keypoints per view: ");
   ASSERT_NE(kp, std::string::npos) << r.output;

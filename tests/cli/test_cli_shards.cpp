@@ -133,6 +133,7 @@ TEST_F(CliShards, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
   const RunResult one = sppnet("synth " + q("ws") + kSynth + " --fill-uncovered 8");
   ASSERT_EQ(one.status, 0) << one.output;
   EXPECT_NE(one.output.find("uncovered cells: each cell of a 8x8 grid"), std::string::npos) << one.output;
+  EXPECT_NE(one.output.find("keypoints of the view's source image"), std::string::npos) << one.output;
   double uncovered = -1;
   const std::string kp = line_of(one.output, "keypoints per view: ");
   const size_t u = kp.find("uncovered ");
@@ -146,6 +147,13 @@ TEST_F(CliShards, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
   EXPECT_EQ(line_of(m.output, "keypoints per view: "), kp) << m.output;  // the count survives the shard files
   EXPECT_EQ(views("sharded"), views("ws"));
   expect_bad_input(sppnet("synth " + q("sharded") + " --fill-uncovered 300"), "--fill-uncovered");
+  // --fill-from any: the views differ, the fill's count does not.
+  const RunResult any = sppnet("synth " + q("sharded") + kSynth + " --fill-uncovered 8 --fill-from any");
+  ASSERT_EQ(any.status, 0) << any.output;
+  EXPECT_NE(any.output.find("keypoints of any training image"), std::string::npos) << any.output;
+  EXPECT_EQ(line_of(any.output, "keypoints per view: "), kp) << any.output;
+  EXPECT_NE(views("sharded"), views("ws"));
+  expect_bad_input(sppnet("synth " + q("sharded") + " --fill-from all"), "--fill-from");
 }
 
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {

@@ -1,7 +1,8 @@
 // Projection, selection, visibility and realism of synthetic views (paper §4.2 and the occlusion reasoning).
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
 
 #include "synth/synthesis/map_visibility.h"
 #include "synth/synthesis/realism.h"
@@ -338,6 +339,41 @@ TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtThe
   EXPECT_GT(filled.uncovered, 0u);
   EXPECT_EQ(filled.outliers, 0u);
   EXPECT_EQ(filled.view.keypoints.size(), filled.projected + filled.uncovered);
+}
+
+TEST(SynthesisRealism, TheFillCopiesTheSourceImagesUnmatchedKeypointsOrWithTheOptionAnyImages) {
+  MapBuilder b;
+  for (int i = 0; i < 3; ++i) b.add_camera(camera_at({0.2 * i, 0, 0}));
+  b.add_wall(5, -2.7, 2.7, -2.1, 2.1, 0.3);
+  // Unmatched keypoints in views 0 and 1; view 2 has none.
+  for (uint32_t v = 0; v < 2; ++v) {
+    for (int i = 0; i < 30; ++i) {
+      Keypoint k;
+      k.x = 10 + 20 * i;
+      k.y = 100;
+      k.scale = 7;
+      b.map.views[v].keypoints.push_back(k);
+    }
+  }
+  SynthesisOptions o = exact_options();
+  o.occlusion.enabled = false;
+  o.realism.uncovered_grid = 64;  // finer than the wall's points: some cells are uncovered
+  // The views the fill of a candidate made from `source` copies.
+  auto copied_views = [&](uint32_t source) {
+    const CandidateResult r = Synthesizer(b.map, o).make(candidate_at(camera_at({0.5, 0.2, 0.3}, 5), source));
+    EXPECT_EQ(r.outcome, CandidateOutcome::kept);
+    EXPECT_GT(r.uncovered, 20u);
+    std::set<uint32_t> views;
+    for (const SynthKeypoint& k : r.view.keypoints)
+      if (k.kind == SynthKeypointKind::outlier) views.insert(k.a);
+    return views;
+  };
+  EXPECT_TRUE(o.realism.uncovered_from_source);  // the default
+  EXPECT_EQ(copied_views(0), std::set<uint32_t>{0});
+  EXPECT_EQ(copied_views(1), std::set<uint32_t>{1});
+  EXPECT_EQ(copied_views(2), (std::set<uint32_t>{0, 1}));  // a source without unmatched keypoints: any image's
+  o.realism.uncovered_from_source = false;
+  EXPECT_EQ(copied_views(1), (std::set<uint32_t>{0, 1}));
 }
 
 TEST(SynthesisRealism, PixelNoiseHasUnitVarianceAndOutliersAQuarterOfTheProjectedPoints) {
