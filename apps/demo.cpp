@@ -134,8 +134,8 @@ int run_demo(const DemoOptions& o) {
   }
   const auto t0 = Clock::now();
   std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
-              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from the source image, "
-              "test poses averaged over %u keypoint choices\n",
+              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from "
+              "the source image, test poses averaged over %u keypoint choices\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
               double(s.dropout), s.per_pose, s.encodings);
 
