@@ -175,7 +175,7 @@ struct ModelOutcome {
 ModelOutcome evaluate_model(rt::Context& ctx, const ModelInput& m, const std::vector<synth::View>& views,
                             const EvalRequest& r, const std::string& csv) {
   const uint32_t batch = uint32_t(std::min<size_t>(r.batch, views.size()));
-  net::Predictor predictor(ctx, m.checkpoint.config, m.checkpoint.state,
+  net::Predictor predictor(ctx, m.checkpoint,
                            {batch, r.seed, /*contributions=*/false, r.encodings});
   std::vector<const synth::View*> inputs;
   for (const synth::View& v : views) inputs.push_back(&v);

@@ -103,7 +103,7 @@ void localize(LocalizeArgs& a) {
 
   const uint32_t batch = uint32_t(std::min<std::size_t>(a.batch, queries.size()));
   rt::Context ctx;
-  net::Predictor predictor(ctx, model.config, model.state, {batch, a.seed, /*contributions=*/false, a.encodings});
+  net::Predictor predictor(ctx, model, {batch, a.seed, /*contributions=*/false, a.encodings});
   std::vector<const synth::View*> inputs;
   for (const Query& q : queries) inputs.push_back(&q.view);
   lap();  // device set-up is not the images' time

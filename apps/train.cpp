@@ -157,6 +157,8 @@ TrainSummary run_train(const TrainRequest& r) {
   // The frame comes from the real cameras only: synthetic views lie around them, and the frame must not change
   // when synthetic views are added.
   if (!o.raw_targets) o.frame = net::fit_pose_frame(real);
+  // Likewise the descriptor statistics: the synthetic views copy the real training views' descriptors.
+  if (r.standardise_descriptors) o.descriptors = net::fit_descriptor_standardisation(ws.map.views);
 
   TrainSummary s;
   s.model = o.checkpoint;
@@ -198,6 +200,10 @@ TrainSummary run_train(const TrainRequest& r) {
   print(out, "targets: %s\n",
         o.raw_targets ? "raw world coordinates (--raw-targets)"
                       : ("normalised, " + net::describe_frame(frame)).c_str());
+  print(out, "descriptors: %s\n",
+        trainer.options().descriptors.enabled()
+            ? ("standardised, " + net::describe_standardisation(trainer.options().descriptors)).c_str()
+            : "d/255, the paper's encoding");
   print(out, "budget: %s, whichever ends first; from step %u%s\n", budget_text(o, trainer.batches_per_epoch()).c_str(),
         trainer.start_step(), o.resume ? " (resumed)" : "");
   if (ranks.size() > 1) {
@@ -282,6 +288,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--synthetic", a->synthetic, "train on the real and the synthetic views (run `sppnet synth` first)");
   cmd->add_flag("--raw-targets", a->raw_targets,
                 "regress world coordinates as the paper does (default: a frame normalised to the training cameras)");
+  cmd->add_flag("--standardise-descriptors", a->standardise_descriptors,
+                "encode each descriptor channel as (d/255 - mean) / std over the real training keypoints, kept in the "
+                "model (not in the paper; default: d/255)");
   cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds,
                   "write the checkpoint at most this often (and always at the end)")
       ->check(CLI::Range(0.0, 1e9));

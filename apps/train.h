@@ -36,6 +36,7 @@ struct TrainRequest {
   uint64_t seed = 1;
   bool synthetic = false;        // real + the workspace's synthetic views (run `sppnet synth` first)
   bool raw_targets = false;      // the paper's world-coordinate targets instead of the normalised frame
+  bool standardise_descriptors = false;  // net/descriptor_standardisation.h (not in the paper)
   bool resume = false;
   bool allow_changes = false;    // resume although training settings differ from the checkpoint's
   double checkpoint_seconds = 60;

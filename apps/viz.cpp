@@ -100,7 +100,7 @@ void viz(VizArgs& a) {
   const cv::Mat image = read_for_drawing(a.image);
   const synth::View& view = query.view;
   rt::Context ctx;
-  net::Predictor predictor(ctx, model.config, model.state, {1, a.seed, /*contributions=*/true});
+  net::Predictor predictor(ctx, model, {1, a.seed, /*contributions=*/true});
   const net::Prediction p = predictor.predict(view);
   const int64_t total = predictor.units_per_view();
   const uint32_t grid = uint32_t(model.config.grid);

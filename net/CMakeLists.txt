@@ -5,7 +5,7 @@ add_library(sppnet_net STATIC
   gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp parameters.cpp grid_encoder.cpp
   elementwise.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network_buffers.cpp
   network_recorder.cpp network.cpp predictor.cpp
-  checkpoint.cpp trainer.cpp pose_frame.cpp distributed/communicator.cpp distributed/batch_moments.cpp
+  checkpoint.cpp trainer.cpp pose_frame.cpp descriptor_standardisation.cpp distributed/communicator.cpp distributed/batch_moments.cpp
   distributed/step_exchange.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_scene Eigen3::Eigen PRIVATE ZLIB::ZLIB)  # zlib: checkpoint CRC-32
 

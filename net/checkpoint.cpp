@@ -24,6 +24,8 @@ constexpr std::size_t kChecksumBytes = 4, kSizeOffset = 8;
 constexpr std::size_t header_bytes(uint32_t version) { return version == 1 ? 64 : 128; }
 constexpr uint32_t kNormalisedTargets = 1;
 constexpr uint32_t kLrStepInSteps = 2;  // the lr-step word counts steps, not epochs
+constexpr uint32_t kStandardisedDescriptors = 4;  // version 3: the descriptor statistics follow the header
+constexpr std::size_t kStandardisationFloats = 2 * 128;
 
 uint32_t crc32_of(const unsigned char* p, std::size_t n) {
   uLong crc = crc32(0L, Z_NULL, 0);
@@ -172,9 +174,19 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.u32(t.batch);
   w.f32(t.dropout);
   w.f32(t.weight_decay);
-  w.u32((t.normalised_targets ? kNormalisedTargets : 0) | (t.lr_step_steps ? kLrStepInSteps : 0));
+  w.u32((t.normalised_targets ? kNormalisedTargets : 0) | (t.lr_step_steps ? kLrStepInSteps : 0) |
+        (c.descriptors.enabled() ? kStandardisedDescriptors : 0));
   w.u64(t.views);
   if (w.bytes.size() != header_bytes(kCheckpointVersion)) throw std::logic_error("checkpoint header size");
+  try {
+    c.descriptors.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path, "finite descriptor statistics", e.what());
+  }
+  if (c.descriptors.enabled()) {
+    w.floats(c.descriptors.mean);
+    w.floats(c.descriptors.std);
+  }
   for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.floats(*v);
   w.patch_u64(kSizeOffset, w.bytes.size() + kChecksumBytes);
   w.u32(crc32_of(w.bytes.data(), w.bytes.size()));
@@ -189,8 +201,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (d.size() < 8) throw CheckpointError(path, "at least 8 bytes", std::to_string(d.size()) + " (truncated)");
   uint32_t version = 0;
   for (int i = 0; i < 4; ++i) version |= uint32_t(d[4 + i]) << (8 * i);
-  if (version != 1 && version != 2) {
-    throw CheckpointError(path, "checkpoint version 1 or 2", "version " + std::to_string(version));
+  if (version < 1 || version > 3) {
+    throw CheckpointError(path, "checkpoint version 1, 2 or 3", "version " + std::to_string(version));
   }
   const std::size_t header = header_bytes(version);
   if (d.size() < header + kChecksumBytes) {
@@ -234,7 +246,13 @@ Checkpoint read_checkpoint(const std::string& path) {
                               " statistics (the layout of " + describe_config(c.config) + ")",
                           std::to_string(floats) + " and " + std::to_string(stat_floats));
   }
-  const uint64_t want = header + (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
+  // The flags word sits at byte 116 of a version 2 or 3 header; the sizes below depend on it.
+  constexpr std::size_t kFlagsOffset = 116;
+  uint32_t header_flags = 0;
+  for (int i = 0; version >= 2 && i < 4; ++i) header_flags |= uint32_t(d[kFlagsOffset + i]) << (8 * i);
+  const bool standardised = version >= 3 && (header_flags & kStandardisedDescriptors) != 0;
+  const uint64_t want = header + (standardised ? kStandardisationFloats * 4 : 0) +
+                        (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
   if (size != want) {
     throw CheckpointError(path, std::to_string(want) + " bytes for " + describe_config(c.config),
                           std::to_string(size));
@@ -258,8 +276,9 @@ Checkpoint read_checkpoint(const std::string& path) {
     t.weight_decay = in.f32();
     const uint32_t flags = in.u32();
     t.views = in.u64();
-    if (flags > (kNormalisedTargets | kLrStepInSteps))
-      throw CheckpointError(path, "flags 0 to 3", std::to_string(flags));
+    const uint32_t known = kNormalisedTargets | kLrStepInSteps | (version >= 3 ? kStandardisedDescriptors : 0);
+    if (flags & ~known)
+      throw CheckpointError(path, "flags 0 to " + std::to_string(known), std::to_string(flags));
     t.normalised_targets = (flags & kNormalisedTargets) != 0;
     if (flags & kLrStepInSteps) {
       if (t.lr_step_epochs == 0) throw CheckpointError(path, "a step count between lr drops above 0", "0");
@@ -268,6 +287,15 @@ Checkpoint read_checkpoint(const std::string& path) {
     }
     if (!c.frame.centre.allFinite() || !std::isfinite(c.frame.scale) || c.frame.scale <= 0) {
       throw CheckpointError(path, "a regression frame of finite centre and positive scale", describe_frame(c.frame));
+    }
+  }
+  if (standardised) {
+    c.descriptors.mean = in.floats(kStandardisationFloats / 2);
+    c.descriptors.std = in.floats(kStandardisationFloats / 2);
+    try {
+      c.descriptors.validate();
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError(path, "finite descriptor statistics", e.what());
     }
   }
   c.state.params = in.floats(floats);

@@ -15,21 +15,24 @@
 //         44   uint32    step (completed optimizer steps)
 //         48   uint64    seed
 //         56   float32   base learning rate
-//         60   uint32    0 (reserved)
-//         64   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
+//         60   uint32    warm-up steps (0, reserved, in version 1)
+//         64   …         (versions 2 and 3) the regression frame and training settings, to byte 128
+//        128   float32   (version 3, flag 4 set) descriptor means[128], then deviations[128]
+//          …   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
 //   size − 4   uint32    CRC-32 (zlib) of every byte before it
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "net/descriptor_standardisation.h"
 #include "net/model_config.h"
 #include "net/network.h"
 #include "net/pose_frame.h"
 
 namespace sppnet::net {
 
-inline constexpr uint32_t kCheckpointVersion = 2;  // written; versions 1 and 2 are read
+inline constexpr uint32_t kCheckpointVersion = 3;  // written; versions 1 to 3 are read
 
 // Bad checkpoint files; the message names the file, what was expected and what was found.
 class CheckpointError : public std::runtime_error {
@@ -60,6 +63,7 @@ struct Checkpoint {
   uint64_t seed = 1;
   TrainingSettings training;
   PoseFrame frame;     // positions were regressed as (c − centre) / scale; identity for raw targets
+  DescriptorStandardisation descriptors;  // off in files before version 3
   NetworkState state;
 };
 

@@ -37,6 +37,8 @@ Predictor::Predictor(rt::Context& ctx, const ModelConfig& config, const NetworkS
 Predictor::Predictor(rt::Context& ctx, const Checkpoint& model, const PredictOptions& options)
     : Predictor(ctx, model.config, model.state, options) {
   frame_ = model.frame;
+  descriptors_ = model.descriptors;
+  descriptors_.validate();
 }
 
 Predictor::~Predictor() = default;
@@ -76,6 +78,7 @@ std::vector<Prediction> Predictor::predict(std::span<const synth::View* const> v
       for (size_t i = 0; i < n; ++i) seeds[i] = prediction_seed(opt_.seed + k, views[first + i]->name);
       const bool contributions = opt_.contributions && k == 0;
       encode_batch(inputs, grid, seeds, cells_.data(), chosen_.data());
+      descriptors_.apply(cells_.data(), chosen_.data(), size_t(B) * cells);
       net_->upload_batch(cells_.data(), t_zero_.data(), q_zero_.data());
       net_->recording(contributions ? Network::Pass::InferWithContributions : Network::Pass::Infer).run();
       net_->download_poses(t_, q_);

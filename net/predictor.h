@@ -19,6 +19,7 @@
 #include "net/checkpoint.h"
 #include "net/model_config.h"
 #include "net/network.h"
+#include "net/descriptor_standardisation.h"
 #include "net/pose_frame.h"
 #include "runtime/context.h"
 #include "synth/scene.h"
@@ -48,7 +49,8 @@ class Predictor {
   // `state` as a checkpoint holds it (only the parameters and running statistics are used). Throws
   // std::invalid_argument when its arrays do not fit `config`.
   Predictor(rt::Context& ctx, const ModelConfig& config, const NetworkState& state, const PredictOptions& options = {});
-  // The model of a checkpoint, its regression frame undone on every prediction.
+  // The model of a checkpoint: its descriptor standardisation applied to every encoding, its regression frame
+  // undone on every prediction.
   Predictor(rt::Context& ctx, const Checkpoint& model, const PredictOptions& options = {});
   ~Predictor();
 
@@ -62,6 +64,7 @@ class Predictor {
   PredictOptions opt_;
   ModelConfig config_;
   PoseFrame frame_;  // identity: the network regresses world coordinates
+  DescriptorStandardisation descriptors_;  // the checkpoint's; off for a bare state
   std::unique_ptr<Network> net_;
   std::vector<float> cells_, t_zero_, q_zero_, t_, q_;
   std::vector<int32_t> chosen_;

@@ -126,6 +126,7 @@ void validate(const TrainOptions& o) {
     throw std::invalid_argument("train: expected a regression frame of finite centre and positive scale, found " +
                                 describe_frame(*o.frame));
   }
+  o.descriptors.validate();
   if (o.resume && o.checkpoint.empty()) throw std::invalid_argument("train: resume needs a checkpoint path");
 }
 
@@ -183,6 +184,15 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
                                 (resumed.training.normalised_targets ? "normalised" : "raw, --raw-targets") + ")",
                             wanted.normalised_targets ? "normalised targets" : "raw targets");
     }
+    if (resumed.descriptors.enabled() != opt_.descriptors.enabled()) {
+      // Not a setting to change mid-run either: the first layer's weights were learnt on the other encoding.
+      throw CheckpointError(opt_.checkpoint,
+                            std::string("the descriptor encoding it was trained on (") +
+                                (resumed.descriptors.enabled() ? "standardised, --standardise-descriptors" : "d/255") +
+                                ")",
+                            opt_.descriptors.enabled() ? "standardised descriptors" : "the d/255 encoding");
+    }
+    opt_.descriptors = resumed.descriptors;
     const std::vector<std::string> changes = training_changes(resumed, wanted);
     if (!changes.empty() && !opt_.allow_changes) {
       std::string list;
@@ -318,8 +328,9 @@ void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& orde
     const int width = view.intrinsics.width, height = view.intrinsics.height;
     choose_cells(view.keypoints, width, height, grid, encoder_seed(opt_.seed, epoch, v), chosen.data(), seen);
     views_.complete_descriptors(v, scratch_[i], chosen);
-    write_cells(view.keypoints, width, height, grid, chosen.data(),
-                cells_.data() + size_t(i) * cells * Network::kInputStride);
+    float* rows = cells_.data() + size_t(i) * cells * Network::kInputStride;
+    write_cells(view.keypoints, width, height, grid, chosen.data(), rows);
+    opt_.descriptors.apply(rows, chosen.data(), cells);
   }
 }
 
@@ -375,6 +386,7 @@ void Trainer::save(uint32_t steps_done) {
   c.seed = opt_.seed;
   c.training = training_settings(opt_, views_.size());
   c.frame = frame_;
+  c.descriptors = opt_.descriptors;
   c.state = net_->download_state();
   // A step whose loss was finite can still leave non-finite parameters (a huge update): never write those.
   const auto finite = [](const std::vector<float>& v) {

@@ -37,6 +37,7 @@
 #include "net/distributed/communicator.h"
 #include "net/model_config.h"
 #include "net/network.h"
+#include "net/descriptor_standardisation.h"
 #include "net/pose_frame.h"
 #include "net/view_source.h"
 #include "runtime/context.h"
@@ -66,6 +67,9 @@ struct TrainOptions {
   bool raw_targets = false;       // the paper's world coordinates instead of the normalised frame
   // The normalised frame; unset: fitted to every view of the source. A resumed run uses its checkpoint's.
   std::optional<PoseFrame> frame;
+  // Standardised descriptor channels (net/descriptor_standardisation.h); off: the paper's encoding. A resumed run
+  // must ask for the same as its checkpoint, and then uses the checkpoint's statistics.
+  DescriptorStandardisation descriptors;
   std::string checkpoint;          // empty: none
   double checkpoint_seconds = 60;  // at most one checkpoint per this many seconds (0: after every step), and at the end
   bool resume = false;             // continue from `checkpoint` (its model configuration must be `config`)

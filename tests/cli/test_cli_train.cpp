@@ -146,6 +146,42 @@ TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
       << r.output;
 }
 
+std::string text_of(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(CliTrain, StandardisedDescriptorsAreKeptInTheModelAndPredictWithIt) {
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 -o " + q("plain.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("descriptors: d/255, the paper's encoding"), std::string::npos) << r.output;
+  EXPECT_FALSE(net::read_checkpoint(dir.file("plain.sppc")).descriptors.enabled());
+  r = sppnet("train " + ws() + kTiny + " --epochs 2 --standardise-descriptors -o " + q("std.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("descriptors: standardised, mean "), std::string::npos) << r.output;
+  net::Checkpoint c = net::read_checkpoint(dir.file("std.sppc"));
+  ASSERT_TRUE(c.descriptors.enabled());
+  EXPECT_EQ(c.version, 3u);
+  // Prediction applies the model's statistics: the same weights without them predict otherwise.
+  c.descriptors = {};
+  net::write_checkpoint(dir.file("stripped.sppc"), c);
+  for (const char* m : {"std", "stripped"}) {
+    r = sppnet("eval " + ws() + " --views train --model " + q(std::string(m) + ".sppc") + " --csv " +
+               q(std::string(m) + ".csv"));
+    ASSERT_EQ(r.status, 0) << m << ": " << r.output;
+  }
+  EXPECT_NE(text_of(dir.file("std.csv")), text_of(dir.file("stripped.csv")));
+  // The first layer learnt one encoding: a resume must ask for the same.
+  r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume -o " + q("std.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("standardised, --standardise-descriptors"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --standardise-descriptors -o " + q("std.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --standardise-descriptors -o " + q("plain.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("trained on (d/255), found standardised descriptors"), std::string::npos) << r.output;
+}
+
 TEST_F(CliTrain, PredictingVerbsRefuseAModelWithNonFiniteWeights) {
   ASSERT_EQ(sppnet("train " + ws() + kTiny + " --epochs 1").status, 0);
   const std::string model = dir.file("ws/models/model.sppc");

@@ -22,7 +22,7 @@ set_tests_properties(NetworkMatchesReference.ThroughStagingBuffers
   PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1;SPPNET_FORCE_STAGING=1")
 sppnet_gtest(test_empty_cells test_empty_cells.cpp LIBS sppnet_net)
 sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
-sppnet_gtest(test_grid_encoder test_grid_encoder.cpp LIBS sppnet_net)
+sppnet_gtest(test_grid_encoder test_grid_encoder.cpp test_descriptor_standardisation.cpp LIBS sppnet_net)
 sppnet_gtest(test_checkpoint test_checkpoint.cpp LIBS sppnet_net ZLIB::ZLIB)
 sppnet_gtest(test_trainer test_trainer.cpp LIBS sppnet_net)
 sppnet_gtest(test_trainer_axes test_trainer_axes.cpp LIBS sppnet_net)

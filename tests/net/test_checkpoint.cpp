@@ -1,5 +1,5 @@
-// Checkpoints: a round trip gives every float and setting back bit for bit; a version 1 file is still read (raw
-// targets, its settings unknown); each kind of damage (foreign file, unknown version, truncation, a flipped byte,
+// Checkpoints: a round trip gives every float and setting back bit for bit (descriptor statistics included); version
+// 1 and 2 files are still read (version 1: raw targets, its settings unknown); each kind of damage (foreign file, unknown version, truncation, a flipped byte,
 // arrays of another layout) is refused with a message naming the file; changed training settings are listed.
 #include <gtest/gtest.h>
 
@@ -177,10 +177,66 @@ TEST_F(CheckpointTest, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
 
 TEST_F(CheckpointTest, UnknownFlagsAreRefused) {
   auto d = bytes_of(path);
-  d[116] = 4;  // the flags word: only bits 0 (normalised targets) and 1 (lr step in steps) exist
+  d[116] = 8;  // the flags word: bits 0 (normalised targets), 1 (lr step in steps), 2 (descriptor statistics)
+  reseal(d);
+  put(path, d);
+  expect_refused("flags 0 to 7");
+}
+
+net::DescriptorStandardisation sample_statistics() {
+  net::DescriptorStandardisation s;
+  s.mean = random_vector<float>(128, 21, 0.f, 0.4f);
+  s.std = random_vector<float>(128, 22, 0.05f, 0.2f);
+  return s;
+}
+
+TEST_F(CheckpointTest, DescriptorStatisticsRoundTripAfterTheHeader) {
+  const auto plain = bytes_of(path);
+  net::Checkpoint a = sample(tiny_config(), 11);
+  a.descriptors = sample_statistics();
+  net::write_checkpoint(path, a);
+  const auto d = bytes_of(path);
+  EXPECT_EQ(d.size(), plain.size() + 2 * 128 * 4);
+  const net::Checkpoint b = net::read_checkpoint(path);
+  EXPECT_EQ(b.version, 3u);
+  EXPECT_TRUE(b.descriptors == a.descriptors);
+  EXPECT_EQ(b.state.params, a.state.params);
+  EXPECT_EQ(b.state.running_var, a.state.running_var);
+  float first_mean;
+  std::memcpy(&first_mean, &d[128], 4);
+  EXPECT_EQ(first_mean, a.descriptors.mean[0]);
+  EXPECT_FALSE(net::read_checkpoint(path).descriptors.mean.empty());
+}
+
+TEST_F(CheckpointTest, VersionTwoIsReadWithoutDescriptorStatistics) {
+  auto d = bytes_of(path);
+  d[4] = 2;
+  reseal(d);
+  put(path, d);
+  const net::Checkpoint b = net::read_checkpoint(path);
+  EXPECT_EQ(b.version, 2u);
+  EXPECT_FALSE(b.descriptors.enabled());
+  EXPECT_EQ(b.state.params, sample(tiny_config(), 11).state.params);
+  // Version 2 had no such flag: a file claiming one is damaged, not read as version 3.
+  d[116] |= 4;
   reseal(d);
   put(path, d);
   expect_refused("flags 0 to 3");
+}
+
+TEST_F(CheckpointTest, DescriptorStatisticsOfNoSpreadAreRefused) {
+  net::Checkpoint a = sample(tiny_config(), 11);
+  a.descriptors = sample_statistics();
+  a.descriptors.std[5] = 0;
+  EXPECT_NE(refusal([&] { net::write_checkpoint(path, a); }).find("positive deviation"), std::string::npos);
+  a.descriptors.std[5] = 0.1f;
+  net::write_checkpoint(path, a);
+  auto d = bytes_of(path);
+  const float zero = 0;
+  std::memcpy(&d[128 + 128 * 4 + 5 * 4], &zero, 4);  // deviation 5
+  reseal(d);
+  put(path, d);
+  expect_refused("positive deviation");
 }
 
 TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {
