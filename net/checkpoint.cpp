@@ -27,6 +27,15 @@ constexpr uint32_t kLrStepInSteps = 2;  // the lr-step word counts steps, not ep
 constexpr uint32_t kStandardisedDescriptors = 4;  // version 3: the descriptor statistics follow the header
 constexpr std::size_t kStandardisationFloats = 2 * 128;
 
+// Statistics written or read must be usable: refused naming the file otherwise.
+void require_valid_statistics(const std::string& path, const DescriptorStandardisation& s) {
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path, "finite descriptor statistics", e.what());
+  }
+}
+
 uint32_t crc32_of(const unsigned char* p, std::size_t n) {
   uLong crc = crc32(0L, Z_NULL, 0);
   while (n > 0) {  // zlib takes uInt lengths
@@ -178,11 +187,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
         (c.descriptors.enabled() ? kStandardisedDescriptors : 0));
   w.u64(t.views);
   if (w.bytes.size() != header_bytes(kCheckpointVersion)) throw std::logic_error("checkpoint header size");
-  try {
-    c.descriptors.validate();
-  } catch (const std::invalid_argument& e) {
-    throw CheckpointError(path, "finite descriptor statistics", e.what());
-  }
+  require_valid_statistics(path, c.descriptors);
   if (c.descriptors.enabled()) {
     w.floats(c.descriptors.mean);
     w.floats(c.descriptors.std);
@@ -292,11 +297,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (standardised) {
     c.descriptors.mean = in.floats(kStandardisationFloats / 2);
     c.descriptors.std = in.floats(kStandardisationFloats / 2);
-    try {
-      c.descriptors.validate();
-    } catch (const std::invalid_argument& e) {
-      throw CheckpointError(path, "finite descriptor statistics", e.what());
-    }
+    require_valid_statistics(path, c.descriptors);
   }
   c.state.params = in.floats(floats);
   c.state.adam_m = in.floats(floats);

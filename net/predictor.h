@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "net/checkpoint.h"
+#include "net/descriptor_standardisation.h"
 #include "net/model_config.h"
 #include "net/network.h"
-#include "net/descriptor_standardisation.h"
 #include "net/pose_frame.h"
 #include "runtime/context.h"
 #include "synth/scene.h"

@@ -34,10 +34,10 @@
 #include <vector>
 
 #include "net/checkpoint.h"
+#include "net/descriptor_standardisation.h"
 #include "net/distributed/communicator.h"
 #include "net/model_config.h"
 #include "net/network.h"
-#include "net/descriptor_standardisation.h"
 #include "net/pose_frame.h"
 #include "net/view_source.h"
 #include "runtime/context.h"
