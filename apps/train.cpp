@@ -86,6 +86,7 @@ net::TrainOptions train_options(const TrainRequest& r) {
   o.weight_decay = r.weight_decay;
   o.seed = r.seed;
   o.raw_targets = r.raw_targets;
+  o.position_weight = r.position_weight;
   o.resume = r.resume;
   o.allow_changes = r.allow_changes;
   o.checkpoint_seconds = r.checkpoint_seconds;
@@ -204,6 +205,14 @@ TrainSummary run_train(const TrainRequest& r) {
         trainer.options().descriptors.enabled()
             ? ("standardised, " + net::describe_standardisation(trainer.options().descriptors)).c_str()
             : "d/255, the paper's encoding");
+  if (!o.resume) {
+    const std::vector<float> w = trainer.network().download_parameters();
+    const uint32_t s_t = trainer.network().layout().log_vars;
+    print(out, "loss: Kendall's learned weights, from s_T = %.3g and s_q = %.3g (the paper's start", double(w[s_t]),
+          double(w[s_t + 1]));
+    if (o.position_weight != 1.f) print(out, ", the position term ×%g", double(o.position_weight));
+    print(out, ")\n");
+  }
   print(out, "budget: %s, whichever ends first; from step %u%s\n", budget_text(o, trainer.batches_per_epoch()).c_str(),
         trainer.start_step(), o.resume ? " (resumed)" : "");
   if (ranks.size() > 1) {
@@ -291,6 +300,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--standardise-descriptors", a->standardise_descriptors,
                 "encode each descriptor channel as (d/255 - mean) / std over the real training keypoints, kept in the "
                 "model (not in the paper; default: d/255)");
+  cmd->add_option("--position-weight", a->position_weight,
+                  "start the position term's learned weight this many times the paper's (s_T lower by its log); a "
+                  "short run keeps it near its start")
+      ->check(CLI::Range(1e-3, 1e3));
   cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds,
                   "write the checkpoint at most this often (and always at the end)")
       ->check(CLI::Range(0.0, 1e9));

@@ -37,6 +37,7 @@ struct TrainRequest {
   bool synthetic = false;        // real + the workspace's synthetic views (run `sppnet synth` first)
   bool raw_targets = false;      // the paper's world-coordinate targets instead of the normalised frame
   bool standardise_descriptors = false;  // net/descriptor_standardisation.h (not in the paper)
+  float position_weight = 1.f;   // the position term's starting weight against the paper's (net/trainer.h)
   bool resume = false;
   bool allow_changes = false;    // resume although training settings differ from the checkpoint's
   double checkpoint_seconds = 60;

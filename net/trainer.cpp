@@ -126,6 +126,8 @@ void validate(const TrainOptions& o) {
     throw std::invalid_argument("train: expected a regression frame of finite centre and positive scale, found " +
                                 describe_frame(*o.frame));
   }
+  require(std::isfinite(o.position_weight) && o.position_weight >= 1e-3f && o.position_weight <= 1e3f,
+          "a position weight in [0.001, 1000]", o.position_weight);
   o.descriptors.validate();
   if (o.resume && o.checkpoint.empty()) throw std::invalid_argument("train: resume needs a checkpoint path");
 }
@@ -219,10 +221,11 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
   net_ = std::make_unique<Network>(ctx_, no);
   if (opt_.resume) {
     net_->upload_state(resumed.state);
-  } else if (!frame_.is_identity()) {  // the paper's initial s_T, for errors measured in world units
+  } else if (!frame_.is_identity() || opt_.position_weight != 1.f) {
+    // The paper's initial s_T for errors measured in world units, then the asked-for weight of the position term.
     std::vector<float> w = net_->download_parameters();
     const uint32_t s_t = net_->layout().log_vars;
-    w[s_t] = position_log_variance_in_frame(w[s_t], frame_);
+    w[s_t] = position_log_variance_in_frame(w[s_t], frame_) - std::log(opt_.position_weight);
     net_->upload_parameters(w);
   }
 

@@ -65,6 +65,11 @@ struct TrainOptions {
   float dropout = 0.5f;
   float weight_decay = 1e-5f;     // Adam's (decoupled) weight decay
   bool raw_targets = false;       // the paper's world coordinates instead of the normalised frame
+  // The position term's starting weight against the paper's: s_T starts ln(position_weight) lower. Kendall's
+  // weights are learnt, but Adam moves s_T and s_q by about lr a step, so a budget of a few hundred steps keeps them
+  // near where they start (the demo's 600 move each by ~0.6); the paper's hundreds of epochs reach the balance
+  // e^(s_T) ≈ mean position error, e^(s_q) ≈ mean rotation term from any start. Unused when resuming.
+  float position_weight = 1.f;
   // The normalised frame; unset: fitted to every view of the source. A resumed run uses its checkpoint's.
   std::optional<PoseFrame> frame;
   // Standardised descriptor channels (net/descriptor_standardisation.h); off: the paper's encoding. A resumed run

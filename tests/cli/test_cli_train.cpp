@@ -2,6 +2,7 @@
 // count comes first, then the views, targets, budget and log cadence, log lines, the model with its log and loss
 // curve beside it; budgets in steps; bad resumes, bad options and a second run on a locked model are refused.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -102,7 +103,8 @@ TEST_F(CliTrain, LeftoversOfKilledRunsAreRemovedAndLiveOnesKept) {
 
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf",
-                          " --lr-step 3 --lr-step-steps 10", " --lr-step-steps 0"}) {
+                          " --lr-step 3 --lr-step-steps 10", " --lr-step-steps 0", " --position-weight 0",
+                          " --position-weight nan"}) {
     const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
@@ -117,6 +119,28 @@ TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --raw-targets --override");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("normalised"), std::string::npos) << r.output;
+}
+
+// The s_T a run prints it starts from ("loss: Kendall's learned weights, from s_T = X and s_q = Y (…").
+double printed_start_of_s_t(const std::string& output) {
+  const std::string key = "from s_T = ";
+  const size_t at = output.find(key);
+  return at == std::string::npos ? NAN : std::strtod(output.c_str() + at + key.size(), nullptr);
+}
+
+TEST_F(CliTrain, APositionWeightStartsThePositionLogVarianceLower) {
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 -o " + q("paper.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("and s_q = -3 (the paper's start)"), std::string::npos) << r.output;
+  const double paper = printed_start_of_s_t(r.output);
+  r = sppnet("train " + ws() + kTiny + " --epochs 1 --position-weight 2 -o " + q("weighted.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("(the paper's start, the position term ×2)"), std::string::npos) << r.output;
+  EXPECT_NEAR(printed_start_of_s_t(r.output), paper - std::log(2.0), 2e-3) << r.output;
+  // A resumed run goes on from its checkpoint's weights and says nothing of a start.
+  r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume -o " + q("weighted.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("from s_T = "), std::string::npos) << r.output;
 }
 
 TEST_F(CliTrain, ADeviceTooSmallForTheModelIsAClearErrorNotAnInternalOne) {

@@ -260,6 +260,28 @@ TEST_F(TrainerTest, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
   EXPECT_EQ(raw.network().download_parameters()[s], 0.f);
 }
 
+TEST_F(TrainerTest, APositionWeightLowersTheStartOfTheLearnedPositionLogVariance) {
+  // Weight W on the position term: e^(−s_T) grows by W, so s_T starts ln W below the paper's, in either frame;
+  // s_q is the paper's.
+  std::vector<synth::View> wide = views;
+  for (synth::View& v : wide) v.pose.c *= 40.0;
+  const net::InMemoryViews wide_source(wide);
+  net::TrainOptions o = tiny(1);
+  o.position_weight = 4.f;
+  net::Trainer trainer(ctx, o, wide_source);
+  const std::vector<float> w = trainer.network().download_parameters();
+  const uint32_t s = trainer.network().layout().log_vars;
+  EXPECT_NEAR(w[s], -std::log(trainer.frame().scale) - std::log(4.0), 1e-5);
+  EXPECT_EQ(w[s + 1], -3.f);
+  o.raw_targets = true;
+  net::Trainer raw(ctx, o, wide_source);
+  EXPECT_NEAR(raw.network().download_parameters()[s], -std::log(4.0), 1e-6);
+  for (const float bad : {0.f, -1.f, 1e4f, std::nanf("")}) {
+    o.position_weight = bad;
+    EXPECT_THROW(net::Trainer(ctx, o, wide_source), std::invalid_argument) << bad;
+  }
+}
+
 TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
   // Far from the origin the frame moves the targets to the cameras' centre and spread.
   std::vector<synth::View> far = views;
