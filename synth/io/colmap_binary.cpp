@@ -14,20 +14,32 @@ namespace sppnet::synth::io {
 
 namespace {
 
-std::string record(const char* kind, uint64_t i, uint64_t n) {
-  return std::string(kind) + " " + std::to_string(i + 1) + " of " + std::to_string(n);
+// Every file is a u64 count of records, then the records. `read_one` reads one record's fields; the record's
+// place ("image 3 of 10") names it in every error and in its `where`. `min_bytes` is the least a record takes, so a
+// count the file cannot hold fails before anything is allocated.
+template <class Record, class ReadOne>
+std::vector<Record> read_records(const std::string& path, const char* kind, const char* plural, uint64_t min_bytes,
+                                 ReadOne read_one) {
+  ByteReader in(path);
+  const uint64_t n = in.u64((std::string("the number of ") + plural).c_str());
+  in.check_count(n, min_bytes, plural);
+  std::vector<Record> out;
+  out.reserve(n);
+  for (uint64_t i = 0; i < n; ++i) {
+    const std::string where = std::string(kind) + " " + std::to_string(i + 1) + " of " + std::to_string(n);
+    in.set_record(where);
+    Record r;
+    r.where = where;
+    read_one(in, r);
+    out.push_back(std::move(r));
+  }
+  in.set_record("");
+  in.expect_end(std::to_string(n) + " " + plural);
+  return out;
 }
 
 std::vector<ColmapCamera> read_cameras(const std::string& path) {
-  ByteReader in(path);
-  const uint64_t n = in.u64("the number of cameras");
-  in.check_count(n, 24, "cameras");
-  std::vector<ColmapCamera> out;
-  out.reserve(n);
-  for (uint64_t i = 0; i < n; ++i) {
-    in.set_record(record("camera", i, n));
-    ColmapCamera c;
-    c.where = record("camera", i, n);
+  return read_records<ColmapCamera>(path, "camera", "cameras", 24, [](ByteReader& in, ColmapCamera& c) {
     c.id = in.u32("camera_id");
     const int32_t model_id = in.i32("model_id");
     c.model = colmap_model_name(model_id);
@@ -36,23 +48,12 @@ std::vector<ColmapCamera> read_cameras(const std::string& path) {
     c.height = in.u64("height");
     const int params = colmap_param_count(c.model);
     for (int k = 0; k < params; ++k) c.params.push_back(in.finite_f64("a camera parameter"));
-    out.push_back(std::move(c));
-  }
-  in.set_record("");
-  in.expect_end(std::to_string(n) + " cameras");
-  return out;
+  });
 }
 
 std::vector<ColmapImage> read_images(const std::string& path) {
-  ByteReader in(path);
-  const uint64_t n = in.u64("the number of images");
-  in.check_count(n, 4 + 7 * 8 + 4 + 1 + 8, "images");
-  std::vector<ColmapImage> out;
-  out.reserve(n);
-  for (uint64_t i = 0; i < n; ++i) {
-    in.set_record(record("image", i, n));
-    ColmapImage im;
-    im.where = record("image", i, n);
+  const uint64_t min_bytes = 4 + 7 * 8 + 4 + 1 + 8;
+  return read_records<ColmapImage>(path, "image", "images", min_bytes, [](ByteReader& in, ColmapImage& im) {
     im.id = in.u32("image_id");
     double q[4], t[3];
     for (double& v : q) v = in.finite_f64("the quaternion qvec");
@@ -70,23 +71,12 @@ std::vector<ColmapImage> read_images(const std::string& path) {
       p.point3d_id = in.i64("a point3D_id");
       if (p.point3d_id < -1) in.fail("a point3D_id of -1 or more", std::to_string(p.point3d_id));
     }
-    out.push_back(std::move(im));
-  }
-  in.set_record("");
-  in.expect_end(std::to_string(n) + " images");
-  return out;
+  });
 }
 
 std::vector<ColmapPoint3D> read_points(const std::string& path) {
-  ByteReader in(path);
-  const uint64_t n = in.u64("the number of points");
-  in.check_count(n, 8 + 3 * 8 + 3 + 8 + 8, "points");
-  std::vector<ColmapPoint3D> out;
-  out.reserve(n);
-  for (uint64_t i = 0; i < n; ++i) {
-    in.set_record(record("point", i, n));
-    ColmapPoint3D p;
-    p.where = record("point", i, n);
+  const uint64_t min_bytes = 8 + 3 * 8 + 3 + 8 + 8;
+  return read_records<ColmapPoint3D>(path, "point", "points", min_bytes, [](ByteReader& in, ColmapPoint3D& p) {
     p.id = in.u64("point3D_id");
     for (int k = 0; k < 3; ++k) p.xyz[k] = in.finite_f64("the position xyz");
     for (auto& ch : p.rgb) ch = in.u8("the colour rgb");
@@ -98,11 +88,7 @@ std::vector<ColmapPoint3D> read_points(const std::string& path) {
       e.image_id = in.u32("a track image_id");
       e.point2d_idx = in.u32("a track point2D_idx");
     }
-    out.push_back(std::move(p));
-  }
-  in.set_record("");
-  in.expect_end(std::to_string(n) + " points");
-  return out;
+  });
 }
 
 }  // namespace
