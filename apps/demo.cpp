@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -107,6 +110,29 @@ nlohmann::json medians(const nlohmann::json& doc) {
   return out;
 }
 
+// {"median_m", "median_deg"} of the models of a two-model eval document, in the order they were given.
+std::pair<nlohmann::json, nlohmann::json> pair_medians(const nlohmann::json& doc) {
+  const auto of = [](const nlohmann::json& m) {
+    return nlohmann::json{{"median_m", m["median_m"]}, {"median_deg", m["median_deg"]}};
+  };
+  return {of(doc["models"][0]), of(doc["models"][1])};
+}
+
+// The mean of each key over `medians` (null where any is not a number: a model that localised no view).
+nlohmann::json mean_of(const std::vector<nlohmann::json>& medians) {
+  nlohmann::json out;
+  for (const char* key : {"median_m", "median_deg"}) {
+    double sum = 0;
+    bool all = !medians.empty();
+    for (const nlohmann::json& m : medians) {
+      all = all && m[key].is_number();
+      if (all) sum += m[key].get<double>();
+    }
+    out[key] = all ? nlohmann::json(sum / double(medians.size())) : nlohmann::json();
+  }
+  return out;
+}
+
 std::string median_text(const nlohmann::json& m) {
   if (!m["median_m"].is_number() || !m["median_deg"].is_number()) return "–";
   char buf[64];
@@ -122,8 +148,19 @@ double reduction(const nlohmann::json& real, const nlohmann::json& synthetic, co
 
 }  // namespace
 
+// Model path of the pair trained with `training_seed`: the first pair's are `NAME.sppc`, the others'
+// `NAME-seed-S.sppc`.
+std::string model_path(const std::string& ws, const char* name, uint64_t training_seed, uint64_t first_seed) {
+  const std::string stem =
+      training_seed == first_seed ? name : std::string(name) + "-seed-" + std::to_string(training_seed);
+  return (fs::path(ws) / "models" / (stem + ".sppc")).string();
+}
+
 int run_demo(const DemoOptions& o) {
   if (o.full && o.tiny) throw std::invalid_argument("demo: --full and --tiny exclude each other");
+  if (o.training_seeds < 1 || o.training_seeds > 100) {
+    throw std::invalid_argument("demo: expected 1 to 100 training seeds, found " + std::to_string(o.training_seeds));
+  }
   const DemoSettings s = settings_for(o);
   const fs::path root(o.output);
   const std::string scene = (root / "scene").string(), ws = (root / "workspace").string();
@@ -135,9 +172,10 @@ int run_demo(const DemoOptions& o) {
   const auto t0 = Clock::now();
   std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
               "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from "
-              "the source image, test poses averaged over %u keypoint choices\n",
+              "the source image, test poses averaged over %u keypoint choices%s\n",
               s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
-              double(s.dropout), s.per_pose, s.encodings);
+              double(s.dropout), s.per_pose, s.encodings,
+              o.training_seeds > 1 ? (", " + std::to_string(o.training_seeds) + " pairs of models").c_str() : "");
 
   stage(1, "rendering the place: a training path and a test path that leaves it");
   fs::remove_all(scene, ec);
@@ -169,13 +207,30 @@ int run_demo(const DemoOptions& o) {
   sr.options.realism.uncovered_from_source = true;
   const synth::SynthesisSummary synthesised = run_synth(sr);
 
-  const std::string real_model = (fs::path(ws) / "models" / "real.sppc").string();
-  const std::string synth_model = (fs::path(ws) / "models" / "synthetic.sppc").string();
+  const std::string real_model = model_path(ws, "real", o.seed, o.seed);
+  const std::string synth_model = model_path(ws, "synthetic", o.seed, o.seed);
+  // The first pair makes the table; every further pair is trained the same way from the next training seed.
+  std::vector<uint64_t> training_seeds;
+  for (uint32_t k = 0; k < o.training_seeds; ++k) training_seeds.push_back(o.seed + k);
+  const auto train_all = [&](bool synthetic) {
+    std::vector<TrainSummary> runs;
+    for (const uint64_t t : training_seeds) {
+      if (training_seeds.size() > 1) std::printf("-- training seed %llu\n", (unsigned long long)t);
+      runs.push_back(train_model(ws, model_path(ws, synthetic ? "synthetic" : "real", t, o.seed), s, t, synthetic));
+    }
+    return runs;
+  };
+  const auto seconds_of = [](const std::vector<TrainSummary>& runs) {
+    double sum = 0;
+    for (const TrainSummary& r : runs) sum += r.seconds;
+    return sum;
+  };
   stage(4, "training on the real views only");
-  const TrainSummary real = train_model(ws, real_model, s, o.seed, false);
+  const std::vector<TrainSummary> real_runs = train_all(false);
+  const TrainSummary& real = real_runs.front();
   stage(5, "training on the real and the synthetic views");
-  const TrainSummary synthetic =
-      train_model(ws, synth_model, s, o.seed, true);
+  const std::vector<TrainSummary> synthetic_runs = train_all(true);
+  const TrainSummary& synthetic = synthetic_runs.front();
 
   stage(6, "evaluating both on the test path, next to the PnP baseline (and on their training images)");
   fs::create_directories(reports);
@@ -194,6 +249,23 @@ int run_demo(const DemoOptions& o) {
       {"train", medians(quiet_eval(e, "train", s.encodings, reports / "eval_train.csv"))},
       {"synthetic_test", medians(quiet_eval(e, kViewsSyntheticTest, s.encodings, reports / "eval_synthetic-test.csv"))},
       {"test", medians(doc)}};
+  // Every pair on the test path, as the table evaluates the first.
+  nlohmann::json per_seed = nlohmann::json::array();
+  std::vector<nlohmann::json> real_medians, synthetic_medians;
+  for (const uint64_t t : training_seeds) {
+    std::pair<nlohmann::json, nlohmann::json> m = pair_medians(doc);
+    if (t != o.seed) {
+      EvalRequest pair = e;
+      pair.models = {model_path(ws, "real", t, o.seed), model_path(ws, "synthetic", t, o.seed)};
+      m = pair_medians(quiet_eval(pair, "test", s.encodings, reports / ("eval_seed-" + std::to_string(t) + ".csv")));
+    }
+    per_seed.push_back({{"training_seed", t}, {"real", m.first}, {"synthetic", m.second}});
+    real_medians.push_back(m.first);
+    synthetic_medians.push_back(m.second);
+  }
+  const nlohmann::json mean_real = mean_of(real_medians), mean_synthetic = mean_of(synthetic_medians);
+  const double dm_mean = reduction(mean_real, mean_synthetic, "median_m");
+  const double dd_mean = reduction(mean_real, mean_synthetic, "median_deg");
 
   const nlohmann::json& mr = doc["models"][0];
   const nlohmann::json& ms = doc["models"][1];
@@ -230,11 +302,16 @@ int run_demo(const DemoOptions& o) {
                    {"median_position_reduction", number_or_null(dm1)},
                    {"median_rotation_reduction", number_or_null(dd1)}}},
                  {"diagnosis", diagnosis},
+                 {"training_seeds",
+                  {{"per_seed", per_seed},
+                   {"mean", {{"real", mean_real}, {"synthetic", mean_synthetic}}},
+                   {"median_position_reduction", number_or_null(dm_mean)},
+                   {"median_rotation_reduction", number_or_null(dd_mean)}}},
                  {"seconds", {{"render", rendered.seconds},
                               {"map", mapped.seconds},
                               {"synth", synthesised.seconds},
-                              {"train_real", real.seconds},
-                              {"train_synthetic", synthetic.seconds},
+                              {"train_real", seconds_of(real_runs)},
+                              {"train_synthetic", seconds_of(synthetic_runs)},
                               {"total", since(t0)}}}};
   const std::string json_path = (reports / "demo.json").string();
   write_text_atomically(json_path, doc.dump(2) + "\n");
@@ -251,6 +328,19 @@ int run_demo(const DemoOptions& o) {
               "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
               "single choice: %+.0f %%, %+.0f %%)\n",
               -100 * dm, -100 * dd, s.encodings, -100 * dm1, -100 * dd1);  // reduction() is finite or NaN
+  if (training_seeds.size() > 1) {
+    std::printf("\nover %zu pairs of models (training seeds %llu to %llu; one pair is one draw):\n",
+                training_seeds.size(), (unsigned long long)training_seeds.front(),
+                (unsigned long long)training_seeds.back());
+    for (const nlohmann::json& p : per_seed) {
+      std::printf("  seed %-4llu real-only %-18s real+synthetic %s\n",
+                  (unsigned long long)p["training_seed"].get<uint64_t>(), median_text(p["real"]).c_str(),
+                  median_text(p["synthetic"]).c_str());
+    }
+    std::printf("  mean      real-only %-18s real+synthetic %s: median position error %+.0f %%, median rotation "
+                "error %+.0f %%\n",
+                median_text(mean_real).c_str(), median_text(mean_synthetic).c_str(), -100 * dm_mean, -100 * dd_mean);
+  }
   std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
               synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), since(t0));
   return 0;
@@ -266,6 +356,10 @@ void add_demo_command(CLI::App& app) {
   cmd->add_flag("--tiny", o->tiny, "a few frames and steps: checks that everything runs, measures nothing");
   cmd->add_option("--steps", o->steps, "optimizer steps per model (default: the setting's)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--seed", o->seed, "seed of the rendering, synthesis and training");
+  cmd->add_option("--training-seeds", o->training_seeds,
+                  "train N pairs of models (training seeds --seed up) and report the mean of their medians too "
+                  "(each pair takes the time of one)")
+      ->check(CLI::Range(1, 100));
   cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([o] { run_demo(*o); }));
 }
 

@@ -9,7 +9,9 @@
 //
 // The default settings fit a 2-core machine with lavapipe in about ten minutes (grid 16, width 0.0625, a step
 // budget); `--full` uses the paper's (grid 32, width 1, batch 300, dropout 0.5, more steps), and
-// `--tiny` a few frames and steps (what the CI test runs).
+// `--tiny` a few frames and steps (what the CI test runs). One pair of models is one draw of the comparison (seed
+// to seed a median moves by ±0.3–0.5 m on the courtyard): `--training-seeds N` trains N pairs on the same views and
+// reports the mean of each model's medians beside the first pair's table.
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <string>
@@ -22,6 +24,7 @@ struct DemoOptions {
   bool full = false, tiny = false;
   uint64_t steps = 0;            // 0: the setting's default
   uint64_t seed = 1;
+  uint32_t training_seeds = 1;   // model pairs trained, from training seed `seed` up; each one draw of the comparison
 };
 
 // Returns the process status (0). Bad options are std::invalid_argument.

@@ -1,6 +1,6 @@
-// `sppnet demo --tiny` through the CLI: every stage runs on the rendered courtyard, the report has the shape the
-// README promises, and training reduced the error against an untrained model. Also `sppnet synth` and `info` on
-// the demo's workspace.
+// `sppnet demo --tiny --training-seeds 2` through the CLI: every stage runs on the rendered courtyard, the report has
+// the shape the README promises (the first pair's table and the mean over both pairs), and training reduced the
+// error against an untrained model. Also `sppnet synth` and `info` on the demo's workspace.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,7 +28,7 @@ nlohmann::json read_json(const std::string& path) {
 TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   TempDir dir;
   const std::string out = dir.file("demo");
-  const RunResult r = sppnet("demo --tiny -o " + out);
+  const RunResult r = sppnet("demo --tiny --training-seeds 2 -o " + out);
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* stage : {"[1/6]", "[2/6]", "[3/6]", "[4/6]", "[5/6]", "[6/6]"})
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
@@ -87,6 +87,29 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   ASSERT_EQ(std::sscanf(r.output.c_str() + at_uncovered, "uncovered %lf", &uncovered), 1);
   EXPECT_GT(uncovered, 0);
   EXPECT_TRUE(fs::exists(doc["svg"].get<std::string>()));
+  // Two pairs of models, training seeds 1 and 2: the first is the table's, and the mean is over both.
+  const nlohmann::json& seeds = doc["demo"]["training_seeds"];
+  ASSERT_EQ(seeds["per_seed"].size(), 2u) << seeds.dump();
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(seeds["per_seed"][k]["training_seed"], k + 1) << seeds.dump();
+  for (const char* key : {"median_m", "median_deg"}) {
+    EXPECT_EQ(seeds["per_seed"][0]["real"][key], doc["models"][0][key]) << seeds.dump();
+    EXPECT_EQ(seeds["per_seed"][0]["synthetic"][key], doc["models"][1][key]) << seeds.dump();
+    for (const char* name : {"real", "synthetic"}) {
+      const double first = seeds["per_seed"][0][name][key], second = seeds["per_seed"][1][name][key];
+      const double mean = (first + second) / 2;
+      EXPECT_NEAR(seeds["mean"][name][key].get<double>(), mean, 1e-9) << seeds.dump();
+    }
+  }
+  EXPECT_NE(seeds["per_seed"][1]["real"]["median_m"], seeds["per_seed"][0]["real"]["median_m"])
+      << "the second pair is trained from another seed";
+  EXPECT_TRUE(seeds["median_position_reduction"].is_number()) << seeds.dump();
+  for (const char* m : {"real-seed-2.sppc", "synthetic-seed-2.sppc"})
+    EXPECT_TRUE(fs::exists(out + "/workspace/models/" + m)) << m;
+  EXPECT_NE(r.output.find("over 2 pairs of models (training seeds 1 to 2"), std::string::npos) << r.output;
+  const RunResult none = sppnet("demo --tiny --training-seeds 0 -o " + dir.file("none"));
+  EXPECT_NE(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("--training-seeds"), std::string::npos) << none.output;
+  EXPECT_FALSE(fs::exists(dir.file("none")));
 
   // `info` reports the synthetic views the demo made.
   const std::string ws = out + "/workspace";
