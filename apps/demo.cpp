@@ -99,23 +99,19 @@ nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32
   return run_eval(q);
 }
 
-// {"real": {"median_m", "median_deg"}, "synthetic": {…}} of an eval document of the two models.
-nlohmann::json medians(const nlohmann::json& doc) {
-  nlohmann::json out;
-  for (const char* name : {"real", "synthetic"}) {
-    for (const nlohmann::json& m : doc["models"]) {
-      if (m["name"] == name) out[name] = {{"median_m", m["median_m"]}, {"median_deg", m["median_deg"]}};
-    }
-  }
-  return out;
-}
-
 // {"median_m", "median_deg"} of the models of a two-model eval document, in the order they were given.
 std::pair<nlohmann::json, nlohmann::json> pair_medians(const nlohmann::json& doc) {
   const auto of = [](const nlohmann::json& m) {
     return nlohmann::json{{"median_m", m["median_m"]}, {"median_deg", m["median_deg"]}};
   };
   return {of(doc["models"][0]), of(doc["models"][1])};
+}
+
+// {"real": {"median_m", "median_deg"}, "synthetic": {…}} of an eval document of the real-only model and the
+// real+synthetic one, in that order (as every evaluation here lists them).
+nlohmann::json medians(const nlohmann::json& doc) {
+  const auto [real, synthetic] = pair_medians(doc);
+  return {{"real", real}, {"synthetic", synthetic}};
 }
 
 // The mean of each key over `medians` (null where any is not a number: a model that localised no view).
