@@ -36,7 +36,8 @@ struct DemoSettings {
   double width;
   uint32_t batch;
   uint32_t per_pose;
-  uint64_t steps;
+  uint64_t steps;            // the real-only model's
+  uint64_t synthetic_steps;  // the real+synthetic model's
   int max_features;
   float lr, dropout;
   uint32_t encodings;  // random keypoint choices per cell each test pose is averaged over (the paper: 1)
@@ -47,10 +48,14 @@ DemoSettings settings_for(const DemoOptions& o) {
   // paper's dropout of 0.5 stalls at this size (so none), and a higher learning rate for the few hundred steps.
   // Each test pose is the mean over 16 random keypoint choices per cell (not in the paper, which draws one): a
   // single choice leaves a model trained to ignore outliers with the noise of the one draw (BENCHMARKS.md).
-  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 4000, 3e-3f, 0.0f, 16};
-  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 8192, 1e-3f, 0.5f, 16};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 1000, 3e-3f, 0.0f, 2};
-  if (o.steps) s.steps = o.steps;
+  // Each model gets the steps its fit needs at this size: the real-only one fits its 100 views in 600 (more give it
+  // nothing off the path), the real+synthetic one, with ~50 times the views, is still fitting them then and gets
+  // four times the steps (the paper trains both for the same epochs, which gives it ~50 times: BENCHMARKS.md).
+  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 2400, 4000, 3e-3f, 0.0f, 16};
+  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 6000, 8192, 1e-3f, 0.5f, 16};
+  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 200, 1000, 3e-3f, 0.0f, 2};
+  if (o.steps) s.steps = s.synthetic_steps = o.steps;
+  if (o.synthetic_steps) s.synthetic_steps = o.synthetic_steps;
   return s;
 }
 
@@ -62,11 +67,12 @@ void stage(int n, const char* what) {
   std::fflush(stdout);
 }
 
-// The same step budget and learning-rate schedule for both models: one drop ×0.1 after two thirds of the steps,
-// counted in steps (an epoch is 2 steps of the real views and ~100 of the real and synthetic ones).
+// The same learning-rate schedule for both models, each over its own step budget: one drop ×0.1 after two thirds
+// of the steps, counted in steps (an epoch is 2 steps of the real views and ~100 of the real and synthetic ones).
 // Both also ramp the learning rate up over the first tenth of the steps (not in the paper): a full-rate Adam start
 // can leave every ReLU of the 40-D translation head inactive, a constant position output (seen at width 1/4).
 uint32_t lr_drop_step(uint64_t steps) { return uint32_t(std::clamp<uint64_t>(2 * steps / 3, 1, 1u << 30)); }
+uint32_t warmup_steps(uint64_t steps) { return uint32_t(std::min<uint64_t>(steps / 10, 1u << 30)); }
 
 TrainSummary train_model(const std::string& ws, const std::string& model, const DemoSettings& s, uint64_t seed,
                          bool synthetic) {
@@ -75,14 +81,15 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.model = model;
   t.grid = s.grid;
   t.width = s.width;
-  t.steps = s.steps;
+  const uint64_t steps = synthetic ? s.synthetic_steps : s.steps;
+  t.steps = steps;
   t.batch = s.batch;
   t.seed = seed;
   t.synthetic = synthetic;
   t.lr = s.lr;
   t.dropout = s.dropout;
-  t.lr_step_steps = lr_drop_step(s.steps);
-  t.warmup_steps = uint32_t(std::min<uint64_t>(s.steps / 10, 1u << 30));
+  t.lr_step_steps = lr_drop_step(steps);
+  t.warmup_steps = warmup_steps(steps);
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
 }
@@ -166,10 +173,15 @@ int run_demo(const DemoOptions& o) {
     throw std::invalid_argument(o.output + ": expected a new folder or an earlier demo's, found other files");
   }
   const auto t0 = Clock::now();
-  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %llu steps per model, lr %g (rising over the "
-              "first tenth, ×0.1 after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from "
-              "the source image, test poses averaged over %u keypoint choices%s\n",
-              s.name, o.preset.c_str(), s.grid, s.width, s.batch, (unsigned long long)s.steps, double(s.lr),
+  const std::string budget =
+      s.steps == s.synthetic_steps
+          ? std::to_string(s.steps) + " steps per model"
+          : std::to_string(s.steps) + " steps of the real-only model and " + std::to_string(s.synthetic_steps) +
+                " of the real+synthetic one";
+  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %s, lr %g (rising over the first tenth, ×0.1 "
+              "after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from the source image, "
+              "test poses averaged over %u keypoint choices%s\n",
+              s.name, o.preset.c_str(), s.grid, s.width, s.batch, budget.c_str(), double(s.lr),
               double(s.dropout), s.per_pose, s.encodings,
               o.training_seeds > 1 ? (", " + std::to_string(o.training_seeds) + " pairs of models").c_str() : "");
 
@@ -276,9 +288,12 @@ int run_demo(const DemoOptions& o) {
                  {"width", s.width},
                  {"batch", s.batch},
                  {"steps", s.steps},
-                 {"lr", s.lr},
-                 {"warmup_steps", s.steps / 10},
+                 {"warmup_steps", warmup_steps(s.steps)},
                  {"lr_step_steps", lr_drop_step(s.steps)},
+                 {"synthetic_steps", s.synthetic_steps},
+                 {"synthetic_warmup_steps", warmup_steps(s.synthetic_steps)},
+                 {"synthetic_lr_step_steps", lr_drop_step(s.synthetic_steps)},
+                 {"lr", s.lr},
                  {"dropout", s.dropout},
                  {"per_pose", s.per_pose},
                  {"fill_uncovered_grid", s.grid},
@@ -350,7 +365,11 @@ void add_demo_command(CLI::App& app) {
   cmd->add_option("--preset", o->preset, "the place")->check(CLI::IsMember({"courtyard", "room"}));
   cmd->add_flag("--full", o->full, "the paper's settings (grid 32, width 1, batch 300; hours on a CPU)");
   cmd->add_flag("--tiny", o->tiny, "a few frames and steps: checks that everything runs, measures nothing");
-  cmd->add_option("--steps", o->steps, "optimizer steps per model (default: the setting's)")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--steps", o->steps, "optimizer steps of each model (default: the setting's)")
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--synthetic-steps", o->synthetic_steps,
+                  "optimizer steps of the real+synthetic model (default: --steps, or the setting's)")
+      ->check(CLI::Range(1, 100000000));
   cmd->add_option("--seed", o->seed, "seed of the rendering, synthesis and training");
   cmd->add_option("--training-seeds", o->training_seeds,
                   "train N pairs of models (training seeds --seed up) and report the mean of their medians too "

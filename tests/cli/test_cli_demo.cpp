@@ -1,4 +1,4 @@
-// `sppnet demo --tiny --training-seeds 2` through the CLI: every stage runs on the rendered courtyard, the report has
+// `sppnet demo --tiny --training-seeds 2 --synthetic-steps 150` through the CLI: every stage runs on the rendered courtyard, the report has
 // the shape the README promises (the first pair's table and the mean over both pairs), and training reduced the
 // error against an untrained model. Also `sppnet synth` and `info` on the demo's workspace.
 #include <gtest/gtest.h>
@@ -28,13 +28,23 @@ nlohmann::json read_json(const std::string& path) {
 TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   TempDir dir;
   const std::string out = dir.file("demo");
-  const RunResult r = sppnet("demo --tiny --training-seeds 2 -o " + out);
+  const RunResult r = sppnet("demo --tiny --training-seeds 2 --synthetic-steps 150 -o " + out);
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* stage : {"[1/6]", "[2/6]", "[3/6]", "[4/6]", "[5/6]", "[6/6]"})
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   EXPECT_NE(r.output.find("real+synthetic against real-only"), std::string::npos) << r.output;
 
   const nlohmann::json doc = read_json(out + "/reports/demo.json");
+  // Each model trains for its own step budget, on the same schedule: the setting's 200 steps for the real-only
+  // model, the 150 asked for the real+synthetic one.
+  EXPECT_NE(r.output.find("200 steps of the real-only model and 150 of the real+synthetic one"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(doc["demo"]["steps"], 200);
+  EXPECT_EQ(doc["demo"]["synthetic_steps"], 150);
+  EXPECT_EQ(doc["demo"]["synthetic_warmup_steps"], 15);
+  EXPECT_EQ(doc["demo"]["synthetic_lr_step_steps"], 100);
+  EXPECT_NE(r.output.find("trained 150 steps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("trained 200 steps"), std::string::npos) << r.output;
   ASSERT_EQ(doc["models"].size(), 2u);
   EXPECT_EQ(doc["models"][0]["name"], "real");
   EXPECT_EQ(doc["models"][1]["name"], "synthetic");
