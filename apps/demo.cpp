@@ -149,8 +149,6 @@ double reduction(const nlohmann::json& real, const nlohmann::json& synthetic, co
   return r > 0 ? 1.0 - s / r : NAN;
 }
 
-}  // namespace
-
 // Model path of the pair trained with `training_seed`: the first pair's are `NAME.sppc`, the others'
 // `NAME-seed-S.sppc`.
 std::string model_path(const std::string& ws, const char* name, uint64_t training_seed, uint64_t first_seed) {
@@ -158,6 +156,8 @@ std::string model_path(const std::string& ws, const char* name, uint64_t trainin
       training_seed == first_seed ? name : std::string(name) + "-seed-" + std::to_string(training_seed);
   return (fs::path(ws) / "models" / (stem + ".sppc")).string();
 }
+
+}  // namespace
 
 int run_demo(const DemoOptions& o) {
   if (o.full && o.tiny) throw std::invalid_argument("demo: --full and --tiny exclude each other");

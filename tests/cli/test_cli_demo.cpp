@@ -1,6 +1,7 @@
-// `sppnet demo --tiny --training-seeds 2 --synthetic-steps 150` through the CLI: every stage runs on the rendered courtyard, the report has
-// the shape the README promises (the first pair's table and the mean over both pairs), and training reduced the
-// error against an untrained model. Also `sppnet synth` and `info` on the demo's workspace.
+// `sppnet demo --tiny --training-seeds 2 --synthetic-steps 150` through the CLI: every stage runs on the rendered
+// courtyard, each model trains for its own steps, the report has the shape the README promises (the first pair's
+// table and the mean over both pairs), and training reduced the error against an untrained model. Also
+// `sppnet synth` and `info` on the demo's workspace.
 #include <gtest/gtest.h>
 
 #include <cmath>
