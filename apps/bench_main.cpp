@@ -2,7 +2,9 @@
 // no packages (scripts/device-bench.sh). Same verbs and output as `sppnet devices|selfcheck|bench`.
 #include <CLI/CLI.hpp>
 
+#include "apps/bench.h"
 #include "apps/cli_common.h"
+#include "apps/devices.h"
 #include "apps/selfcheck.h"
 
 int main(int argc, char** argv) {

@@ -1,13 +1,11 @@
 #pragma once
-// What every sppnet binary shares: the `devices` and `bench` verbs and the error → exit-status policy.
+// What every sppnet binary shares: the global options and the error → exit-status policy.
 #include <CLI/CLI.hpp>
 #include <functional>
 
 namespace sppnet::apps {
 
 void add_global_options(CLI::App& app);  // --device N, --profile
-void add_devices_command(CLI::App& app);
-void add_bench_commands(CLI::App& app);
 
 // Parses argv and runs the chosen verb. Bad input (flags, files): "error: …" and status 2; missing Vulkan: the
 // install advice and status 2; internal faults: "internal error: …" and status 1.

@@ -1,7 +1,6 @@
 #include "apps/demo.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,14 +12,16 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/bad_input.h"
+#include "apps/comparison/real_vs_synthetic.h"
 #include "apps/eval.h"
 #include "apps/map_build.h"
 #include "apps/scene_render.h"
 #include "apps/synth.h"
-#include "apps/text_report.h"
+#include "apps/report/text_report.h"
 #include "apps/train.h"
+#include "synth/core/clock.h"
 #include "net/checkpoint.h"
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::apps {
 
@@ -59,8 +60,8 @@ DemoSettings settings_for(const DemoOptions& o) {
   return s;
 }
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using synth::Clock;
+using synth::seconds_since;
 
 void stage(int n, const char* what) {
   std::printf("\n[%d/6] %s\n", n, what);
@@ -92,61 +93,6 @@ TrainSummary train_model(const std::string& ws, const std::string& model, const 
   t.warmup_steps = warmup_steps(steps);
   t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
   return run_train(t);
-}
-
-// `e` again without the baseline, quietly, on another view set or number of keypoint choices (its own CSVs).
-nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32_t encodings, const fs::path& csv) {
-  EvalRequest q = e;
-  q.baseline.clear();
-  q.views = views;
-  q.encodings = encodings;
-  q.csv = csv.string();
-  q.notes = nullptr;
-  q.print_table = false;
-  return run_eval(q);
-}
-
-// {"median_m", "median_deg"} of the models of a two-model eval document, in the order they were given.
-std::pair<nlohmann::json, nlohmann::json> pair_medians(const nlohmann::json& doc) {
-  const auto of = [](const nlohmann::json& m) {
-    return nlohmann::json{{"median_m", m["median_m"]}, {"median_deg", m["median_deg"]}};
-  };
-  return {of(doc["models"][0]), of(doc["models"][1])};
-}
-
-// {"real": {"median_m", "median_deg"}, "synthetic": {…}} of an eval document of the real-only model and the
-// real+synthetic one, in that order (as every evaluation here lists them).
-nlohmann::json medians(const nlohmann::json& doc) {
-  const auto [real, synthetic] = pair_medians(doc);
-  return {{"real", real}, {"synthetic", synthetic}};
-}
-
-// The mean of each key over `medians` (null where any is not a number: a model that localised no view).
-nlohmann::json mean_of(const std::vector<nlohmann::json>& medians) {
-  nlohmann::json out;
-  for (const char* key : {"median_m", "median_deg"}) {
-    double sum = 0;
-    bool all = !medians.empty();
-    for (const nlohmann::json& m : medians) {
-      all = all && m[key].is_number();
-      if (all) sum += m[key].get<double>();
-    }
-    out[key] = all ? nlohmann::json(sum / double(medians.size())) : nlohmann::json();
-  }
-  return out;
-}
-
-std::string median_text(const nlohmann::json& m) {
-  if (!m["median_m"].is_number() || !m["median_deg"].is_number()) return "–";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f m, %.1f°", m["median_m"].get<double>(), m["median_deg"].get<double>());
-  return buf;
-}
-
-double reduction(const nlohmann::json& real, const nlohmann::json& synthetic, const char* key) {
-  if (!real[key].is_number() || !synthetic[key].is_number()) return NAN;
-  const double r = real[key].get<double>(), s = synthetic[key].get<double>();
-  return r > 0 ? 1.0 - s / r : NAN;
 }
 
 // Model path of the pair trained with `training_seed`: the first pair's are `NAME.sppc`, the others'
@@ -251,29 +197,10 @@ int run_demo(const DemoOptions& o) {
   nlohmann::json doc = run_eval(e);
   // The same models with the paper's single keypoint choice per cell, for comparison.
   const nlohmann::json single_doc = quiet_eval(e, "test", 1, reports / "eval_single.csv");
-  // Where the error comes from: each model on its own real training images (how well it fits them) and on
-  // synthetic views at the test poses (the test error less what the synthetic domain misses of a real image).
-  const nlohmann::json diagnosis = {
-      {"train", medians(quiet_eval(e, "train", s.encodings, reports / "eval_train.csv"))},
-      {"synthetic_test", medians(quiet_eval(e, kViewsSyntheticTest, s.encodings, reports / "eval_synthetic-test.csv"))},
-      {"test", medians(doc)}};
-  // Every pair on the test path, as the table evaluates the first.
-  nlohmann::json per_seed = nlohmann::json::array();
-  std::vector<nlohmann::json> real_medians, synthetic_medians;
-  for (const uint64_t t : training_seeds) {
-    std::pair<nlohmann::json, nlohmann::json> m = pair_medians(doc);
-    if (t != o.seed) {
-      EvalRequest pair = e;
-      pair.models = {model_path(ws, "real", t, o.seed), model_path(ws, "synthetic", t, o.seed)};
-      m = pair_medians(quiet_eval(pair, "test", s.encodings, reports / ("eval_seed-" + std::to_string(t) + ".csv")));
-    }
-    per_seed.push_back({{"training_seed", t}, {"real", m.first}, {"synthetic", m.second}});
-    real_medians.push_back(m.first);
-    synthetic_medians.push_back(m.second);
-  }
-  const nlohmann::json mean_real = mean_of(real_medians), mean_synthetic = mean_of(synthetic_medians);
-  const double dm_mean = reduction(mean_real, mean_synthetic, "median_m");
-  const double dd_mean = reduction(mean_real, mean_synthetic, "median_deg");
+  const nlohmann::json diagnosis = diagnose(e, s.encodings, reports, doc);
+  const SeedComparison seeds = compare_seeds(
+      e, training_seeds, [&](const char* name, uint64_t t) { return model_path(ws, name, t, o.seed); }, s.encodings,
+      reports, doc);
 
   const nlohmann::json& mr = doc["models"][0];
   const nlohmann::json& ms = doc["models"][1];
@@ -308,52 +235,29 @@ int run_demo(const DemoOptions& o) {
                  {"median_position_reduction", number_or_null(dm)},
                  {"median_rotation_reduction", number_or_null(dd)},
                  {"single_encoding",
-                  {{"real", medians(single_doc)["real"]},
-                   {"synthetic", medians(single_doc)["synthetic"]},
+                  {{"real", pair_medians(single_doc)["real"]},
+                   {"synthetic", pair_medians(single_doc)["synthetic"]},
                    {"median_position_reduction", number_or_null(dm1)},
                    {"median_rotation_reduction", number_or_null(dd1)}}},
                  {"diagnosis", diagnosis},
-                 {"training_seeds",
-                  {{"per_seed", per_seed},
-                   {"mean", {{"real", mean_real}, {"synthetic", mean_synthetic}}},
-                   {"median_position_reduction", number_or_null(dm_mean)},
-                   {"median_rotation_reduction", number_or_null(dd_mean)}}},
+                 {"training_seeds", seeds.json()},
                  {"seconds", {{"render", rendered.seconds},
                               {"map", mapped.seconds},
                               {"synth", synthesised.seconds},
                               {"train_real", seconds_of(real_runs)},
                               {"train_synthetic", seconds_of(synthetic_runs)},
-                              {"total", since(t0)}}}};
+                              {"total", seconds_since(t0)}}}};
   const std::string json_path = (reports / "demo.json").string();
   write_text_atomically(json_path, doc.dump(2) + "\n");
 
-  // The cells hold one "°" (two bytes, one column) each, the header none.
-  std::printf("\nwhere the error comes from (medians):              %-17s %s\n", "real-only", "real+synthetic");
-  for (const auto& [key, what] : {std::pair{"train", "real training images (the fit)"},
-                                  {"synthetic_test", "synthetic views at the test poses"},
-                                  {"test", "real test images (the table)"}}) {
-    std::printf("  %-48s %-18s %s\n", what, median_text(diagnosis[key]["real"]).c_str(),
-                median_text(diagnosis[key]["synthetic"]).c_str());
-  }
+  print_diagnosis(diagnosis);
   std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
               "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
               "single choice: %+.0f %%, %+.0f %%)\n",
               -100 * dm, -100 * dd, s.encodings, -100 * dm1, -100 * dd1);  // reduction() is finite or NaN
-  if (training_seeds.size() > 1) {
-    std::printf("\nover %zu pairs of models (training seeds %llu to %llu; one pair is one draw):\n",
-                training_seeds.size(), (unsigned long long)training_seeds.front(),
-                (unsigned long long)training_seeds.back());
-    for (const nlohmann::json& p : per_seed) {
-      std::printf("  seed %-4llu real-only %-18s real+synthetic %s\n",
-                  (unsigned long long)p["training_seed"].get<uint64_t>(), median_text(p["real"]).c_str(),
-                  median_text(p["synthetic"]).c_str());
-    }
-    std::printf("  mean      real-only %-18s real+synthetic %s: median position error %+.0f %%, median rotation "
-                "error %+.0f %%\n",
-                median_text(mean_real).c_str(), median_text(mean_synthetic).c_str(), -100 * dm_mean, -100 * dd_mean);
-  }
+  if (training_seeds.size() > 1) print_seed_comparison(seeds);
   std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
-              synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), since(t0));
+              synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), seconds_since(t0));
   return 0;
 }
 

@@ -9,12 +9,12 @@
 #include <unordered_set>
 
 #include "apps/bad_input.h"
-#include "apps/held_out_views.h"
-#include "apps/import_pipeline.h"
-#include "apps/import_target.h"
+#include "apps/evaluation/held_out_views.h"
+#include "apps/workspace/import_pipeline.h"
+#include "apps/workspace/import_target.h"
 #include "apps/sift_options.h"
-#include "synth/features/image_size.h"
-#include "synth/format_error.h"
+#include "synth/sfm/image_size.h"
+#include "synth/core/format_error.h"
 #include "synth/io/cambridge.h"
 #include "synth/io/colmap_database.h"
 #include "synth/io/colmap_model.h"
@@ -252,17 +252,6 @@ void add_import_commands(CLI::App& app) {
                                 *seven, "the scene folder");
   s->add_option("--model", seven->model, "COLMAP model folder (text or binary): the map and the intrinsics")->required();
   s->callback(checked_import(seven, import_seven_scenes));
-}
-
-void add_info_command(CLI::App& app) {
-  auto* dir = new std::string;
-  CLI::App* cmd = app.add_subcommand("info", "what a workspace holds, one count per line");
-  cmd->add_option("workspace", *dir, "the workspace folder")->required();
-  cmd->callback(as_bad_input<synth::FormatError>([dir] {
-    for (const std::string& line : synth::describe_workspace(synth::read_workspace(*dir))) {
-      std::printf("%s\n", line.c_str());
-    }
-  }));
 }
 
 }  // namespace sppnet::apps

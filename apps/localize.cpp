@@ -1,7 +1,6 @@
 #include "apps/localize.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -11,15 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/bad_input.h"
-#include "apps/model_file.h"
-#include "apps/query_images.h"
+#include "apps/evaluation/model_file.h"
+#include "apps/evaluation/query_images.h"
 #include "apps/sift_options.h"
-#include "apps/text_report.h"
+#include "apps/report/text_report.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
-#include "synth/format_error.h"
-#include "synth/workspace.h"
+#include "synth/core/clock.h"
+#include "synth/core/format_error.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 
@@ -85,11 +85,10 @@ void localize(LocalizeArgs& a) {
   const auto [ws, model, notes] = open_query_verb(a);
 
   Timing time;
-  auto start = std::chrono::steady_clock::now();
+  synth::Clock::time_point start = synth::Clock::now();
   auto lap = [&start] {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - start).count();
-    start = now;
+    const double s = synth::seconds_since(start);
+    start = synth::Clock::now();
     return s;
   };
   const std::vector<Query> queries = read_queries(ws, a.images, a.sift);

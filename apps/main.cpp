@@ -1,11 +1,14 @@
 // sppnet: camera localization by absolute pose regression from sparse features (SPP-Net), trained on Vulkan.
 #include <CLI/CLI.hpp>
 
-#include "apps/bench_synth.h"
+#include "apps/bench.h"
+#include "apps/bench/bench_synth.h"
 #include "apps/cli_common.h"
 #include "apps/demo.h"
+#include "apps/devices.h"
 #include "apps/eval.h"
 #include "apps/import.h"
+#include "apps/info.h"
 #include "apps/localize.h"
 #include "apps/map_build.h"
 #include "apps/scene_render.h"

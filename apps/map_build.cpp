@@ -17,17 +17,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/bad_input.h"
-#include "apps/import_pipeline.h"
-#include "apps/import_target.h"
-#include "apps/map_colmap.h"
+#include "apps/workspace/import_pipeline.h"
+#include "apps/workspace/import_target.h"
+#include "apps/workspace/map_colmap.h"
 #include "apps/sift_options.h"
-#include "synth/features/image_size.h"
-#include "synth/format_error.h"
+#include "synth/core/clock.h"
+#include "synth/sfm/image_size.h"
+#include "synth/core/format_error.h"
 #include "synth/io/cambridge.h"
 #include "synth/io/colmap_model.h"
-#include "synth/mapping/known_pose_mapper.h"
-#include "synth/mapping/parallel_for.h"
-#include "synth/workspace.h"
+#include "synth/sfm/known_pose_mapper.h"
+#include "synth/core/parallel_for.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 
@@ -178,7 +179,7 @@ void check_images(const fs::path& dir, const std::vector<synth::View>& views) {
 void colour_points(const fs::path& dir, synth::Map& map, int threads) {
   std::vector<std::vector<std::size_t>> points_of_view(map.views.size());
   for (std::size_t p = 0; p < map.points.size(); ++p) points_of_view[map.points[p].track.front().view].push_back(p);
-  synth::mapping::parallel_for(map.views.size(), threads, [&](std::size_t v) {
+  synth::parallel_for(map.views.size(), threads, [&](std::size_t v) {
     if (points_of_view[v].empty()) return;
     const std::string path = (dir / map.views[v].name).string();
     const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
@@ -276,7 +277,7 @@ void print_summary(const MapOptions& options, const synth::Workspace& ws, const 
 }  // namespace
 
 MapSummary build_map(const MapOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
+  const synth::Clock::time_point start = synth::Clock::now();
   if (options.output.empty()) throw std::invalid_argument("no workspace given: -o WS");
   if (options.neighbours < 1) throw std::invalid_argument("--neighbours must be at least 1");
   // The target first (as `import` does), so a bad one costs no SIFT; leftovers of killed runs are cleaned.
@@ -302,12 +303,12 @@ MapSummary build_map(const MapOptions& options) {
     map = map_with_colmap(dir, in, options, counts);
   } else {
     const auto image_path = [&dir](const synth::View& v) { return (dir / v.name).string(); };
-    const auto sift_start = std::chrono::steady_clock::now();
+    const synth::Clock::time_point sift_start = synth::Clock::now();
     std::vector<std::vector<synth::Keypoint>> keypoints = synth::extract_sift_for_views(
         all, image_path, options.sift, options.print ? progress_bar("SIFT") : synth::ProgressFn{});
     for (std::size_t i = 0; i < in.train.size(); ++i) in.train[i].keypoints = std::move(keypoints[i]);
     for (std::size_t i = 0; i < in.test.size(); ++i) in.test[i].keypoints = std::move(keypoints[in.train.size() + i]);
-    sift_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sift_start).count();
+    sift_seconds = synth::seconds_since(sift_start);
 
     synth::mapping::MapperOptions mapper;
     mapper.pairs.neighbours = options.neighbours;
@@ -352,7 +353,7 @@ MapSummary build_map(const MapOptions& options) {
   s.sift_seconds = sift_seconds;
   s.matching_seconds = counts.matching_seconds;
   s.triangulation_seconds = counts.triangulation_seconds;
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.seconds = synth::seconds_since(start);
   if (options.print) print_summary(options, ws, s, in.gap);
   return s;
 }

@@ -17,7 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "synth/features/sift.h"
+#include "synth/sfm/sift.h"
 
 namespace sppnet::apps {
 

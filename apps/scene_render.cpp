@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "apps/bad_input.h"
-#include "apps/stale_files.h"
-#include "synth/format_error.h"
+#include "apps/workspace/stale_files.h"
+#include "synth/core/format_error.h"
 #include "synth/render/presets.h"
 #include "synth/render/render_scene.h"
 #include "synth/render/scene_description.h"

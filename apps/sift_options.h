@@ -3,7 +3,7 @@
 // synth::SiftOptions', so a query image is extracted exactly as the workspace's images were.
 #include <CLI/CLI.hpp>
 
-#include "synth/features/sift.h"
+#include "synth/sfm/sift.h"
 
 namespace sppnet::apps {
 

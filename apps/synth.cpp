@@ -11,26 +11,19 @@
 #include <vector>
 
 #include "apps/bad_input.h"
+#include "apps/report/progress_bar.h"
 #include "net/distributed/communicator.h"
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/synthesis/realism.h"
 #include "synth/synthesis/synthesis_shard.h"
 #include "synth/synthesis/synthetic_store.h"
-#include "synth/workspace.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-void progress_bar(uint64_t done, uint64_t total) {
-  constexpr int kWidth = 30;
-  const int filled = total ? int(done * kWidth / total) : kWidth;
-  std::printf("\rsynthesising [%s%s] %llu/%llu candidates", std::string(size_t(filled), '#').c_str(),
-              std::string(size_t(kWidth - filled), ' ').c_str(), (unsigned long long)done, (unsigned long long)total);
-  std::fflush(stdout);
-}
 
 // "I/N" → (I, N), refused unless 0 <= I < N.
 std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
@@ -146,7 +139,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   const bool tty = !r.quiet && ::isatty(STDOUT_FILENO) != 0;
   synth::SynthesisSummary s;
   const auto views = synth::synthesize_views(ws.map, o, &s, [&](uint64_t done, uint64_t total) {
-    if (tty) progress_bar(done, total);
+    if (tty) draw_progress_bar(stdout, "synthesising", done, total, "candidates", false);
   });
   if (tty) std::printf("\r\033[K");
   if (shards > 1) {

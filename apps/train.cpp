@@ -14,20 +14,20 @@
 #include <vector>
 
 #include "apps/bad_input.h"
-#include "apps/loss_curve.h"
-#include "apps/stale_files.h"
-#include "apps/model_file.h"
-#include "apps/model_lock.h"
-#include "apps/synthetic_views.h"
-#include "apps/text_report.h"
+#include "apps/report/loss_curve.h"
+#include "apps/workspace/stale_files.h"
+#include "apps/evaluation/model_file.h"
+#include "apps/workspace/model_lock.h"
+#include "apps/workspace/synthetic_views.h"
+#include "apps/report/text_report.h"
 #include "net/checkpoint.h"
 #include "net/distributed/communicator.h"
 #include "net/model_config.h"
 #include "net/pose_frame.h"
 #include "net/view_source.h"
 #include "runtime/context.h"
-#include "synth/format_error.h"
-#include "synth/workspace.h"
+#include "synth/core/format_error.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 

@@ -13,17 +13,17 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/bad_input.h"
-#include "apps/contribution_plot.h"
-#include "apps/model_file.h"
-#include "apps/query_images.h"
+#include "apps/report/contribution_plot.h"
+#include "apps/evaluation/model_file.h"
+#include "apps/evaluation/query_images.h"
 #include "apps/sift_options.h"
-#include "apps/text_report.h"
+#include "apps/report/text_report.h"
 #include "net/checkpoint.h"
 #include "net/grid_encoder.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
-#include "synth/format_error.h"
-#include "synth/workspace.h"
+#include "synth/core/format_error.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 

@@ -1,13 +1,13 @@
 # SPP-Net on the runtime: Vulkan + header-only Eigen, never OpenCV or Embree (the lean engine).
-# From synth/ it uses only the scene types and their conversions (sppnet_scene, Eigen only): sppnet_synth, with its
-# file formats and databases, is never linked here.
+# From synth/ it uses only the core (synth/core: scene types, conventions, the checked-file framing, atomic writes;
+# Eigen and zlib): file formats, databases, OpenCV and Embree are never linked here (tests/layering checks it).
 add_library(sppnet_net STATIC
   gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp parameters.cpp grid_encoder.cpp
-  elementwise.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network_buffers.cpp
+  elementwise.cpp adam.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network_buffers.cpp
   network_recorder.cpp network.cpp predictor.cpp
   checkpoint.cpp trainer.cpp pose_frame.cpp descriptor_standardisation.cpp distributed/communicator.cpp distributed/batch_moments.cpp
   distributed/step_exchange.cpp)
-target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_scene Eigen3::Eigen PRIVATE ZLIB::ZLIB)  # zlib: checkpoint CRC-32
+target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_core Eigen3::Eigen)
 
 # Which ranks a binary runs as (net/distributed/communicator.h: world()): object libraries, so exactly one
 # definition is linked into each binary. With MPI: MPI's ranks under mpirun; without: always one process.

@@ -1,7 +1,7 @@
 #pragma once
 // A training checkpoint (WS/models/*.sppc): the model's configuration, where training stands and every array
-// needed to continue exactly (NetworkState). Framing as the workspace files (synth/io/checked_file.h), but net/
-// never links synth, so it has its own small reader and writer. Layout, all little-endian:
+// needed to continue exactly (NetworkState). Framed as every file sppnet writes (synth/core/checked_file.h, the
+// core that net/ links). Layout, all little-endian:
 //
 //   offset 0   4 bytes   magic "SPPC"
 //          4   uint32    format version (kCheckpointVersion)
@@ -29,15 +29,17 @@
 #include "net/model_config.h"
 #include "net/network.h"
 #include "net/pose_frame.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::net {
 
 inline constexpr uint32_t kCheckpointVersion = 3;  // written; versions 1 to 3 are read
 
 // Bad checkpoint files; the message names the file, what was expected and what was found.
-class CheckpointError : public std::runtime_error {
+class CheckpointError : public synth::FormatError {
  public:
   CheckpointError(const std::string& path, const std::string& expected, const std::string& found);
+  explicit CheckpointError(const synth::FormatError& e) : synth::FormatError(e) {}  // the framing's, as is
 };
 
 // How a checkpoint was trained: what a resumed run must continue with (TrainOptions holds the same fields).

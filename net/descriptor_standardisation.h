@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::net {
 

@@ -7,7 +7,6 @@ namespace sppnet::net {
 namespace {
 
 constexpr uint32_t kGroup = 64;  // local_size_x of the element-wise shaders
-constexpr uint32_t kAdamElementsPerInvocation = 16;  // shaders/adam.comp's ELEMENTS_PER_INVOCATION
 
 void require(const rt::Buffer& b, uint32_t n, const char* op) {
   if (uint64_t(n) * sizeof(float) > b.bytes())
@@ -17,14 +16,12 @@ void require(const rt::Buffer& b, uint32_t n, const char* op) {
 
 struct CountPush { uint32_t n; };
 struct DropoutPush { uint32_t n, seed; float p; uint32_t offset; };
-struct AdamPush { uint32_t n; float beta1, beta2, eps, weight_decay; };
 
 }  // namespace
 
 Elementwise::Elementwise(rt::Context& ctx)
     : relu_backward_(ctx, {"relu_backward", 3, 0, sizeof(CountPush), {}}),
-      dropout_(ctx, {"dropout", 3, 0, sizeof(DropoutPush), {}}),
-      adam_(ctx, {"adam", 5, 0, sizeof(AdamPush), {}}) {}
+      dropout_(ctx, {"dropout", 3, 0, sizeof(DropoutPush), {}}) {}
 
 void Elementwise::relu_backward(rt::Recording& rec, uint32_t n, const rt::Buffer& y, const rt::Buffer& dy,
                                 const rt::Buffer& dx) {
@@ -38,13 +35,6 @@ void Elementwise::dropout(rt::Recording& rec, uint32_t n, const rt::Buffer& x, c
   require(x, n, "dropout");
   require(y, n, "dropout");
   rec.dispatch(dropout_, {&x, &y, &state}, DropoutPush{n, seed, p, offset}, rt::groups_for(n, kGroup));
-}
-
-void Elementwise::adam(rt::Recording& rec, uint32_t n, const rt::Buffer& w, const rt::Buffer& g, const rt::Buffer& m,
-                       const rt::Buffer& v, const rt::Buffer& state, const AdamSettings& s) {
-  for (const rt::Buffer* b : {&w, &g, &m, &v}) require(*b, n, "adam");
-  rec.dispatch(adam_, {&w, &g, &m, &v, &state}, AdamPush{n, s.beta1, s.beta2, s.eps, s.weight_decay},
-               rt::groups_for((uint64_t(n) + kAdamElementsPerInvocation - 1) / kAdamElementsPerInvocation, kGroup));
 }
 
 }  // namespace sppnet::net

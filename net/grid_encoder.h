@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "net/model_config.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::net {
 

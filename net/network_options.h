@@ -3,7 +3,7 @@
 // one of its recordings computes.
 #include <cstdint>
 
-#include "net/elementwise.h"
+#include "net/adam.h"
 #include "net/model_config.h"
 #include "net/pose_loss.h"
 

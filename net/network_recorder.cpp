@@ -5,20 +5,13 @@
 #include <vector>
 
 #include "net/distributed/communicator.h"
-#include "net/reference/dropout.h"
+#include "net/hash.h"
 
 namespace sppnet::net {
-namespace {
-
-uint32_t layer_seed(uint64_t seed, uint32_t layer) {
-  return reference::hash32(uint32_t(seed) ^ reference::hash32(uint32_t(seed >> 32) + layer));
-}
-
-}  // namespace
 
 NetworkRecorder::NetworkRecorder(rt::Context& ctx, const NetworkOptions& options, const ParameterLayout& layout,
                                  NetworkBuffers& buffers)
-    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), loss_(ctx) {
+    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), adam_(ctx), loss_(ctx) {
   if (!opt_.ranks || opt_.ranks->size() < 2) return;
   exchange_ = std::make_unique<distributed::StepExchange>(*opt_.ranks);
   uint32_t widest = 0;
@@ -103,7 +96,7 @@ void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerPara
 
 void NetworkRecorder::record_dropout(rt::Recording& rec, int layer, const rt::Buffer& x, const rt::Buffer& y) {
   const LayerParams& l = layout_.layer("fc" + std::to_string(layer));
-  ew_.dropout(rec, opt_.batch * l.ld_out, x, y, buf_.step_state, layer_seed(opt_.seed, uint32_t(layer)),
+  ew_.dropout(rec, opt_.batch * l.ld_out, x, y, buf_.step_state, dropout_layer_seed(opt_.seed, uint32_t(layer)),
               opt_.dropout, opt_.first_view * l.ld_out);  // the mask of these views' place in the global batch
 }
 
@@ -264,7 +257,7 @@ void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t bra
 
 void NetworkRecorder::record_update(rt::Recording& rec) {
   const ParameterBuffers& w = buf_.parameters;
-  ew_.adam(rec, layout_.floats, w.params, w.grads, w.adam_m, w.adam_v, buf_.step_state, opt_.adam);
+  adam_.step(rec, layout_.floats, w.params, w.grads, w.adam_m, w.adam_v, buf_.step_state, opt_.adam);
   rec.barrier();
 }
 

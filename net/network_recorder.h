@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "net/adam.h"
 #include "net/batchnorm.h"
 #include "net/elementwise.h"
 #include "net/gemm.h"
@@ -84,6 +85,7 @@ class NetworkRecorder {
   BatchNorm bn_;
   SppPool pool_;
   Elementwise ew_;
+  Adam adam_;
   PoseLossKernel loss_;
   // Data-parallel only: the exchanges, one batch norm's moments at a time, and the dβ, dγ ranges of every batch
   // norm (whole-batch sums before the gradients are summed).

@@ -22,7 +22,7 @@
 #include "net/network.h"
 #include "net/pose_frame.h"
 #include "runtime/context.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::net {
 

@@ -13,18 +13,17 @@
 #include <sstream>
 #include <thread>
 
-#include <unistd.h>
-
 #include "net/checkpoint.h"
 #include "net/grid_encoder.h"
+#include "synth/core/atomic_write.h"
+#include "synth/core/clock.h"
 
 namespace sppnet::net {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using synth::Clock;
+using synth::seconds_since;
 
 // SplitMix64 of a distinct start per purpose, so shuffles and encoder choices never share a stream.
 uint64_t mix(uint64_t seed, uint64_t purpose, uint64_t a, uint64_t b) {
@@ -76,22 +75,6 @@ std::vector<std::string> log_lines_up_to(const std::string& path, uint32_t steps
   // A log of the first format (epoch before step) is started anew: its lines do not fit the header written now.
   if (header != kTrainLogHeader) kept.clear();
   return kept;
-}
-
-// Writes `text` to `path` through a temporary file and a rename: a kill leaves the old log or the new one.
-void replace_file(const std::string& path, const std::string& text) {
-  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": expected a writable training log, found a write error");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw std::runtime_error(path + ": expected a training log that can be replaced, found " + ec.message());
-  }
 }
 
 }  // namespace
@@ -294,7 +277,7 @@ TrainResult Trainer::run(const Callbacks& cb) {
       line_t0 = Clock::now();
     }
     const bool save_now = !opt_.checkpoint.empty() &&
-                          (done || std::chrono::duration<double>(Clock::now() - last_save).count() >= opt_.checkpoint_seconds);
+                          (done || seconds_since(last_save) >= opt_.checkpoint_seconds);
     if (save_now) {
       save(s);
       ++r.checkpoints;
@@ -410,7 +393,7 @@ void Trainer::flush_log() {
     std::string text = std::string(kTrainLogHeader) + "\n";
     for (const std::string& l : kept_log_) text += l + "\n";
     for (const TrainLog& e : pending_log_) text += log_line(e) + "\n";
-    replace_file(opt_.log_csv, text);
+    synth::write_file_atomically(opt_.log_csv, text);  // a kill leaves the old log or the new one
     log_started_ = true;
   } else {
     std::ofstream out(opt_.log_csv, std::ios::app);

@@ -41,7 +41,7 @@
 #include "net/pose_frame.h"
 #include "net/view_source.h"
 #include "runtime/context.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::net {
 
@@ -63,7 +63,7 @@ struct TrainOptions {
   uint32_t warmup_steps = 0;
   uint64_t seed = 1;              // parameters, dropout, shuffling, encoder choices; a resumed run uses its checkpoint's
   float dropout = 0.5f;
-  float weight_decay = 1e-5f;     // Adam's (decoupled) weight decay
+  float weight_decay = 1e-5f;     // Adam's L2 weight decay λ, added to the gradient (net/adam.h)
   bool raw_targets = false;       // the paper's world coordinates instead of the normalised frame
   // The position term's starting weight against the paper's: s_T starts ln(position_weight) lower. Kendall's
   // weights are learnt, but Adam moves s_T and s_q by about lr a step, so a budget of a few hundred steps keeps them

@@ -1,6 +1,6 @@
 #pragma once
 // The views a trainer draws its batches from: real views held in memory, synthetic views rebuilt on demand from
-// a compact store (synth/synthetic_store.h, through an adapter in apps/), or both one after the other. Keeping
+// a compact store (synth/synthesis/synthetic_store.h, through an adapter in apps/), or both one after the other. Keeping
 // this an interface lets training on ~61 000 synthetic views of ~1 000 keypoints stay within a few GiB: only a
 // batch of views is ever materialised.
 #include <cstddef>
@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::net {
 

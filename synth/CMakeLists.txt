@@ -1,15 +1,22 @@
-# The plain scene types of scene.h and every convention conversion (Eigen only): all that net/ uses from synth/,
-# so the lean engine links no file format, database, OpenCV or Embree.
-add_library(sppnet_scene STATIC conventions.cpp)
-target_link_libraries(sppnet_scene PUBLIC Eigen3::Eigen)
+# synth/ is cut by what each part is (docs/DESIGN.md, "Layout"): the core every part and net/ links, file formats
+# and workspaces, SIFT and map building, Embree glue, the demo renderer and the synthetic views of the paper's §4.
+find_package(Threads REQUIRED)
 
-# Scene data, file formats and workspaces (Eigen, zlib, nlohmann-json); SIFT in sppnet_synth_features (OpenCV).
-add_library(sppnet_synth STATIC
-  format_error.cpp
+# The core: scene types and conventions, format errors, the checked-file framing, atomic writes, parallel_for and
+# the clock. Eigen, zlib and threads only: net/ links it, so the lean engine links no OpenCV, Embree or database.
+add_library(sppnet_core STATIC
+  core/conventions.cpp
+  core/format_error.cpp
+  core/byte_reader.cpp
+  core/byte_writer.cpp
+  core/checked_file.cpp
+  core/atomic_write.cpp
+)
+target_link_libraries(sppnet_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE ZLIB::ZLIB)
+
+# File formats (NVM, COLMAP, Cambridge, 7-Scenes, image lists) and workspaces (map, view stores, scene.json).
+add_library(sppnet_io STATIC
   io/text_lines.cpp
-  io/byte_reader.cpp
-  io/byte_writer.cpp
-  io/checked_file.cpp
   io/nvm.cpp
   io/cambridge.cpp
   io/colmap_cameras.cpp
@@ -19,38 +26,40 @@ add_library(sppnet_synth STATIC
   io/image_list.cpp
   io/seven_scenes.cpp
   io/colmap_database.cpp
-  view_store.cpp
-  map_store.cpp
-  map_split.cpp
-  workspace.cpp
-  view_lookup.cpp
+  io/view_store.cpp
+  io/map_store.cpp
+  io/map_split.cpp
+  io/workspace.cpp
+  io/view_lookup.cpp
+  io/keypoint_association.cpp
 )
-target_link_libraries(sppnet_synth PUBLIC sppnet_scene Eigen3::Eigen PRIVATE ZLIB::ZLIB SQLite::SQLite3 nlohmann_json::nlohmann_json)
-target_sources(sppnet_synth PRIVATE keypoint_association.cpp)
+target_link_libraries(sppnet_io PUBLIC sppnet_core PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
-# SIFT and image files (OpenCV): kept apart so that only the `sppnet` executable links OpenCV.
-add_library(sppnet_synth_features STATIC features/sift.cpp features/image_size.cpp)
-target_include_directories(sppnet_synth_features PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sppnet_synth_features PUBLIC sppnet_synth ${OpenCV_LIBS})
-
-# Map building from images of known pose (`sppnet map`): pairs, matching, epipolar checks, tracks, triangulation.
-add_library(sppnet_synth_mapping STATIC
-  mapping/undistortion.cpp
-  mapping/pair_selection.cpp
-  mapping/feature_matching.cpp
-  mapping/epipolar_verification.cpp
-  mapping/tracks.cpp
-  mapping/triangulation.cpp
-  mapping/known_pose_mapper.cpp
+# Structure from motion: SIFT and image files (OpenCV: only the `sppnet` executable links it) ...
+add_library(sppnet_sift STATIC sfm/sift.cpp sfm/image_size.cpp)
+target_include_directories(sppnet_sift PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sppnet_sift PUBLIC sppnet_io ${OpenCV_LIBS})
+# ... and map building from images of known pose (`sppnet map`): pairs, matching, epipolar checks, tracks,
+# triangulation.
+add_library(sppnet_mapping STATIC
+  sfm/undistortion.cpp
+  sfm/pair_selection.cpp
+  sfm/feature_matching.cpp
+  sfm/epipolar_verification.cpp
+  sfm/tracks.cpp
+  sfm/triangulation.cpp
+  sfm/known_pose_mapper.cpp
 )
-target_link_libraries(sppnet_synth_mapping PUBLIC sppnet_synth)
+target_link_libraries(sppnet_mapping PUBLIC sppnet_io)
+
+# Embree 3 glue shared by the renderer and the synthesis: the device and fully filled rays.
+add_library(sppnet_embree STATIC embree/embree_device.cpp)
+target_link_libraries(sppnet_embree PUBLIC sppnet_core embree)
 
 # Synthetic views (paper §4): pose augmentation, pruning, projection, Embree visibility, realism, the compact store.
-find_package(Threads REQUIRED)
 add_library(sppnet_synthesis STATIC
   synthesis/plane_fit.cpp
   synthesis/pose_augmentation.cpp
-  synthesis/embree_device.cpp
   synthesis/point_index.cpp
   synthesis/surface_proxy.cpp
   synthesis/random.cpp
@@ -64,7 +73,7 @@ add_library(sppnet_synthesis STATIC
   synthesis/views_at_poses.cpp
 )
 target_include_directories(sppnet_synthesis PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sppnet_synthesis PUBLIC sppnet_synth embree PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(sppnet_synthesis PUBLIC sppnet_io sppnet_embree PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 # Demo places (`sppnet scene render`): procedural textures, Embree ray casting, camera paths, dataset files.
 # The presets' JSON (assets/*.json) is embedded in a generated header, so an installed binary needs no source tree.
@@ -83,7 +92,6 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h.new
   "${render_preset_entries}};\n}  // namespace sppnet::synth::render\n")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h.new ${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h
   COPYONLY)
-find_package(Threads REQUIRED)
 add_library(sppnet_render STATIC
   render/scene_description.cpp
   render/procedural_texture.cpp
@@ -95,5 +103,4 @@ add_library(sppnet_render STATIC
   render/presets.cpp
 )
 target_include_directories(sppnet_render PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(sppnet_render PUBLIC sppnet_synth embree ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json
-  Threads::Threads)
+target_link_libraries(sppnet_render PUBLIC sppnet_io sppnet_embree ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)

@@ -8,7 +8,7 @@
 namespace sppnet::net::distributed {
 
 void StepExchange::combine_moments(rt::Buffer& moments, uint32_t ch, uint32_t stride) {
-  const auto t0 = Clock::now();
+  const auto t0 = synth::Clock::now();
   host_.resize(3 * size_t(stride));
   moments.download(std::span<float>(host_));
   gathered_.resize(host_.size() * size_t(ranks_.size()));
@@ -19,7 +19,7 @@ void StepExchange::combine_moments(rt::Buffer& moments, uint32_t ch, uint32_t st
 }
 
 void StepExchange::sum_ranges(rt::Buffer& grads, const std::vector<FloatRange>& ranges) {
-  const auto t0 = Clock::now();
+  const auto t0 = synth::Clock::now();
   host_.clear();
   for (const FloatRange& r : ranges) {
     host_.resize(host_.size() + r.count);
@@ -36,7 +36,7 @@ void StepExchange::sum_ranges(rt::Buffer& grads, const std::vector<FloatRange>& 
 
 void StepExchange::sum_gradients(rt::Buffer& grads, uint32_t floats, const std::vector<FloatRange>& summed,
                                  rt::Buffer& loss) {
-  const auto t0 = Clock::now();
+  const auto t0 = synth::Clock::now();
   host_.resize(size_t(floats) + 3);
   grads.download(std::span<float>(host_.data(), floats));
   loss.download(std::span<float>(host_.data() + floats, 3));
@@ -49,7 +49,7 @@ void StepExchange::sum_gradients(rt::Buffer& grads, uint32_t floats, const std::
 }
 
 void StepExchange::sum_loss(rt::Buffer& loss) {
-  const auto t0 = Clock::now();
+  const auto t0 = synth::Clock::now();
   float v[3];
   loss.download(std::span<float>(v, 3));
   ranks_.allreduce_sum(std::span<float>(v, 3));

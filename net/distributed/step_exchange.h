@@ -7,12 +7,12 @@
 //   - before Adam: every gradient (~12 MB at 3.06 M parameters) and the three loss values, summed. The dβ, dγ of
 //     the batch norms are whole-batch sums already: they cross as zeros from every rank but rank 0.
 // Every rank computes the same sums, so every rank's Adam step, parameters and running statistics stay identical.
-#include <chrono>
 #include <cstdint>
 #include <vector>
 
 #include "net/distributed/communicator.h"
 #include "runtime/buffer.h"
+#include "synth/core/clock.h"
 
 namespace sppnet::net::distributed {
 
@@ -40,8 +40,7 @@ class StepExchange {
   double take_seconds();
 
  private:
-  using Clock = std::chrono::steady_clock;
-  void add_time(Clock::time_point t0) { seconds_ += std::chrono::duration<double>(Clock::now() - t0).count(); }
+  void add_time(synth::Clock::time_point t0) { seconds_ += synth::seconds_since(t0); }
   Communicator& ranks_;
   std::vector<float> host_, gathered_;
   double seconds_ = 0;

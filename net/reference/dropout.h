@@ -4,17 +4,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "net/hash.h"
+
 namespace sppnet::net::reference {
 
-// lowbias32 (Chris Wellons' hash-prospector): a cheap 32-bit mixer with good avalanche, easy to write in GLSL.
-inline uint32_t hash32(uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
+using net::hash32;
 
 // Keep unit `index` of training step `step`? u is the top 24 bits of the hash as a float in [0, 1), exact in
 // float32 so CPU and GPU agree; drop with probability p.

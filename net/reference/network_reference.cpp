@@ -83,10 +83,6 @@ void require_size(size_t got, size_t want, const char* what) {
 
 }  // namespace
 
-uint32_t dropout_layer_seed(uint64_t seed, uint32_t layer) {
-  return hash32(uint32_t(seed) ^ hash32(uint32_t(seed >> 32) + layer));
-}
-
 NetworkReferenceResult network_reference(const NetworkReferenceSettings& s, std::span<const double> w,
                                          std::span<const float> cells, std::span<const float> t_gt,
                                          std::span<const float> q_gt, bool gradients) {

@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "net/hash.h"
 #include "net/model_config.h"
 #include "net/parameters.h"
 #include "net/reference/pose_loss.h"
@@ -36,8 +37,7 @@ NetworkReferenceResult network_reference(const NetworkReferenceSettings& setting
                                          std::span<const float> cells, std::span<const float> t_gt,
                                          std::span<const float> q_gt, bool gradients = true);
 
-// The dropout seed of fc layer `layer` (6 or 7) for a network seeded with `seed`: the value Network passes to the
-// dropout kernel, so that the reference draws the same masks.
-uint32_t dropout_layer_seed(uint64_t seed, uint32_t layer);
+// The dropout seed of fc layer 6 or 7 is the engine's own (net/hash.h), so that the reference draws the same masks.
+using net::dropout_layer_seed;
 
 }  // namespace sppnet::net::reference

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <unordered_map>
 
-#include "synth/conventions.h"
-#include "synth/format_error.h"
+#include "synth/core/conventions.h"
+#include "synth/core/format_error.h"
 #include "synth/io/text_lines.h"
 
 namespace sppnet::synth::io {

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::io {
 

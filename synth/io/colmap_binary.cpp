@@ -6,8 +6,8 @@
 //                                 u64 k, k × (u32 image_id, u32 point2D_idx))
 #include <string>
 
-#include "synth/conventions.h"
-#include "synth/io/byte_reader.h"
+#include "synth/core/conventions.h"
+#include "synth/core/byte_reader.h"
 #include "synth/io/colmap_model.h"
 
 namespace sppnet::synth::io {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string_view>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/io/colmap_model.h"
 
 namespace sppnet::synth::io {

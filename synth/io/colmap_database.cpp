@@ -6,8 +6,8 @@
 
 #include <sqlite3.h>
 
-#include "synth/conventions.h"
-#include "synth/format_error.h"
+#include "synth/core/conventions.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::synth::io {
 

@@ -13,7 +13,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::io {
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <unordered_map>
 
-#include "synth/conventions.h"
-#include "synth/format_error.h"
+#include "synth/core/conventions.h"
+#include "synth/core/format_error.h"
 #include "synth/io/colmap_model.h"
 
 namespace sppnet::synth::io {

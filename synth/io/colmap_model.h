@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::io {
 

@@ -3,7 +3,7 @@
 #include <limits>
 #include <string>
 
-#include "synth/conventions.h"
+#include "synth/core/conventions.h"
 #include "synth/io/colmap_model.h"
 #include "synth/io/text_lines.h"
 

@@ -2,7 +2,7 @@
 
 #include <unordered_map>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/io/cambridge.h"
 #include "synth/io/text_lines.h"
 

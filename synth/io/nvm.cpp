@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "synth/conventions.h"
+#include "synth/core/conventions.h"
 #include "synth/io/text_lines.h"
 
 namespace sppnet::synth::io {

@@ -11,7 +11,7 @@
 // VisualSFM writes measurements relative to the principal point (the image centre, or FixedK's), COLMAP's NVM
 // export absolute pixels from the top-left corner. `NvmOrigin::detect` decides: centred when any measurement is
 // negative, else the reading under which the cameras' own points reproject better (NvmReading says which and why).
-// The radial value r is dimensionless, on normalised coordinates: k1 = −r, k2 = 3r² (synth/conventions.h).
+// The radial value r is dimensionless, on normalised coordinates: k1 = −r, k2 = 3r² (synth/core/conventions.h).
 #include <functional>
 #include <map>
 #include <optional>
@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::io {
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <unordered_map>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/io/text_lines.h"
 
 namespace sppnet::synth::io {

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::io {
 

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::synth::io {
 

@@ -3,7 +3,7 @@
 #include <charconv>
 #include <fstream>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::synth::render {
 

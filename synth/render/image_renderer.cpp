@@ -1,11 +1,12 @@
 #include "synth/render/image_renderer.h"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <thread>
+
+#include "synth/core/clock.h"
+#include "synth/core/parallel_for.h"
 
 namespace sppnet::synth::render {
 
@@ -14,28 +15,6 @@ namespace {
 int thread_count(int asked) {
   if (asked > 0) return asked;
   return std::max(1u, std::thread::hardware_concurrency());
-}
-
-// Runs f(i) for i in [0, n) on `threads` threads, handing out indices one at a time; rethrows the first error.
-template <typename F>
-void parallel_for(int n, int threads, F&& f) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::atomic<bool> failed{false};
-  auto work = [&] {
-    for (int i; (i = next.fetch_add(1)) < n && !failed.load();) {
-      try {
-        f(i);
-      } catch (...) {
-        if (!failed.exchange(true)) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
 }
 
 // Bilinear lookup at (s, t) ∈ [0, 1]² of one pyramid level; t = 1 is row 0.
@@ -78,27 +57,22 @@ Intrinsics demo_intrinsics(int width, int height) {
     throw std::invalid_argument("image size " + std::to_string(width) + "×" + std::to_string(height) +
                                 " is out of range (8 to 8192 pixels a side)");
   }
-  Intrinsics K;
-  K.width = width;
-  K.height = height;
-  K.fx = K.fy = 525.0 * width / 640.0;
-  K.cx = width / 2.0;
-  K.cy = height / 2.0;
-  return K;
+  const double f = 525.0 * width / 640.0;
+  return {.width = width, .height = height, .fx = f, .fy = f, .cx = width / 2.0, .cy = height / 2.0};
 }
 
 ImageRenderer::ImageRenderer(const SceneDescription& scene, uint64_t seed, int threads)
     : scene_(scene), threads_(thread_count(threads)), caster_(scene.surfaces, threads) {
-  const auto start = std::chrono::steady_clock::now();
+  const Clock::time_point start = Clock::now();
   for (const Surface& f : scene_.surfaces) {
     frames_.push_back({f.corner.cast<float>(), (f.u / f.u.squaredNorm()).cast<float>(),
                        (f.v / f.v.squaredNorm()).cast<float>(), f.normal().cast<float>()});
   }
   textures_.resize(scene_.surfaces.size());
-  parallel_for(int(textures_.size()), threads_, [&](int i) {
-    textures_[std::size_t(i)] = make_texture(scene_.surfaces[std::size_t(i)], scene_.texel_size, surface_seed(seed, std::size_t(i)));
+  parallel_for(textures_.size(), threads_, [&](std::size_t i) {
+    textures_[i] = make_texture(scene_.surfaces[i], scene_.texel_size, surface_seed(seed, i));
   });
-  texture_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  texture_seconds_ = seconds_since(start);
 }
 
 std::size_t ImageRenderer::texel_count() const {
@@ -182,7 +156,8 @@ RenderedImage ImageRenderer::render(const Intrinsics& K, const Pose& pose) const
   RenderedImage out;
   out.bgr.create(K.height, K.width, CV_8UC3);
   std::vector<int> sky_rays(std::size_t(K.height), 0);
-  parallel_for(K.height, threads_, [&](int y) {
+  parallel_for(std::size_t(K.height), threads_, [&](std::size_t r) {
+    const int y = int(r);
     cv::Vec3b* row = out.bgr.ptr<cv::Vec3b>(y);
     int sky_count = 0;
     for (int x = 0; x < K.width; x += 2) {

@@ -10,7 +10,7 @@
 #include "synth/render/procedural_texture.h"
 #include "synth/render/raycaster.h"
 #include "synth/render/scene_description.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::render {
 

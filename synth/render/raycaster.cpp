@@ -5,7 +5,7 @@
 
 #include <embree3/rtcore.h>
 
-#include "synth/embree_ray.h"
+#include "synth/embree/embree_ray.h"
 
 namespace sppnet::synth::render {
 

@@ -1,7 +1,5 @@
 #include "synth/render/render_scene.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <ctime>
 #include <future>
@@ -12,7 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "synth/format_error.h"
+#include "synth/core/atomic_write.h"
+#include "synth/core/clock.h"
+#include "synth/core/format_error.h"
 #include "synth/render/dataset_files.h"
 #include "synth/render/image_renderer.h"
 #include "synth/render/trajectory.h"
@@ -22,10 +22,6 @@ namespace sppnet::synth::render {
 namespace fs = std::filesystem;
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // A previous render: a folder with a render.json that says so.
 bool is_previous_render(const fs::path& dir) {
@@ -77,19 +73,6 @@ nlohmann::json render_json(const SceneDescription& scene, const RenderSettings& 
           {"test_path", {{"offset", scene.test_path.offset}, {"turn_deg", scene.test_path.turn_deg}}}};
 }
 
-// Moves the finished temporary folder into place, replacing a previous render only after the new one is whole.
-void commit(const fs::path& tmp, const fs::path& out) {
-  if (!fs::exists(out)) {
-    fs::rename(tmp, out);
-    return;
-  }
-  const fs::path old = out.string() + ".old-" + std::to_string(::getpid());
-  fs::remove_all(old);
-  fs::rename(out, old);
-  fs::rename(tmp, out);
-  fs::remove_all(old);
-}
-
 }  // namespace
 
 std::string frame_name(const std::string& split, int index) {
@@ -120,7 +103,7 @@ RenderReport render_dataset(const SceneDescription& scene, const RenderSettings&
     fs::create_directories(target.parent_path(), ec);
     if (ec) throw FormatError::whole_file(target.string(), "a folder whose parent can be created", ec.message());
   }
-  const fs::path tmp = target.string() + ".tmp-" + std::to_string(::getpid());
+  const fs::path tmp = temporary_sibling(target);
   fs::remove_all(tmp, ec);
   try {
     for (const char* d : {"images/train", "images/test", "sparse"}) {
@@ -170,7 +153,7 @@ RenderReport render_dataset(const SceneDescription& scene, const RenderSettings&
     }
     check_output(target);  // again: something may have moved in while we rendered
     try {
-      commit(tmp, target);
+      replace_folder(tmp, target);  // a previous render is replaced only once the new one is whole
     } catch (const fs::filesystem_error& e) {
       throw FormatError::whole_file(target.string(), "a folder the render can be moved into", e.code().message());
     }

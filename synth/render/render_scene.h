@@ -17,7 +17,7 @@
 #include <string>
 
 #include "synth/render/scene_description.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::render {
 

@@ -34,7 +34,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::synth::render {
 

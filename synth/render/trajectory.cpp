@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::synth::render {
 

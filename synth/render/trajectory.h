@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "synth/render/scene_description.h"
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth::render {
 

@@ -20,7 +20,7 @@
 
 #include <Eigen/Core>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthesis_options.h"
 
 namespace sppnet::synth {

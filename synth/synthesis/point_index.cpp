@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "synth/synthesis/embree_device.h"
+#include "synth/embree/embree_device.h"
 
 namespace sppnet::synth {
 

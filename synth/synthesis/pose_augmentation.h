@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/plane_fit.h"
 #include "synth/synthesis/synthesis_options.h"
 

@@ -72,9 +72,7 @@ SynthKeypoint outlier_in(const Map& map, KeypointRef from, double x0, double x1,
                          const Intrinsics& K, SynthRandom& rng) {
   const Keypoint& src = map.views[from.view].keypoints[from.keypoint];
   SynthKeypoint k;
-  k.kind = SynthKeypointKind::outlier;
-  k.a = from.view;
-  k.b = from.keypoint;
+  k.set_copied(SynthKeypointKind::outlier, from);
   k.x = float(rng.uniform(x0, x1));
   k.y = float(rng.uniform(y0, y1));
   // Float rounding up to the border.
@@ -160,9 +158,7 @@ uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::ve
       J(1, c) = (h(1, c) - y * h(2, c)) / p.z();
     }
     SynthKeypoint s;
-    s.kind = SynthKeypointKind::homography;
-    s.a = source;
-    s.b = pool[i];
+    s.set_copied(SynthKeypointKind::homography, {source, pool[i]});
     s.x = float(x);
     s.y = float(y);
     s.scale = float(k.scale * std::sqrt(std::abs(J.determinant())));

@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/map_visibility.h"
 #include "synth/synthesis/random.h"
 #include "synth/synthesis/synthesis_options.h"
@@ -31,10 +31,6 @@ double outlier_fraction_for(const RealismOptions& o, const Map& map);
 void add_pixel_noise(std::vector<SynthKeypoint>& kps, const Intrinsics& K, double sigma, SynthRandom& rng);
 
 // A training keypoint: its view and its index there.
-struct KeypointRef {
-  uint32_t view = 0, keypoint = 0;
-};
-
 // Every training keypoint of `unmatched` (unmatched_keypoints(map)) in one list, view by view.
 std::vector<KeypointRef> keypoint_pool(const std::vector<std::vector<uint32_t>>& unmatched);
 

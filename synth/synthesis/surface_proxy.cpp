@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 
-#include "synth/embree_ray.h"
-#include "synth/synthesis/embree_device.h"
-#include "synth/synthesis/parallel.h"
+#include "synth/embree/embree_ray.h"
+#include "synth/embree/embree_device.h"
+#include "synth/core/parallel_for.h"
 
 namespace sppnet::synth {
 

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <embree3/rtcore.h>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/point_index.h"
 #include "synth/synthesis/synthesis_options.h"
 

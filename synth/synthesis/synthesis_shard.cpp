@@ -4,7 +4,7 @@
 #include <bit>
 #include <tuple>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/synthesis/synthetic_store.h"
 
 namespace sppnet::synth {
@@ -26,7 +26,7 @@ std::string synthesis_shard_file(uint32_t shard, uint32_t shards) {
 }
 
 void write_synthesis_shard(const std::string& path, const Map& map, const SynthesisShard& shard) {
-  io::ByteWriter out = io::begin_checked_file(kSynthShardKind);
+  ByteWriter out = begin_checked_file(kSynthShardKind);
   out.u32(shard.shard);
   out.u32(shard.shards);
   out.u64(shard.seed);
@@ -35,11 +35,11 @@ void write_synthesis_shard(const std::string& path, const Map& map, const Synthe
   out.f64(s.outlier_fraction);
   out.f64(s.seconds);
   write_synthetic_view_payload(out, map, shard.views);
-  io::finish_checked_file(out, path);
+  finish_checked_file(out, path);
 }
 
 SynthesisShard read_synthesis_shard(const std::string& path, const Map& map) {
-  io::ByteReader in = io::open_checked_file(path, kSynthShardKind);
+  ByteReader in = open_checked_file(path, kSynthShardKind);
   SynthesisShard shard;
   shard.shard = in.u32("the shard number");
   shard.shards = in.u32("the shard count");

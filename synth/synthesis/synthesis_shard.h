@@ -16,14 +16,14 @@
 #include <string>
 #include <vector>
 
-#include "synth/io/checked_file.h"
-#include "synth/scene.h"
+#include "synth/core/checked_file.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthesizer.h"
 #include "synth/synthesis/synthetic_view.h"
 
 namespace sppnet::synth {
 
-inline constexpr io::FileKind kSynthShardKind{"SPSH", 3, "a synthesis shard"};
+inline constexpr FileKind kSynthShardKind{"SPSH", 3, "a synthesis shard"};
 
 struct SynthesisShard {
   uint32_t shard = 0, shards = 1;

@@ -14,7 +14,8 @@
 
 #include "synth/synthesis/duplicate_filter.h"
 #include "synth/synthesis/map_visibility.h"
-#include "synth/synthesis/parallel.h"
+#include "synth/core/clock.h"
+#include "synth/core/parallel_for.h"
 #include "synth/synthesis/point_index.h"
 #include "synth/synthesis/pose_augmentation.h"
 #include "synth/synthesis/realism.h"
@@ -180,9 +181,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
   v.keypoints.reserve(visible.size() * 3 / 2 + 8);
   for (const VisiblePoint& vp : visible) {
     SynthKeypoint k;
-    k.kind = SynthKeypointKind::projected;
-    k.a = vp.point;
-    k.b = vp.track_index;
+    k.set_observation({vp.point, vp.track_index});
     k.x = vp.x;
     k.y = vp.y;
     k.scale = vp.scale;
@@ -206,7 +205,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
 
 std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptions& o, SynthesisSummary* summary,
                                             const SynthesisProgress& progress) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Clock::time_point t0 = Clock::now();
   check_synthesis_input(map);
   if (!(o.metres_per_unit > 0)) throw std::invalid_argument("synth: metres_per_unit must be positive");
   if (o.shards < 1 || o.shard >= o.shards)
@@ -256,7 +255,7 @@ std::vector<SyntheticView> synthesize_views(const Map& map, const SynthesisOptio
   }
   if (views.empty()) s.min_keypoints = 0;
   s.kept = views.size();
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.seconds = seconds_since(t0);
   if (summary) *summary = s;
   return views;
 }

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/pose_augmentation.h"
 #include "synth/synthesis/synthesis_options.h"
 #include "synth/synthesis/synthetic_view.h"

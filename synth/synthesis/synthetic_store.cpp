@@ -22,37 +22,38 @@ Fingerprint fingerprint(const Map& map) {
   return f;
 }
 
-float read_f32(io::ByteReader& in, const char* what) {
+float read_f32(ByteReader& in, const char* what) {
   const float v = std::bit_cast<float>(in.u32(what));
   if (!std::isfinite(v)) in.fail(std::string("a finite ") + what, "a NaN or infinity");
   return v;
 }
 
-void check_reference(io::ByteReader& in, const Map& map, const SynthKeypoint& k) {
+void check_reference(ByteReader& in, const Map& map, const SynthKeypoint& k) {
   if (k.kind == SynthKeypointKind::projected) {
-    if (k.a >= map.points.size() || k.b >= map.points[k.a].track.size())
-      in.fail("a map point and track index in the map", std::to_string(k.a) + "/" + std::to_string(k.b));
-  } else if (k.a >= map.views.size() || k.b >= map.views[k.a].keypoints.size()) {
-    in.fail("a training view and keypoint in the map", std::to_string(k.a) + "/" + std::to_string(k.b));
+    const ObservationRef o = k.observation();
+    if (o.point >= map.points.size() || o.track_index >= map.points[o.point].track.size())
+      in.fail("a map point and track index in the map", std::to_string(o.point) + "/" + std::to_string(o.track_index));
+  } else if (const KeypointRef c = k.copied(); c.view >= map.views.size() || c.keypoint >= map.views[c.view].keypoints.size()) {
+    in.fail("a training view and keypoint in the map", std::to_string(c.view) + "/" + std::to_string(c.keypoint));
   }
 }
 
 }  // namespace
 
 void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views) {
-  io::ByteWriter out = io::begin_checked_file(kSynthStoreKind);
+  ByteWriter out = begin_checked_file(kSynthStoreKind);
   write_synthetic_view_payload(out, map, views);
-  io::finish_checked_file(out, path);
+  finish_checked_file(out, path);
 }
 
 std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map) {
-  io::ByteReader in = io::open_checked_file(path, kSynthStoreKind);
+  ByteReader in = open_checked_file(path, kSynthStoreKind);
   std::vector<SyntheticView> views = read_synthetic_view_payload(in, map);
   in.expect_end(std::to_string(views.size()) + " synthetic views");
   return views;
 }
 
-void write_synthetic_view_payload(io::ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views) {
+void write_synthetic_view_payload(ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views) {
   const Fingerprint f = fingerprint(map);
   out.u64(f.points);
   out.u64(f.observations);
@@ -68,14 +69,14 @@ void write_synthetic_view_payload(io::ByteWriter& out, const Map& map, const std
     out.u32(uint32_t(v.keypoints.size()));
     for (const SynthKeypoint& k : v.keypoints) {
       out.u8(uint8_t(k.kind));
-      out.u32(k.a);
-      out.u32(k.b);
+      out.u32(k.stored_reference(0));
+      out.u32(k.stored_reference(1));
       for (float x : {k.x, k.y, k.scale, k.orientation}) out.u32(std::bit_cast<uint32_t>(x));
     }
   }
 }
 
-std::vector<SyntheticView> read_synthetic_view_payload(io::ByteReader& in, const Map& map) {
+std::vector<SyntheticView> read_synthetic_view_payload(ByteReader& in, const Map& map) {
   const Fingerprint f = fingerprint(map);
   const uint64_t points = in.u64("the map's point count"), observations = in.u64("the map's observation count"),
                  train = in.u64("the map's training view count");
@@ -111,8 +112,8 @@ std::vector<SyntheticView> read_synthetic_view_payload(io::ByteReader& in, const
       const uint8_t kind = in.u8("a keypoint kind");
       if (kind > 2) in.fail("a keypoint kind 0, 1 or 2", std::to_string(kind));
       k.kind = SynthKeypointKind(kind);
-      k.a = in.u32("a keypoint reference");
-      k.b = in.u32("a keypoint reference");
+      const uint32_t first = in.u32("a keypoint reference");
+      k.set_stored_reference(first, in.u32("a keypoint reference"));
       check_reference(in, map, k);
       k.x = read_f32(in, "keypoint x");
       k.y = read_f32(in, "keypoint y");

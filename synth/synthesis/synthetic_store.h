@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "synth/io/checked_file.h"
-#include "synth/scene.h"
+#include "synth/core/checked_file.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthetic_view.h"
 
 namespace sppnet::synth {
 
-inline constexpr io::FileKind kSynthStoreKind{"SPPS", 1, "a synthetic view store"};
+inline constexpr FileKind kSynthStoreKind{"SPPS", 1, "a synthetic view store"};
 
 void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views);
 // FormatError naming the file (and view) when it is damaged, made from another map, or a reference points
@@ -27,7 +27,7 @@ std::vector<SyntheticView> read_synthetic_views(const std::string& path, const M
 
 // The payload alone (map fingerprint, views), for files that carry synthetic views among other things
 // (synthesis_shard.h). The reader is left after the last view.
-void write_synthetic_view_payload(io::ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views);
-std::vector<SyntheticView> read_synthetic_view_payload(io::ByteReader& in, const Map& map);
+void write_synthetic_view_payload(ByteWriter& out, const Map& map, const std::vector<SyntheticView>& views);
+std::vector<SyntheticView> read_synthetic_view_payload(ByteReader& in, const Map& map);
 
 }  // namespace sppnet::synth

@@ -4,23 +4,58 @@
 #include <cstdint>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth {
 
 enum class SynthKeypointKind : uint8_t {
-  projected = 0,   // a map point: a = point, b = index in its track of the observation its descriptor comes from
-  outlier = 1,     // a random pixel (or one of a cell no map point covers): a, b = view and keypoint whose
-                   // descriptor, scale and orientation it copies
-  homography = 2,  // a source-image keypoint not in the map, moved by a homography: a, b = view and keypoint
+  projected = 0,   // a map point, its descriptor from one of the point's observations
+  outlier = 1,     // a random pixel (or one of a cell no map point covers) copying a training keypoint's
+                   // descriptor, scale and orientation
+  homography = 2,  // a source-image keypoint not in the map, moved by a homography
 };
 
+// A map point's observation: the point and the index in its track.
+struct ObservationRef {
+  uint32_t point = 0, track_index = 0;
+};
+
+// A training keypoint: the view and the keypoint's index in it.
+struct KeypointRef {
+  uint32_t view = 0, keypoint = 0;
+};
+
+// One keypoint of a synthetic view. What it copies depends on its kind, and is read and set by the names of
+// that kind: `observation()` for a projected keypoint, `copied()` for an outlier or a homography keypoint. Either
+// is the same two words in synth.views (`stored_reference`).
 struct SynthKeypoint {
-  uint32_t a = 0, b = 0;
   float x = 0, y = 0, scale = 0, orientation = 0;  // final geometry (pixel noise already applied)
   SynthKeypointKind kind = SynthKeypointKind::projected;
 
+  ObservationRef observation() const { return {first_, second_}; }  // kind == projected
+  KeypointRef copied() const { return {first_, second_}; }          // kind == outlier or homography
+  void set_observation(ObservationRef r) {
+    kind = SynthKeypointKind::projected;
+    first_ = r.point;
+    second_ = r.track_index;
+  }
+  void set_copied(SynthKeypointKind k, KeypointRef r) {
+    kind = k;
+    first_ = r.view;
+    second_ = r.keypoint;
+  }
+
+  // The reference's two words as synth.views stores them, whatever the kind.
+  uint32_t stored_reference(int word) const { return word == 0 ? first_ : second_; }
+  void set_stored_reference(uint32_t first, uint32_t second) {
+    first_ = first;
+    second_ = second;
+  }
+
   bool operator==(const SynthKeypoint&) const = default;
+
+ private:
+  uint32_t first_ = 0, second_ = 0;
 };
 
 struct SyntheticView {

@@ -64,13 +64,15 @@ void SyntheticViewBuilder::build_descriptors(const SyntheticView& s, View& out,
 void SyntheticViewBuilder::build_descriptor(const SyntheticView& s, std::size_t i, Keypoint& kp) const {
   const SynthKeypoint& k = s.keypoints[i];
   if (k.kind != SynthKeypointKind::projected) {
-    kp.descriptor = map_.views[k.a].keypoints[k.b].descriptor;
+    const KeypointRef c = k.copied();
+    kp.descriptor = map_.views[c.view].keypoints[c.keypoint].descriptor;
     return;
   }
-  const Observation& o = map_.points[k.a].track[k.b];
+  const ObservationRef r = k.observation();
+  const Observation& o = map_.points[r.point].track[r.track_index];
   kp.descriptor = map_.views[o.view].keypoints[o.keypoint].descriptor;
   if (!s.descriptor_noise) return;
-  const std::array<float, 128>& sigma = sigma_[k.a];
+  const std::array<float, 128>& sigma = sigma_[r.point];
   const NormalTable& normal = NormalTable::get();
   SynthRandom rng(mix_seed(s.seed, i));
   for (int c = 0; c < 128; c += 5) {

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthetic_view.h"
 
 namespace sppnet::synth {

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthesis_options.h"
 
 namespace sppnet::synth {

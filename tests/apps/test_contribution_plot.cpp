@@ -1,7 +1,7 @@
-// The contribution map's drawing (apps/contribution_plot.h) on hand-made keypoints with known units: marker
+// The contribution map's drawing (apps/report/contribution_plot.h) on hand-made keypoints with known units: marker
 // centres carry the colour map's colours, radii follow sqrt(units), dropped keypoints are single grey pixels, the
 // image is kept as it was elsewhere and the legend strip sits below it.
-#include "apps/contribution_plot.h"
+#include "apps/report/contribution_plot.h"
 
 #include <cstdint>
 #include <stdexcept>

@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "apps/loss_curve.h"
-#include "tests/synth/temp_dir.h"
+#include "apps/report/loss_curve.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {

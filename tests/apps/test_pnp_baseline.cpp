@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/map_matcher.h"
-#include "apps/pnp_baseline.h"
-#include "pnp_test_scene.h"
-#include "synth/scene.h"
+#include "apps/evaluation/map_matcher.h"
+#include "apps/evaluation/pnp_baseline.h"
+#include "tests/support/pnp_test_scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::apps {
 namespace {

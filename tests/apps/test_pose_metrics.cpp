@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/pose_metrics.h"
+#include "apps/evaluation/pose_metrics.h"
 
 namespace sppnet::apps {
 namespace {

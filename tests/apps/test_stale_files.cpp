@@ -1,4 +1,4 @@
-// apps/stale_files.h: which names are leftovers of which process, and that only those of gone processes go.
+// apps/workspace/stale_files.h: which names are leftovers of which process, and that only those of gone processes go.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/stale_files.h"
-#include "../synth/temp_dir.h"
+#include "apps/workspace/stale_files.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {

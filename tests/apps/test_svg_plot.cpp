@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "apps/svg_plot.h"
+#include "apps/report/svg_plot.h"
 
 namespace sppnet::apps {
 namespace {

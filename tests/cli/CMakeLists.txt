@@ -40,19 +40,19 @@ set_tests_properties(cli_devices cli_selfcheck cli_bench_gemm_json cli_bench_tra
   FAIL_REGULAR_EXPRESSION "validation:")
 
 # Import and info: a gtest that writes a tiny dataset and runs the binary on it.
-sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features SQLite::SQLite3)
+sppnet_gtest(test_cli_import test_cli_import.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift SQLite::SQLite3)
 target_compile_definitions(test_cli_import PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import sppnet)
 # Import's target folder: re-imports that would delete work, `-o .`, leftovers of killed imports.
-sppnet_gtest(test_cli_import_target test_cli_import_target.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features)
+sppnet_gtest(test_cli_import_target test_cli_import_target.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift)
 target_compile_definitions(test_cli_import_target PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import_target sppnet)
 
 # Train: a gtest that imports the tiny dataset and trains on it.
-sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features sppnet_net)
+sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift sppnet_net)
 target_compile_definitions(test_cli_train PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_train sppnet)
 
@@ -64,36 +64,36 @@ add_dependencies(test_cli_colmap_real sppnet)
 
 # Eval: a gtest that imports the tiny dataset, trains one epoch and evaluates the model (through the binary, and
 # through run_eval, the function other verbs call).
-sppnet_gtest(test_cli_eval test_cli_eval.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_eval sppnet_synth_features nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_eval test_cli_eval.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_verbs sppnet_world sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_eval PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_eval sppnet)
 
 # Localize: a gtest that imports the tiny dataset, trains one epoch and localizes its images.
-sppnet_gtest(test_cli_localize test_cli_localize.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_localize test_cli_localize.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_localize PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_localize sppnet)
 
 # Viz: a gtest that imports the tiny dataset, trains one epoch and draws a contribution map.
-sppnet_gtest(test_cli_viz test_cli_viz.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_viz test_cli_viz.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_viz PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_viz sppnet)
 
 # Map: a gtest that renders a small scene of known poses and maps it.
-sppnet_gtest(test_cli_map test_cli_map.cpp known_pose_scene.cpp ../synth/colmap_writer.cpp LIBS sppnet_synth_features)
+sppnet_gtest(test_cli_map test_cli_map.cpp known_pose_scene.cpp ../support/colmap_writer.cpp LIBS sppnet_sift)
 target_compile_definitions(test_cli_map PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_map sppnet)
 
 # Scene render: a gtest that renders the demo places at tiny sizes and reads the folder back.
-sppnet_gtest(test_cli_scene_render test_cli_scene_render.cpp LIBS sppnet_synth nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_scene_render test_cli_scene_render.cpp LIBS sppnet_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_scene_render PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_scene_render sppnet)
 
 # Import of test images the reconstruction lacks (cambridge, colmap --test-poses), on a mapped scene of known poses.
-sppnet_gtest(test_cli_import_held_out test_cli_import_held_out.cpp known_pose_scene.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features)
+sppnet_gtest(test_cli_import_held_out test_cli_import_held_out.cpp known_pose_scene.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift)
 target_compile_definitions(test_cli_import_held_out PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_import_held_out sppnet)
 
@@ -103,16 +103,22 @@ target_compile_definitions(test_cli_demo PRIVATE SPPNET_BINARY="$<TARGET_FILE:sp
 add_dependencies(test_cli_demo sppnet)
 
 # Sharded synthesis: shards and a merge, and mpirun ranks (skipped without MPI), give one process's synth.views.
-sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_shards PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>"
   SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
 add_dependencies(test_cli_shards sppnet)
 
+# `synth` as a user runs it: what its options do to the views it writes, and bad workspaces.
+sppnet_gtest(test_cli_synth test_cli_synth.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_synth PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_synth sppnet)
+
 # Data-parallel training as a user runs it: mpirun -np 2 logs one process's losses, resumes either way (skipped
 # without MPI).
-sppnet_gtest(test_cli_train_ranks test_cli_train_ranks.cpp tiny_dataset.cpp ../synth/colmap_writer.cpp
-  LIBS sppnet_synth_features nlohmann_json::nlohmann_json)
+sppnet_gtest(test_cli_train_ranks test_cli_train_ranks.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_train_ranks PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>"
   SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
 add_dependencies(test_cli_train_ranks sppnet)

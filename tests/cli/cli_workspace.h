@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "run_sppnet.h"
 #include "tiny_dataset.h"
 

@@ -12,8 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "../synth/colmap_writer.h"
-#include "../synth/mapping_fixture.h"
+#include "tests/support/colmap_writer.h"
+#include "tests/support/mapping_fixture.h"
 
 namespace sppnet::test {
 

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::test {
 

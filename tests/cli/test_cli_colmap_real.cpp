@@ -19,7 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "run_sppnet.h"
 
 namespace sppnet::test {

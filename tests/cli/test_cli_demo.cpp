@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/run_sppnet.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {
@@ -188,15 +188,6 @@ TEST(CliDemo, ABadDemoFolderIsRefusedBeforeAnyWork) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("expected a new folder or an earlier demo's"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir.file("keep.txt")));
-}
-
-TEST(CliSynth, MissingDescriptorsOrWorkspaceAreClearErrors) {
-  TempDir dir;
-  const RunResult r = sppnet("synth " + dir.file("nope"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("error:"), std::string::npos) << r.output;
-  const RunResult t = sppnet("train " + dir.file("nope") + " --synthetic");
-  EXPECT_EQ(t.status, 2) << t.output;
 }
 
 }  // namespace

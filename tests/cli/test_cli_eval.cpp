@@ -11,10 +11,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../apps/pnp_test_scene.h"
+#include "tests/support/pnp_test_scene.h"
 #include "apps/eval.h"
 #include "cli_workspace.h"
-#include "synth/workspace.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::test {
 namespace {

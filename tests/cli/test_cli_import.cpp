@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/colmap_db_writer.h"
-#include "../synth/temp_dir.h"
-#include "synth/workspace.h"
+#include "tests/support/colmap_db_writer.h"
+#include "tests/support/temp_dir.h"
+#include "synth/io/workspace.h"
 #include "run_sppnet.h"
 #include "tiny_dataset.h"
 

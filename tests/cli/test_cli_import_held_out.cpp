@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/colmap_writer.h"
-#include "../synth/temp_dir.h"
+#include "tests/support/colmap_writer.h"
+#include "tests/support/temp_dir.h"
 #include "known_pose_scene.h"
 #include "run_sppnet.h"
-#include "synth/workspace.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::test {
 namespace {

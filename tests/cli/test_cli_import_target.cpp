@@ -10,9 +10,9 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "run_sppnet.h"
-#include "synth/workspace.h"
+#include "synth/io/workspace.h"
 #include "tiny_dataset.h"
 
 namespace sppnet::test {

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "../synth/synthetic_image.h"
+#include "tests/support/synthetic_image.h"
 #include "cli_workspace.h"
 
 namespace sppnet::test {

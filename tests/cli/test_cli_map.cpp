@@ -14,10 +14,10 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "known_pose_scene.h"
 #include "run_sppnet.h"
-#include "synth/workspace.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::test {
 namespace {

@@ -1,48 +1,20 @@
 // Sharded synthesis as a user runs it: `synth --shard I/N` twice and `synth --merge` write the very synth.views of
 // one `synth` run, and so does `mpirun -np 2 sppnet synth` (skipped, saying why, where MPI was not built or mpirun
 // is missing). Bad shards are bad input.
-#include <array>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../synth/temp_dir.h"
 #include "apps/mpi_launch.h"
-#include "cli_workspace.h"
-#include "run_sppnet.h"
-#include "tiny_dataset.h"
+#include "tests/cli/synth_workspace.h"
 
 namespace sppnet::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string bytes_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-class CliShards : public ::testing::Test {
- protected:
-  TempDir dir;
-  TinyDataset data{dir.path()};
-  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
-  std::string views(const std::string& ws) const { return bytes_of(dir.file(ws + "/synth.views")); }
-  static constexpr const char* kSynth = " --per-pose 40 --seed 4 --threads 1";
-  void SetUp() override {
-    data.write_colmap_text(dir.file("model"));
-    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws") + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.output;
-    fs::copy(dir.file("ws"), dir.file("sharded"), fs::copy_options::recursive);
-    const RunResult one = sppnet("synth " + q("ws") + kSynth);
-    ASSERT_EQ(one.status, 0) << one.output;
-    ASSERT_GT(views("ws").size(), 100u);
-  }
-};
+class CliShards : public SynthWorkspace {};
 
 TEST_F(CliShards, ShardsAndAMergeWriteTheOneProcessViews) {
   for (const char* shard : {"1/2", "0/2"}) {
@@ -65,95 +37,6 @@ TEST_F(CliShards, AMissingShardOrABadOneIsBadInput) {
   expect_bad_input(sppnet("synth " + q("sharded") + " --merge"), dir.file("sharded") + ": expected all 3 shards");
   expect_bad_input(sppnet("synth " + q("sharded") + " --shard 2/2"), "synth: expected --shard I/N with 0 <= I < N");
   expect_bad_input(sppnet("synth " + q("sharded") + " --shard x"), "synth: expected --shard I/N");
-}
-
-// Not about shards, but on the same workspace: --outlier-fraction sets the random outliers per projected point,
-// --outlier-descriptors what they copy.
-TEST_F(CliShards, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
-  auto counts = [&](const std::string& fraction) {
-    const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --outlier-fraction " + fraction);
-    EXPECT_EQ(r.status, 0) << r.output;
-    EXPECT_NE(r.output.find("(" + fraction + " per projected point, descriptors of map points)"), std::string::npos)
-        << r.output;
-    double projected = -1, outliers = -1, homography = -1;
-    const size_t at = r.output.find("(projected ");
-    EXPECT_NE(at, std::string::npos) << r.output;
-    if (at != std::string::npos)
-      std::sscanf(r.output.c_str() + at, "(projected %lf, outliers %lf, homography %lf)", &projected, &outliers,
-                  &homography);
-    return std::array<double, 3>{projected, outliers, homography};
-  };
-  const auto none = counts("0"), one = counts("1");
-  EXPECT_GT(none[0], 0);
-  EXPECT_EQ(none[1], 0);
-  EXPECT_EQ(none[2], 0);
-  EXPECT_EQ(one[0], none[0]);                // the projected points do not depend on it
-  EXPECT_NEAR(one[1], one[0], 0.5 + 1e-9);   // one per projected point, rounded per view
-  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction -1"), "--outlier-fraction");
-  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-fraction 1x"),
-                   "--outlier-fraction: expected a number in [0, 10] or auto, found '1x'");
-  // auto: the training images' share of keypoints in no map point, said, and used.
-  const RunResult a = sppnet("synth " + q("sharded") + kSynth + " --outlier-fraction auto");
-  ASSERT_EQ(a.status, 0) << a.output;
-  double share = -1, fraction = -1;
-  const size_t at_share = a.output.find("outlier fraction from the training images: ");
-  ASSERT_NE(at_share, std::string::npos) << a.output;
-  ASSERT_EQ(std::sscanf(a.output.c_str() + at_share, "outlier fraction from the training images: %lf", &share), 1);
-  const size_t at_fraction = a.output.find("outliers on (");
-  ASSERT_NE(at_fraction, std::string::npos) << a.output;
-  ASSERT_EQ(std::sscanf(a.output.c_str() + at_fraction, "outliers on (%lf", &fraction), 1);
-  EXPECT_GT(share, 0);
-  EXPECT_LT(share, 100);
-  EXPECT_NEAR(200 * fraction / (1 + 2 * fraction), share, 0.06);  // the printed share is rounded to 0.1 %
-  const auto automatic = [&] {
-    double projected = -1, outliers = -1;
-    const size_t at = a.output.find("(projected ");
-    EXPECT_NE(at, std::string::npos) << a.output;
-    if (at != std::string::npos) std::sscanf(a.output.c_str() + at, "(projected %lf, outliers %lf", &projected, &outliers);
-    return std::array<double, 2>{projected, outliers};
-  }();
-  EXPECT_EQ(automatic[0], none[0]);
-  EXPECT_NEAR(automatic[1], fraction * automatic[0], 0.5 + 1e-6);
-  // scene.json records the fraction the views were made with.
-  std::ifstream scene(dir.file("sharded") + "/scene.json");
-  const nlohmann::json recorded = nlohmann::json::parse(scene)["synthesis"]["outlier_fraction"];
-  ASSERT_TRUE(recorded.is_number()) << recorded.dump();
-  EXPECT_NEAR(recorded.get<double>(), fraction, 1e-5);
-  const RunResult u = sppnet("synth " + q("sharded") + kSynth + " --outlier-descriptors unmatched");
-  EXPECT_EQ(u.status, 0) << u.output;
-  EXPECT_NE(u.output.find("descriptors of unmatched keypoints"), std::string::npos) << u.output;
-  expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-descriptors any"), "--outlier-descriptors");
-}
-
-TEST_F(CliShards, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
-  auto line_of = [](const std::string& out, const std::string& start) {
-    const size_t at = out.find(start);
-    return at == std::string::npos ? std::string() : out.substr(at, out.find('\n', at) - at);
-  };
-  const RunResult one = sppnet("synth " + q("ws") + kSynth + " --fill-uncovered 8");
-  ASSERT_EQ(one.status, 0) << one.output;
-  EXPECT_NE(one.output.find("uncovered cells: each cell of a 8x8 grid"), std::string::npos) << one.output;
-  EXPECT_NE(one.output.find("keypoints of the view's source image"), std::string::npos) << one.output;
-  double uncovered = -1;
-  const std::string kp = line_of(one.output, "keypoints per view: ");
-  const size_t u = kp.find("uncovered ");
-  ASSERT_NE(u, std::string::npos) << one.output;
-  ASSERT_EQ(std::sscanf(kp.c_str() + u, "uncovered %lf", &uncovered), 1);
-  EXPECT_GT(uncovered, 0);
-  for (const char* shard : {"0/2", "1/2"})
-    ASSERT_EQ(sppnet("synth " + q("sharded") + kSynth + " --fill-uncovered 8 --shard " + shard).status, 0);
-  const RunResult m = sppnet("synth " + q("sharded") + " --merge");
-  ASSERT_EQ(m.status, 0) << m.output;
-  EXPECT_EQ(line_of(m.output, "keypoints per view: "), kp) << m.output;  // the count survives the shard files
-  EXPECT_EQ(views("sharded"), views("ws"));
-  expect_bad_input(sppnet("synth " + q("sharded") + " --fill-uncovered 300"), "--fill-uncovered");
-  // --fill-from any: the views differ, the fill's count does not.
-  const RunResult any = sppnet("synth " + q("sharded") + kSynth + " --fill-uncovered 8 --fill-from any");
-  ASSERT_EQ(any.status, 0) << any.output;
-  EXPECT_NE(any.output.find("keypoints of any training image"), std::string::npos) << any.output;
-  EXPECT_EQ(line_of(any.output, "keypoints per view: "), kp) << any.output;
-  EXPECT_NE(views("sharded"), views("ws"));
-  expect_bad_input(sppnet("synth " + q("sharded") + " --fill-from all"), "--fill-from");
 }
 
 TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {

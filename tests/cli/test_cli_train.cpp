@@ -15,7 +15,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "net/checkpoint.h"
 #include "run_sppnet.h"
 #include "tiny_dataset.h"

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 #include "apps/mpi_launch.h"
 #include "cli_workspace.h"
 #include "run_sppnet.h"

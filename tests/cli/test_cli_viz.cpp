@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "../synth/synthetic_image.h"
+#include "tests/support/synthetic_image.h"
 #include "cli_workspace.h"
 
 namespace sppnet::test {
@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kStrip = 40;  // apps/contribution_plot.h: kStripHeight
+constexpr int kStrip = 40;  // apps/report/contribution_plot.h: kStripHeight
 
 using CliViz = CliWorkspace;
 

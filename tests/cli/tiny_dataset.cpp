@@ -6,9 +6,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "../synth/colmap_writer.h"
-#include "../synth/synthetic_image.h"
-#include "synth/features/sift.h"
+#include "tests/support/colmap_writer.h"
+#include "tests/support/synthetic_image.h"
+#include "synth/sfm/sift.h"
 
 namespace sppnet::test {
 

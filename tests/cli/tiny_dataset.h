@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::test {
 

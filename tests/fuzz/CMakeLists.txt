@@ -1,7 +1,7 @@
 # libFuzzer targets for the text parsers (SPPNET_FUZZ=ON with clang++); not part of ctest. See tests/README.md.
 function(sppnet_fuzz name source)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE sppnet_synth)
+  target_link_libraries(${name} PRIVATE sppnet_io)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endfunction()

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <string>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 
 namespace sppnet::fuzz {
 

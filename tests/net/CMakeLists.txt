@@ -6,6 +6,7 @@ sppnet_gtest(test_reference
   test_reference_pose_loss.cpp test_reference_adam.cpp
   LIBS sppnet_net)
 sppnet_gtest(test_elementwise test_elementwise.cpp LIBS sppnet_net)
+sppnet_gtest(test_adam test_adam.cpp LIBS sppnet_net)
 sppnet_gtest(test_spp_pool test_spp_pool.cpp LIBS sppnet_net)
 sppnet_gtest(test_batchnorm test_batchnorm.cpp LIBS sppnet_net)
 sppnet_gtest(test_pose_loss test_pose_loss.cpp LIBS sppnet_net)
@@ -24,6 +25,7 @@ sppnet_gtest(test_empty_cells test_empty_cells.cpp LIBS sppnet_net)
 sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
 sppnet_gtest(test_grid_encoder test_grid_encoder.cpp test_descriptor_standardisation.cpp LIBS sppnet_net)
 sppnet_gtest(test_checkpoint test_checkpoint.cpp LIBS sppnet_net ZLIB::ZLIB)
+target_compile_definitions(test_checkpoint PRIVATE SPPNET_NET_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 sppnet_gtest(test_trainer test_trainer.cpp LIBS sppnet_net)
 sppnet_gtest(test_trainer_axes test_trainer_axes.cpp LIBS sppnet_net)
 # Data-parallel training: the test starts this binary under mpirun -np 2 (skipped without MPI or mpirun).

@@ -22,18 +22,6 @@ struct Host {
   std::vector<float> x, gamma, beta, run_mean, run_var, dy, weight;
 };
 
-rt::Buffer upload(rt::Context& ctx, const std::vector<float>& v, const char* name) {
-  rt::Buffer b(ctx, std::max<size_t>(v.size(), 1) * 4, name);
-  if (!v.empty()) b.upload(std::span<const float>(v));
-  return b;
-}
-
-std::vector<float> download(const rt::Buffer& b, size_t n) {
-  std::vector<float> v(n);
-  b.download(std::span<float>(v));
-  return v;
-}
-
 // Tight (rows × ch) ↔ strided (rows × ld).
 std::vector<float> to_ld(const std::vector<float>& t, size_t rows, size_t ch, size_t ld, float pad) {
   std::vector<float> out(rows * ld, pad);
@@ -109,12 +97,12 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
     params[off + c] = h.gamma[c], params[off + ld + c] = h.beta[c];
     stats_mean[off + c] = h.run_mean[c], stats_var[off + c] = h.run_var[c];
   }
-  rt::Buffer P = upload(ctx, params, "params"), RM = upload(ctx, stats_mean, "run_mean"),
-             RV = upload(ctx, stats_var, "run_var"), M(ctx, (off + ch) * 4, "mean"), IS(ctx, (off + ch) * 4, "invstd"),
+  rt::Buffer P = device_copy(ctx, params, "params"), RM = device_copy(ctx, stats_mean, "run_mean"),
+             RV = device_copy(ctx, stats_var, "run_var"), M(ctx, (off + ch) * 4, "mean"), IS(ctx, (off + ch) * 4, "invstd"),
              GR(ctx, (off + 2 * ld) * 4, "grads");
   std::vector<std::unique_ptr<rt::Buffer>> keep;
   auto buf = [&](const std::vector<float>& v, const char* name) {
-    keep.push_back(std::make_unique<rt::Buffer>(upload(ctx, v, name)));
+    keep.push_back(std::make_unique<rt::Buffer>(device_copy(ctx, v, name)));
     return keep.back().get();
   };
   auto empty = [&](uint32_t n, const char* name) {
@@ -155,13 +143,13 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   auto gather = [&](auto member, const std::vector<net::BatchNormPart>& ps) {
     std::vector<float> all;
     for (const auto& part : ps) {
-      auto v = download(*(part.*member), size_t(part.rows) * ld);
+      auto v = host_copy(*(part.*member), size_t(part.rows) * ld);
       all.insert(all.end(), v.begin(), v.end());
     }
     return from_ld(all, rows, ch, ld);
   };
   auto at_off = [&](const rt::Buffer& b, uint32_t o) {
-    auto v = download(b, o + ch);
+    auto v = host_copy(b, o + ch);
     return std::vector<double>(v.begin() + o, v.end());
   };
   EXPECT_LE(rel_err(at_off(M, off), mean), 1e-5);
@@ -228,11 +216,11 @@ void check_shares(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, u
     Rank& k = rank[r];
     const auto share = net::distributed::share_of(rows, r, ranks);
     k.first = uint32_t(share.first), k.rows = uint32_t(share.count);
-    const rt::Buffer* P = k.add(upload(ctx, params, "params"));
+    const rt::Buffer* P = k.add(device_copy(ctx, params, "params"));
     const rt::Buffer *M = k.add(rt::Buffer(ctx, ld * 4, "mean")), *IS = k.add(rt::Buffer(ctx, ld * 4, "invstd")),
-                     *RM = k.add(upload(ctx, std::vector<float>(ld, 0.f), "run_mean")),
-                     *RV = k.add(upload(ctx, std::vector<float>(ld, 1.f), "run_var")),
-                     *GR = k.grads = k.add(upload(ctx, std::vector<float>(2 * ld, 0.f), "grads"));
+                     *RM = k.add(device_copy(ctx, std::vector<float>(ld, 0.f), "run_mean")),
+                     *RV = k.add(device_copy(ctx, std::vector<float>(ld, 1.f), "run_var")),
+                     *GR = k.grads = k.add(device_copy(ctx, std::vector<float>(2 * ld, 0.f), "grads"));
     k.layer = {ch, ld, 1e-5f, 0.1f, P, 0, ld, GR, ld, 0, M, IS, RM, RV, 0};
     // The first rank's share in two parts (a batch split over buffers), the others in one.
     const uint32_t split = r == 0 && k.rows > 300 ? 300 : k.rows;
@@ -240,11 +228,11 @@ void check_shares(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, u
       if (!n) continue;
       net::BatchNormPart part;
       part.rows = n;
-      part.x = k.add(upload(ctx, rows_of(xs, first, n), "x"));
-      part.dy = k.add(upload(ctx, rows_of(dys, first, n), "dy"));
+      part.x = k.add(device_copy(ctx, rows_of(xs, first, n), "x"));
+      part.dy = k.add(device_copy(ctx, rows_of(dys, first, n), "dy"));
       part.y = k.add(rt::Buffer(ctx, size_t(n) * ld * 4, "y"));
       part.dx = k.add(rt::Buffer(ctx, size_t(n) * ld * 4, "dx"));
-      if (weighted) part.weight = k.add(upload(ctx, std::vector<float>(weight.begin() + first, weight.begin() + first + n), "w"));
+      if (weighted) part.weight = k.add(device_copy(ctx, std::vector<float>(weight.begin() + first, weight.begin() + first + n), "w"));
       k.parts.push_back(part);
     }
     k.add(rt::Buffer(ctx, net::BatchNorm::scratch_floats(k.layer, k.parts) * 4, "scratch"));
@@ -266,7 +254,7 @@ void check_shares(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, u
     std::vector<double> m, m2;
     net::reference::batchnorm_moments(k.rows, ch, xd.data() + size_t(k.first) * ch, weighted ? w + k.first : nullptr,
                                       n, m, m2);
-    const auto got = download(moments(k), 3 * ld);
+    const auto got = host_copy(moments(k), 3 * ld);
     EXPECT_NEAR(got[0], n, 1e-6 * n);
     EXPECT_LE(rel_err(std::vector<double>(got.begin() + ld, got.begin() + ld + ch), m), 1e-5);
     EXPECT_LE(rel_err(std::vector<double>(got.begin() + 2 * ld, got.begin() + 2 * ld + ch), m2), 1e-5);
@@ -287,7 +275,7 @@ void check_shares(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, u
   }
   std::vector<float> grads(2 * ld, 0.f);
   for (Rank& k : rank) {
-    const auto own = download(*k.layer.grads, 2 * ld);
+    const auto own = host_copy(*k.layer.grads, 2 * ld);
     for (size_t i = 0; i < grads.size(); ++i) grads[i] += own[i];
   }
   for (Rank& k : rank) k.grads->upload(std::span<const float>(grads));
@@ -301,19 +289,19 @@ void check_shares(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, u
   std::vector<float> all_y, all_dx;
   for (Rank& k : rank) {
     for (const auto& part : k.parts) {
-      const auto py = download(*part.y, size_t(part.rows) * ld), pdx = download(*part.dx, size_t(part.rows) * ld);
+      const auto py = host_copy(*part.y, size_t(part.rows) * ld), pdx = host_copy(*part.dx, size_t(part.rows) * ld);
       all_y.insert(all_y.end(), py.begin(), py.end());
       all_dx.insert(all_dx.end(), pdx.begin(), pdx.end());
     }
     auto first_ch = [&](const rt::Buffer* b) {
-      const auto v = download(*b, ch);
+      const auto v = host_copy(*b, ch);
       return std::vector<double>(v.begin(), v.end());
     };
     EXPECT_LE(rel_err(first_ch(k.layer.mean), mean), 1e-5);
     EXPECT_LE(rel_err(first_ch(k.layer.invstd), invstd), 1e-5);
     EXPECT_LE(rel_err(first_ch(k.layer.running_mean), rm), 1e-5);
     EXPECT_LE(rel_err(first_ch(k.layer.running_var), rv), 1e-5);
-    EXPECT_EQ(download(*k.layer.running_var, ch), download(*rank[0].layer.running_var, ch));  // the same on every rank
+    EXPECT_EQ(host_copy(*k.layer.running_var, ch), host_copy(*rank[0].layer.running_var, ch));  // the same on every rank
   }
   EXPECT_LE(rel_err(from_ld(all_y, rows, ch, ld), y), 1e-5);
   EXPECT_LE(rel_err(from_ld(all_dx, rows, ch, ld), dx), 1e-5);

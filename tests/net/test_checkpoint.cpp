@@ -14,15 +14,13 @@
 #include "net/checkpoint.h"
 #include "net/parameters.h"
 #include "tests/support/random.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {
 
-net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
-  const net::ParameterLayout layout(config);
-  net::Checkpoint c;
-  c.config = config;
+// Where training stands and how it was trained: a value in every field, none of them a default.
+void set_sample_settings(net::Checkpoint& c) {
   c.epoch = 7;
   c.step = 1234;
   c.seed = 0xDEADBEEFCAFEull;
@@ -37,6 +35,13 @@ net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
   c.training.views = 1234567;
   c.frame.centre = Eigen::Vector3d(1e5 + 0.125, -3.5, 7.25);
   c.frame.scale = 2.75;
+}
+
+net::Checkpoint sample(const net::ModelConfig& config, uint32_t seed) {
+  const net::ParameterLayout layout(config);
+  net::Checkpoint c;
+  c.config = config;
+  set_sample_settings(c);
   c.state.params = random_vector<float>(layout.floats, seed);
   c.state.adam_m = random_vector<float>(layout.floats, seed + 1);
   c.state.adam_v = random_vector<float>(layout.floats, seed + 2, 0.f, 1.f);
@@ -84,7 +89,66 @@ std::string refusal(F&& f) {
   return {};
 }
 
-class CheckpointTest : public ::testing::Test {
+// The checkpoint of tests/net/fixtures/checkpoint_v3.sppc.gz: every value a short pattern of its index, so the
+// file compresses to a few kilobytes.
+net::Checkpoint patterned_checkpoint() {
+  net::ModelConfig config;
+  config.grid = 16;
+  config.parameter_multiplier = 1.0 / 16;
+  config.pooling = net::Pooling::Multi;
+  const net::ParameterLayout layout(config);
+  net::Checkpoint c;
+  c.config = config;
+  set_sample_settings(c);
+  c.training.lr_step_steps = 400;  // the schedule in steps (flag 2); the epochs' word is then what a read gives back
+  c.training.lr_step_epochs = net::TrainingSettings{}.lr_step_epochs;
+  auto pattern = [](std::size_t n, int period, float scale, float offset) {
+    std::vector<float> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = offset + scale * float(int(i % std::size_t(period)) - period / 2);
+    return v;
+  };
+  c.state.params = pattern(layout.floats, 97, 1.f / 64, 0.f);
+  c.state.adam_m = pattern(layout.floats, 89, 1.f / 512, 0.f);
+  c.state.adam_v = pattern(layout.floats, 83, 1.f / 4096, 1.f / 8);
+  c.state.running_mean = pattern(layout.stat_floats, 13, 1.f / 16, 0.f);
+  c.state.running_var = pattern(layout.stat_floats, 11, 1.f / 32, 1.f);
+  c.descriptors.mean = pattern(128, 7, 1.f / 64, 0.25f);
+  c.descriptors.std = pattern(128, 5, 1.f / 64, 0.125f);
+  return c;
+}
+
+// The bytes of tests/net/fixtures/checkpoint_v3.sppc.gz were written by the checkpoint code before it was framed by
+// synth/core/checked_file.h: today's reader takes every value back, and today's writer gives the same bytes.
+std::vector<unsigned char> gunzip(const std::string& path) {
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) return {};
+  std::vector<unsigned char> out;
+  unsigned char buf[1 << 16];
+  for (int n; (n = gzread(f, buf, sizeof buf)) > 0;) out.insert(out.end(), buf, buf + n);
+  gzclose(f);
+  return out;
+}
+
+TEST(CheckpointBytes, AFileWrittenBeforeTheSharedFramingIsReadAndRewrittenByteForByte) {
+  const std::vector<unsigned char> old = gunzip(std::string(SPPNET_NET_FIXTURES) + "/checkpoint_v3.sppc.gz");
+  ASSERT_EQ(old.size(), 1503316u);
+  TempDir dir;
+  put(dir.file("old.sppc"), old);
+  const net::Checkpoint read = net::read_checkpoint(dir.file("old.sppc"));
+  const net::Checkpoint want = patterned_checkpoint();
+  EXPECT_EQ(read.version, 3u);
+  EXPECT_TRUE(read.training == want.training);
+  EXPECT_EQ(read.frame, want.frame);
+  EXPECT_EQ(read.seed, want.seed);
+  EXPECT_EQ(read.state.params, want.state.params);
+  EXPECT_EQ(read.state.adam_v, want.state.adam_v);
+  EXPECT_EQ(read.state.running_var, want.state.running_var);
+  EXPECT_EQ(read.descriptors.std, want.descriptors.std);
+  net::write_checkpoint(dir.file("new.sppc"), want);
+  EXPECT_TRUE(bytes_of(dir.file("new.sppc")) == old);
+}
+
+class Checkpoint : public ::testing::Test {
  protected:
   TempDir dir;
   std::string path = dir.file("model.sppc");
@@ -96,7 +160,7 @@ class CheckpointTest : public ::testing::Test {
   }
 };
 
-TEST_F(CheckpointTest, RoundTripIsBitExact) {
+TEST_F(Checkpoint, RoundTripIsBitExact) {
   const net::Checkpoint a = sample(tiny_config(), 11), b = net::read_checkpoint(path);
   EXPECT_EQ(b.config.grid, a.config.grid);
   EXPECT_EQ(b.config.parameter_multiplier, a.config.parameter_multiplier);
@@ -129,7 +193,7 @@ std::vector<unsigned char> as_version_1(std::vector<unsigned char> d) {
   return d;
 }
 
-TEST_F(CheckpointTest, VersionOneIsStillRead) {
+TEST_F(Checkpoint, VersionOneIsStillRead) {
   put(path, as_version_1(bytes_of(path)));
   const net::Checkpoint a = sample(tiny_config(), 11), b = net::read_checkpoint(path);
   EXPECT_EQ(b.version, 1u);
@@ -147,7 +211,7 @@ TEST_F(CheckpointTest, VersionOneIsStillRead) {
   EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr 0.0003 (now 0.001)"});
 }
 
-TEST_F(CheckpointTest, ChangedTrainingSettingsAreListed) {
+TEST_F(Checkpoint, ChangedTrainingSettingsAreListed) {
   const net::Checkpoint c = net::read_checkpoint(path);
   EXPECT_TRUE(net::training_changes(c, c.training).empty());
   net::TrainingSettings wanted = c.training;
@@ -160,7 +224,7 @@ TEST_F(CheckpointTest, ChangedTrainingSettingsAreListed) {
                                                "warm-up steps 25 (now 0)", "batch 17 (now 10)"}));
 }
 
-TEST_F(CheckpointTest, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
+TEST_F(Checkpoint, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
   net::Checkpoint a = sample(tiny_config(), 12);
   a.training.lr_step_steps = 400;
   a.training.lr_step_epochs = net::TrainingSettings{}.lr_step_epochs;  // what a read gives back beside steps
@@ -175,7 +239,7 @@ TEST_F(CheckpointTest, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
   EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr step in steps 400 (now 0)"});
 }
 
-TEST_F(CheckpointTest, UnknownFlagsAreRefused) {
+TEST_F(Checkpoint, UnknownFlagsAreRefused) {
   auto d = bytes_of(path);
   d[116] = 8;  // the flags word: bits 0 (normalised targets), 1 (lr step in steps), 2 (descriptor statistics)
   reseal(d);
@@ -190,7 +254,7 @@ net::DescriptorStandardisation sample_statistics() {
   return s;
 }
 
-TEST_F(CheckpointTest, DescriptorStatisticsRoundTripAfterTheHeader) {
+TEST_F(Checkpoint, DescriptorStatisticsRoundTripAfterTheHeader) {
   const auto plain = bytes_of(path);
   net::Checkpoint a = sample(tiny_config(), 11);
   a.descriptors = sample_statistics();
@@ -208,7 +272,7 @@ TEST_F(CheckpointTest, DescriptorStatisticsRoundTripAfterTheHeader) {
   EXPECT_FALSE(net::read_checkpoint(path).descriptors.mean.empty());
 }
 
-TEST_F(CheckpointTest, VersionTwoIsReadWithoutDescriptorStatistics) {
+TEST_F(Checkpoint, VersionTwoIsReadWithoutDescriptorStatistics) {
   auto d = bytes_of(path);
   d[4] = 2;
   reseal(d);
@@ -224,7 +288,7 @@ TEST_F(CheckpointTest, VersionTwoIsReadWithoutDescriptorStatistics) {
   expect_refused("flags 0 to 3");
 }
 
-TEST_F(CheckpointTest, DescriptorStatisticsOfNoSpreadAreRefused) {
+TEST_F(Checkpoint, DescriptorStatisticsOfNoSpreadAreRefused) {
   net::Checkpoint a = sample(tiny_config(), 11);
   a.descriptors = sample_statistics();
   a.descriptors.std[5] = 0;
@@ -239,7 +303,7 @@ TEST_F(CheckpointTest, DescriptorStatisticsOfNoSpreadAreRefused) {
   expect_refused("positive deviation");
 }
 
-TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {
+TEST_F(Checkpoint, AFrameOfNoScaleIsRefused) {
   auto d = bytes_of(path);
   const double zero = 0;
   std::memcpy(&d[88], &zero, 8);
@@ -248,7 +312,7 @@ TEST_F(CheckpointTest, AFrameOfNoScaleIsRefused) {
   expect_refused("positive scale");
 }
 
-TEST_F(CheckpointTest, NonFiniteWeightsAreDetected) {
+TEST_F(Checkpoint, NonFiniteWeightsAreDetected) {
   net::Checkpoint c = sample(tiny_config(), 5);
   EXPECT_TRUE(net::has_finite_weights(c.state));
   c.state.adam_v[3] = std::numeric_limits<float>::quiet_NaN();  // the optimizer state does not predict
@@ -260,12 +324,12 @@ TEST_F(CheckpointTest, NonFiniteWeightsAreDetected) {
   EXPECT_FALSE(net::has_finite_weights(c.state));
 }
 
-TEST_F(CheckpointTest, ForeignFileIsRefused) {
+TEST_F(Checkpoint, ForeignFileIsRefused) {
   dir.write("model.sppc", "SPPV\x01\x00\x00\x00 not a checkpoint at all, a view store");
   expect_refused("magic SPPC");
 }
 
-TEST_F(CheckpointTest, UnknownVersionIsRefused) {
+TEST_F(Checkpoint, UnknownVersionIsRefused) {
   auto d = bytes_of(path);
   d[4] = 99;
   reseal(d);
@@ -273,7 +337,7 @@ TEST_F(CheckpointTest, UnknownVersionIsRefused) {
   expect_refused("version 99");
 }
 
-TEST_F(CheckpointTest, TruncatedFileIsRefused) {
+TEST_F(Checkpoint, TruncatedFileIsRefused) {
   auto d = bytes_of(path);
   d.resize(d.size() / 2);
   put(path, d);
@@ -283,14 +347,14 @@ TEST_F(CheckpointTest, TruncatedFileIsRefused) {
   expect_refused("truncated");
 }
 
-TEST_F(CheckpointTest, FlippedByteIsRefusedByTheChecksum) {
+TEST_F(Checkpoint, FlippedByteIsRefusedByTheChecksum) {
   auto d = bytes_of(path);
   d[d.size() / 2] ^= 0x10;
   put(path, d);
   expect_refused("checksum");
 }
 
-TEST_F(CheckpointTest, ArraysOfAnotherLayoutAreRefused) {
+TEST_F(Checkpoint, ArraysOfAnotherLayoutAreRefused) {
   // A configuration edited to width 0.25 with the checksum made to match: the arrays are the wrong size for it.
   auto d = bytes_of(path);
   const double width = 0.25;
@@ -306,7 +370,7 @@ TEST_F(CheckpointTest, ArraysOfAnotherLayoutAreRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.sppc")));
 }
 
-TEST_F(CheckpointTest, ACheckpointOfAnotherConfigurationIsRefused) {
+TEST_F(Checkpoint, ACheckpointOfAnotherConfigurationIsRefused) {
   const net::Checkpoint c = net::read_checkpoint(path);
   EXPECT_NO_THROW(net::require_config(c, tiny_config(), path));
   net::ModelConfig other = tiny_config();

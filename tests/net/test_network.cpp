@@ -13,7 +13,7 @@
 namespace sppnet::test {
 namespace {
 
-using NetworkTest = VulkanTest;
+using Network = VulkanTest;
 
 net::NetworkOptions tiny(uint32_t batch) {
   net::NetworkOptions o;
@@ -24,7 +24,7 @@ net::NetworkOptions tiny(uint32_t batch) {
   return o;
 }
 
-TEST_F(NetworkTest, GradientMatchesFiniteDifferencesOfTheLoss) {
+TEST_F(Network, GradientMatchesFiniteDifferencesOfTheLoss) {
   net::NetworkOptions o = tiny(3);
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 1);
@@ -61,7 +61,7 @@ TEST_F(NetworkTest, GradientMatchesFiniteDifferencesOfTheLoss) {
   net.upload_parameters(w0);
 }
 
-TEST_F(NetworkTest, SplittingTheBatchIntoPartsChangesNothing) {
+TEST_F(Network, SplittingTheBatchIntoPartsChangesNothing) {
   net::NetworkOptions whole = tiny(4), split = tiny(4);
   split.max_part_views = 1;  // four parts of one view each
   Batch b = random_batch(4, 16, 2);
@@ -116,7 +116,7 @@ double group_difference(const std::vector<float>& a, const std::vector<B>& b, ui
 // (net/reference/network_reference.h) instead, with fixed bounds: 5e-5 at realistic fill (4.5e-6 measured, as in
 // test_network_reference.cpp) and 1e-3 for the nearly empty batch, where ~1,250 empty cells and ~26 filled ones
 // cancel to a remainder far smaller than their terms (3.5e-4 measured).
-TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
+TEST_F(Network, SkippingEmptyCellsEqualsTheDenseComputation) {
   net::NetworkOptions skip = tiny(5), dense = tiny(5);
   skip.max_part_views = dense.max_part_views = 2;  // parts of 2, 2 and 1 views
   dense.skip_empty_cells = false;
@@ -178,7 +178,7 @@ TEST_F(NetworkTest, SkippingEmptyCellsEqualsTheDenseComputation) {
 }
 
 // Inference folds each per-cell batch norm into its GEMM epilogue; the separate batch-norm passes are the reference.
-TEST_F(NetworkTest, FusedInferenceEqualsSeparateBatchNormPasses) {
+TEST_F(Network, FusedInferenceEqualsSeparateBatchNormPasses) {
   net::NetworkOptions fused = tiny(3), separate = tiny(3);
   separate.fuse_inference_batchnorm = false;
   net::Network a(ctx, fused), b(ctx, separate);
@@ -204,7 +204,7 @@ TEST_F(NetworkTest, FusedInferenceEqualsSeparateBatchNormPasses) {
   EXPECT_EQ(counts[0], counts[1]);
 }
 
-TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
+TEST_F(Network, InferenceGivesPosesAndContributionCounts) {
   net::NetworkOptions o = tiny(2);
   net::Network net(ctx, o);
   Batch b = random_batch(o.batch, o.config.grid, 4);
@@ -233,7 +233,7 @@ TEST_F(NetworkTest, InferenceGivesPosesAndContributionCounts) {
   EXPECT_EQ(q, q2);
 }
 
-TEST_F(NetworkTest, TinyModelOverfitsAHandfulOfViews) {
+TEST_F(Network, TinyModelOverfitsAHandfulOfViews) {
   net::NetworkOptions o = tiny(6);
   o.dropout = 0;  // memorising six views is the point here, not regularisation
   net::Network net(ctx, o);

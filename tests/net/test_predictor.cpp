@@ -14,7 +14,7 @@
 namespace sppnet::test {
 namespace {
 
-using PredictorTest = VulkanTest;
+using Predictor = VulkanTest;
 
 net::ModelConfig tiny_config() {
   net::ModelConfig c;
@@ -54,7 +54,7 @@ std::vector<const synth::View*> pointers(const std::vector<synth::View>& views) 
   return p;
 }
 
-TEST_F(PredictorTest, BatchSizeDoesNotChangePredictions) {
+TEST_F(Predictor, BatchSizeDoesNotChangePredictions) {
   auto views = random_views(5, 7, 120);
   const net::NetworkState state = trained_state(ctx, views);
   net::Predictor one(ctx, tiny_config(), state), three(ctx, tiny_config(), state, {3, 0, true});
@@ -74,7 +74,7 @@ TEST_F(PredictorTest, BatchSizeDoesNotChangePredictions) {
   EXPECT_EQ(alone.pose.c, a[3].pose.c);
 }
 
-TEST_F(PredictorTest, MatchesTheNetworkRunByHand) {
+TEST_F(Predictor, MatchesTheNetworkRunByHand) {
   auto views = random_views(2, 8, 150);
   const net::NetworkState state = trained_state(ctx, views);
   net::Predictor predictor(ctx, tiny_config(), state);
@@ -102,7 +102,7 @@ TEST_F(PredictorTest, MatchesTheNetworkRunByHand) {
   EXPECT_EQ(p.filled_cells, e.filled);
 }
 
-TEST_F(PredictorTest, EveryUnitIsCreditedToOneKeypointOrToTheEmptyCells) {
+TEST_F(Predictor, EveryUnitIsCreditedToOneKeypointOrToTheEmptyCells) {
   auto views = random_views(3, 9, 90);
   views[2].keypoints.clear();  // a view without features: all units go to the empty cells
   const net::NetworkState state = trained_state(ctx, views);
@@ -132,7 +132,7 @@ TEST_F(PredictorTest, EveryUnitIsCreditedToOneKeypointOrToTheEmptyCells) {
   EXPECT_LT(preds[0].empty_cell_units, predictor.units_per_view());
 }
 
-TEST_F(PredictorTest, ACheckpointsRegressionFrameIsUndone) {
+TEST_F(Predictor, ACheckpointsRegressionFrameIsUndone) {
   // A model trained in a normalised frame predicts world coordinates: centre + scale · output, in double on the
   // host when built from the checkpoint, or from the frame folded into the translation layer (what apps do).
   auto views = random_views(3, 12, 80);
@@ -157,7 +157,7 @@ TEST_F(PredictorTest, ACheckpointsRegressionFrameIsUndone) {
 
 // K encodings: the first is the K = 1 prediction's (same seed), encoding k that of seed + k; the pose is the
 // centres' mean and the sign-aligned, normalised quaternion mean. Contributions and filled cells are the first's.
-TEST_F(PredictorTest, SeveralEncodingsAverageThePosesOfConsecutiveSeeds) {
+TEST_F(Predictor, SeveralEncodingsAverageThePosesOfConsecutiveSeeds) {
   auto views = random_views(4, 13, 150);  // 150 keypoints on 256 cells: collisions, so the seeds choose
   net::Checkpoint model;
   model.config = tiny_config();
@@ -196,7 +196,7 @@ TEST_F(PredictorTest, SeveralEncodingsAverageThePosesOfConsecutiveSeeds) {
   EXPECT_THROW(net::Predictor(ctx, model, {1, seed, false, 0}), std::invalid_argument);
 }
 
-TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
+TEST_F(Predictor, RefusesTheStateOfAnotherModel) {
   auto views = random_views(2, 10, 50);
   const net::NetworkState state = trained_state(ctx, views);
   net::ModelConfig wider = tiny_config();
@@ -205,7 +205,7 @@ TEST_F(PredictorTest, RefusesTheStateOfAnotherModel) {
   EXPECT_THROW(net::Predictor(ctx, tiny_config(), state, {0, 0, true}), std::invalid_argument);
 }
 
-TEST_F(PredictorTest, AViewWithoutImageSizeIsNamed) {
+TEST_F(Predictor, AViewWithoutImageSizeIsNamed) {
   auto views = random_views(2, 11, 20);
   const net::NetworkState state = trained_state(ctx, views);
   net::Predictor predictor(ctx, tiny_config(), state);

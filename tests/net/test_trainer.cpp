@@ -20,7 +20,7 @@
 #include "tests/support/random_views.h"
 #include "tests/support/room_views.h"
 #include "tests/support/vulkan_test.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {
@@ -78,14 +78,14 @@ void expect_same_logs(const std::vector<net::TrainLog>& a, const std::vector<net
   }
 }
 
-class TrainerTest : public VulkanTest {
+class Trainer : public VulkanTest {
  protected:
   TempDir dir;
   std::vector<synth::View> views = random_views(12, 4);
   net::InMemoryViews source{views};
 };
 
-TEST_F(TrainerTest, PositionTermFallsOverEpochs) {
+TEST_F(Trainer, PositionTermFallsOverEpochs) {
   // The total loss alone proves nothing: s_q lowers it with nothing learnt. The position term must fall well
   // below what predicting the cameras' centre scores, so the views must tell poses apart: a room's walls seen
   // from an ellipse (random keypoints, as above, can only be memorised). No dropout: a network this small (fc
@@ -118,7 +118,7 @@ TEST_F(TrainerTest, PositionTermFallsOverEpochs) {
   EXPECT_EQ(csv.back().rfind("90,30,", 0), 0u) << csv.back();
 }
 
-TEST_F(TrainerTest, SameSeedGivesIdenticalLosses) {
+TEST_F(Trainer, SameSeedGivesIdenticalLosses) {
   const net::TrainOptions o = tiny(2);
   const auto a = net::Trainer(ctx, o, source).run();
   const auto b = net::Trainer(ctx, o, source).run();
@@ -173,7 +173,7 @@ class LazyDescriptorViews final : public net::ViewSource {
   const std::vector<synth::View>& views_;
 };
 
-TEST_F(TrainerTest, DescriptorsAreReadOnlyForTheKeypointsTheEncoderKeeps) {
+TEST_F(Trainer, DescriptorsAreReadOnlyForTheKeypointsTheEncoderKeeps) {
   const net::TrainOptions o = tiny(2);
   StepLosses in_memory, lazy;
   net::Trainer(ctx, o, source).run(in_memory.callbacks());
@@ -187,7 +187,7 @@ TEST_F(TrainerTest, DescriptorsAreReadOnlyForTheKeypointsTheEncoderKeeps) {
   EXPECT_LT(lazy_source.completed.load(), 2 * int(keypoints)) << "fewer than every keypoint of every view";
 }
 
-TEST_F(TrainerTest, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
+TEST_F(Trainer, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
   const net::TrainOptions o = tiny(2);
   StepLosses in_memory, rebuilt, joined;
   net::Trainer(ctx, o, source).run(in_memory.callbacks());
@@ -204,7 +204,7 @@ TEST_F(TrainerTest, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
   expect_same_steps(joined.steps, in_memory.steps);
 }
 
-TEST_F(TrainerTest, ATimeBudgetEndsTheRun) {
+TEST_F(Trainer, ATimeBudgetEndsTheRun) {
   net::TrainOptions o = tiny(1000);
   o.max_seconds = 1e-9;  // over after the first step
   const auto r = net::Trainer(ctx, o, source).run();
@@ -214,7 +214,7 @@ TEST_F(TrainerTest, ATimeBudgetEndsTheRun) {
   EXPECT_EQ(r.logs[0].steps, 1u);
 }
 
-TEST_F(TrainerTest, TheLearningRateWarmsUpLinearlyThenDropsByEpochs) {
+TEST_F(Trainer, TheLearningRateWarmsUpLinearlyThenDropsByEpochs) {
   net::TrainOptions o = tiny(1);
   o.lr = 2e-3f;
   o.lr_step_epochs = 3;
@@ -229,7 +229,7 @@ TEST_F(TrainerTest, TheLearningRateWarmsUpLinearlyThenDropsByEpochs) {
   EXPECT_FLOAT_EQ(net::lr_of(o, 6, 80), 0.5e-3f);
 }
 
-TEST_F(TrainerTest, ALearningRateScheduleInStepsIgnoresEpochs) {
+TEST_F(Trainer, ALearningRateScheduleInStepsIgnoresEpochs) {
   net::TrainOptions o = tiny(1);
   o.lr = 2e-3f;
   o.lr_step_epochs = 1;  // would drop every epoch; the step count takes precedence
@@ -242,7 +242,7 @@ TEST_F(TrainerTest, ALearningRateScheduleInStepsIgnoresEpochs) {
   EXPECT_FLOAT_EQ(net::lr_of(o, 9, 801), 2e-5f);
 }
 
-TEST_F(TrainerTest, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
+TEST_F(Trainer, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
   // In a frame of scale s every position error is s times smaller, so s_T starts at −ln s: e^(−s_T) · error in the
   // frame is then the paper's e^0 · error in world units, and s_q keeps its −3.
   std::vector<synth::View> wide = views;
@@ -260,7 +260,7 @@ TEST_F(TrainerTest, TheFrameKeepsThePapersBalanceOfPositionAndRotation) {
   EXPECT_EQ(raw.network().download_parameters()[s], 0.f);
 }
 
-TEST_F(TrainerTest, APositionWeightLowersTheStartOfTheLearnedPositionLogVariance) {
+TEST_F(Trainer, APositionWeightLowersTheStartOfTheLearnedPositionLogVariance) {
   // Weight W on the position term: e^(−s_T) grows by W, so s_T starts ln W below the paper's, in either frame;
   // s_q is the paper's.
   std::vector<synth::View> wide = views;
@@ -282,7 +282,7 @@ TEST_F(TrainerTest, APositionWeightLowersTheStartOfTheLearnedPositionLogVariance
   }
 }
 
-TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
+TEST_F(Trainer, NormalisedTargetsUseTheCamerasFrame) {
   // Far from the origin the frame moves the targets to the cameras' centre and spread.
   std::vector<synth::View> far = views;
   for (synth::View& v : far) v.pose.c = 50.0 * v.pose.c + Eigen::Vector3d(1000, -2000, 30);
@@ -306,7 +306,7 @@ TEST_F(TrainerTest, NormalisedTargetsUseTheCamerasFrame) {
   EXPECT_GT(raw.run().logs[0].t_term, 1000.0);
 }
 
-TEST_F(TrainerTest, ResumingContinuesExactlyAsAnUninterruptedRun) {
+TEST_F(Trainer, ResumingContinuesExactlyAsAnUninterruptedRun) {
   StepLosses whole;
   const auto whole_run = net::Trainer(ctx, tiny(4), source).run(whole.callbacks());
 
@@ -347,7 +347,7 @@ TEST_F(TrainerTest, ResumingContinuesExactlyAsAnUninterruptedRun) {
   EXPECT_TRUE(again.logs.empty());
 }
 
-TEST_F(TrainerTest, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
+TEST_F(Trainer, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
   net::TrainOptions o = tiny(3);
   o.checkpoint = dir.file("model.sppc");
   o.log_csv = dir.file("train.csv");
@@ -378,7 +378,7 @@ TEST_F(TrainerTest, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
   EXPECT_EQ(csv[2].rfind("6,2,", 0), 0u) << csv[2];
 }
 
-TEST_F(TrainerTest, ResumingWithAnotherConfigurationOrSettingsIsRefused) {
+TEST_F(Trainer, ResumingWithAnotherConfigurationOrSettingsIsRefused) {
   net::TrainOptions o = tiny(1);
   o.checkpoint = dir.file("model.sppc");
   net::Trainer(ctx, o, source).run();
@@ -411,7 +411,7 @@ TEST_F(TrainerTest, ResumingWithAnotherConfigurationOrSettingsIsRefused) {
   EXPECT_THROW(net::Trainer(ctx, o, fewer_source), net::CheckpointError);
 }
 
-TEST_F(TrainerTest, NonFiniteOrAbsurdOptionsAreRefused) {
+TEST_F(Trainer, NonFiniteOrAbsurdOptionsAreRefused) {
   auto refused = [&](auto edit) {
     net::TrainOptions o = tiny(1);
     edit(o);
@@ -428,7 +428,7 @@ TEST_F(TrainerTest, NonFiniteOrAbsurdOptionsAreRefused) {
   refused([](net::TrainOptions& o) { o.batch = 13; });  // more than the 12 views
 }
 
-TEST_F(TrainerTest, NanLossStopsAndKeepsTheLastGoodCheckpoint) {
+TEST_F(Trainer, NanLossStopsAndKeepsTheLastGoodCheckpoint) {
   net::TrainOptions o = tiny(1);
   o.checkpoint = dir.file("model.sppc");
   o.log_csv = dir.file("train.csv");
@@ -456,7 +456,7 @@ TEST_F(TrainerTest, NanLossStopsAndKeepsTheLastGoodCheckpoint) {
   EXPECT_EQ(lines_of(o.log_csv), good_log);
 }
 
-TEST_F(TrainerTest, NonFiniteParametersAreNeverCheckpointed) {
+TEST_F(Trainer, NonFiniteParametersAreNeverCheckpointed) {
   // A NaN in Adam's second moment turns the next update into NaN parameters while that step's loss (computed
   // before the update) is still finite: the check before writing must catch it.
   net::TrainOptions o = tiny(1);

@@ -21,7 +21,7 @@
 #include "net/trainer.h"
 #include "tests/support/room_views.h"
 #include "tests/support/vulkan_test.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {
@@ -47,9 +47,9 @@ AxisFit fit_of(const std::vector<double>& predicted, const std::vector<double>& 
   return f;
 }
 
-using TrainerAxesTest = VulkanTest;
+using TrainerAxes = VulkanTest;
 
-TEST_F(TrainerAxesTest, EveryAxisOfAnEllipticPathIsLearnt) {
+TEST_F(TrainerAxes, EveryAxisOfAnEllipticPathIsLearnt) {
   TempDir dir;
   const std::vector<synth::View> views = room_views(24, 5);  // semi-axes 1.5 m and 1.0 m around (10, −4, 1.5)
   const net::InMemoryViews source(views);

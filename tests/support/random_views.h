@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::test {
 

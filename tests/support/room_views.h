@@ -11,7 +11,7 @@
 
 #include <Eigen/Geometry>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::test {
 

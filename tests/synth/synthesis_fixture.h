@@ -6,19 +6,13 @@
 #include <random>
 #include <vector>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 #include "synth/synthesis/synthesis_options.h"
 
 namespace sppnet::test {
 
 inline synth::Intrinsics test_camera() {
-  synth::Intrinsics K;
-  K.width = 640;
-  K.height = 480;
-  K.fx = K.fy = 500;
-  K.cx = 320;
-  K.cy = 240;
-  return K;
+  return {.width = 640, .height = 480, .fx = 500, .fy = 500, .cx = 320, .cy = 240};
 }
 
 // A camera at `c` looking along +z with x right, y down (world = camera axes), turned by `yaw_deg` about y.

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "synth/conventions.h"
+#include "synth/core/conventions.h"
 #include "synth/io/cambridge.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -15,7 +15,7 @@ using test::TempDir;
 
 const char* kHeader = "Visual Landmark Dataset V1\nImageFile, Camera Position [X Y Z W P Q R]\n\n";
 
-TEST(SynthCambridge, ReadsPublishedLayout) {
+TEST(Cambridge, ReadsPublishedLayout) {
   TempDir dir;
   const std::string path = dir.write("dataset_train.txt",
                                      std::string(kHeader) +
@@ -32,7 +32,7 @@ TEST(SynthCambridge, ReadsPublishedLayout) {
   EXPECT_NEAR(list[1].pose.q.norm(), 1.0, 1e-15);
 }
 
-TEST(SynthCambridge, NameWithoutExtension) {
+TEST(Cambridge, NameWithoutExtension) {
   EXPECT_EQ(io::name_without_extension("seq1/frame00001.jpg"), "seq1/frame00001");
   EXPECT_EQ(io::name_without_extension("seq1.d/frame"), "seq1.d/frame");
   EXPECT_EQ(io::name_without_extension("a.b.png"), "a.b");
@@ -49,7 +49,7 @@ Map three_views() {
   return m;
 }
 
-TEST(SynthCambridge, SplitMatchesIgnoringExtension) {
+TEST(Cambridge, SplitMatchesIgnoringExtension) {
   Map m = three_views();
   const Pose same = m.views[0].pose;
   const std::vector<io::PoseEntry> train{{"seq1/frame00001.png", same, 4}, {"seq1/frame00002.png", same, 5}};
@@ -68,7 +68,7 @@ TEST(SynthCambridge, SplitMatchesIgnoringExtension) {
   EXPECT_NEAR(r.max_rotation_gap_deg, 0.0, 1e-6);
 }
 
-TEST(SynthCambridge, ImageInBothListsIsAnError) {
+TEST(Cambridge, ImageInBothListsIsAnError) {
   Map m = three_views();
   const Pose p = m.views[0].pose;
   const auto e = expect_format_error([&] {
@@ -112,7 +112,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadList{"name_only", "a.png\n", "4", "camera position"}),
     [](const ::testing::TestParamInfo<BadList>& info) { return std::string(info.param.label); });
 
-TEST(SynthCambridgeBadFile, MissingFileAndShortHeader) {
+TEST(CambridgeBadFile, MissingFileAndShortHeader) {
   TempDir dir;
   const auto missing = expect_format_error([&] { io::read_cambridge_list(dir.file("dataset_train.txt")); });
   EXPECT_NE(std::string(missing.what()).find("dataset_train.txt"), std::string::npos);
@@ -122,7 +122,7 @@ TEST(SynthCambridgeBadFile, MissingFileAndShortHeader) {
   EXPECT_NE(std::string(e.what()).find("3 header lines"), std::string::npos);
 }
 
-TEST(SynthCambridgeBadFile, HeaderOnlyIsAnEmptyList) {
+TEST(CambridgeBadFile, HeaderOnlyIsAnEmptyList) {
   TempDir dir;
   EXPECT_TRUE(io::read_cambridge_list(dir.write("dataset_train.txt", kHeader)).empty());
 }

@@ -3,10 +3,10 @@
 
 #include <gtest/gtest.h>
 
-#include "colmap_writer.h"
-#include "synth/conventions.h"
+#include "tests/support/colmap_writer.h"
+#include "synth/core/conventions.h"
 #include "synth/io/colmap_model.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -27,7 +27,7 @@ struct Written {
   }
 };
 
-TEST(SynthColmap, TextAndBinaryAgreeExactly) {
+TEST(Colmap, TextAndBinaryAgreeExactly) {
   const Written w(test::small_colmap_model());
   const io::ColmapModel t = io::read_colmap_text(w.text);
   const io::ColmapModel b = io::read_colmap_binary(w.binary);
@@ -45,7 +45,7 @@ TEST(SynthColmap, TextAndBinaryAgreeExactly) {
   EXPECT_TRUE(io::read_colmap(w.binary) == mb);
 }
 
-TEST(SynthColmap, ConvertsToOurConventions) {
+TEST(Colmap, ConvertsToOurConventions) {
   const io::ColmapModel src = test::small_colmap_model();
   const Written w(src);
   const Map m = io::read_colmap(w.binary);
@@ -72,7 +72,7 @@ TEST(SynthColmap, ConvertsToOurConventions) {
   EXPECT_EQ(m.points[0].track[1], (Observation{1, 2}));
 }
 
-TEST(SynthColmap, SupportedCameraModels) {
+TEST(Colmap, SupportedCameraModels) {
   auto K = [](const std::string& model, std::vector<double> params) {
     return io::colmap_intrinsics(io::ColmapCamera{1, model, 100, 50, std::move(params), "3"}, "cameras.txt");
   };
@@ -81,7 +81,7 @@ TEST(SynthColmap, SupportedCameraModels) {
   EXPECT_EQ(K("OPENCV", {90, 91, 50, 25, 0.1, -0.02, 0, 0}), (Intrinsics{100, 50, 90, 91, 50, 25, 0.1, -0.02}));
 }
 
-TEST(SynthColmap, UnsupportedCameraModelsAreReported) {
+TEST(Colmap, UnsupportedCameraModelsAreReported) {
   auto K = [](const std::string& model, std::vector<double> params) {
     return io::colmap_intrinsics(io::ColmapCamera{4, model, 100, 50, std::move(params), "3"}, "cameras.txt");
   };
@@ -97,7 +97,7 @@ TEST(SynthColmap, UnsupportedCameraModelsAreReported) {
   EXPECT_NE(std::string(focal.what()).find("positive focal"), std::string::npos);
 }
 
-TEST(SynthColmap, ModelNamesAndIds) {
+TEST(Colmap, ModelNamesAndIds) {
   EXPECT_EQ(io::colmap_model_name(0), "SIMPLE_PINHOLE");
   EXPECT_EQ(io::colmap_model_name(4), "OPENCV");
   EXPECT_EQ(io::colmap_model_name(11), "");

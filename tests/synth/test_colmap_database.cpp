@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "colmap_db_writer.h"
+#include "tests/support/colmap_db_writer.h"
 #include "synth/io/colmap_database.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth::io {
 namespace {
@@ -21,7 +21,7 @@ std::vector<unsigned char> descriptors(int rows, int seed) {
   return d;
 }
 
-TEST(SynthColmapDatabase, ReadsEveryColumnLayout) {
+TEST(ColmapDatabase, ReadsEveryColumnLayout) {
   TempDir dir;
   const float th = 0.5f, s = 3.f;
   test::write_colmap_database(
@@ -44,7 +44,7 @@ TEST(SynthColmapDatabase, ReadsEveryColumnLayout) {
   EXPECT_NEAR(f.at("c.jpg")[0].orientation, 0.5, 1e-6);
 }
 
-TEST(SynthColmapDatabase, BadRecordsNameTheImage) {
+TEST(ColmapDatabase, BadRecordsNameTheImage) {
   TempDir dir;
   test::write_colmap_database(dir.file("cols.db"), {DbImage{4, "x.jpg", 3, {1, 2, 3}, descriptors(1, 0)}});
   FormatError e = expect_format_error([&] { read_colmap_database(dir.file("cols.db")); });
@@ -57,7 +57,7 @@ TEST(SynthColmapDatabase, BadRecordsNameTheImage) {
   EXPECT_EQ(expect_format_error([&] { read_colmap_database(dir.file("junk.db")); }).file(), dir.file("junk.db"));
 }
 
-TEST(SynthColmapDatabase, AppliedToItsModel) {
+TEST(ColmapDatabase, AppliedToItsModel) {
   TempDir dir;
   test::write_colmap_database(dir.file("database.db"), {DbImage{1, "a.jpg", 2, {10.5f, 20.25f, 30, 40}, descriptors(2, 1)}});
   const auto f = read_colmap_database(dir.file("database.db"));

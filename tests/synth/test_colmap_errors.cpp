@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "colmap_writer.h"
+#include "tests/support/colmap_writer.h"
 #include "synth/io/colmap_model.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -92,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(
         TextCase{"error_inf", "points3D.txt", 4, "11 0.5 -0.25 4 255 0 17 inf 5 0 1 1", "4", "ERROR"}),
     [](const ::testing::TestParamInfo<TextCase>& info) { return std::string(info.param.label); });
 
-TEST(SynthColmapTextBadFile, MissingPointsLineAndMissingFiles) {
+TEST(ColmapTextBadFile, MissingPointsLineAndMissingFiles) {
   TempDir dir;
   test::write_colmap_text(test::small_colmap_model(), dir.path());
   // Cut images.txt after the last image's pose line: its POINTS2D line is missing.
@@ -117,7 +117,7 @@ TEST(SynthColmapTextBadFile, MissingPointsLineAndMissingFiles) {
 
 // Binary: every proper prefix of every file is a FormatError naming that file (never a crash or a read past
 // the end), and so is a file with bytes to spare.
-TEST(SynthColmapBinaryBad, EveryTruncationIsReported) {
+TEST(ColmapBinaryBadFile, EveryTruncationIsReported) {
   for (const char* name : {"cameras.bin", "images.bin", "points3D.bin"}) {
     TempDir dir;
     test::write_colmap_binary(test::small_colmap_model(), dir.path());

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "synth/conventions.h"
-#include "synth/format_error.h"
-#include "synth/scene.h"
+#include "synth/core/conventions.h"
+#include "synth/core/format_error.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::synth {
 namespace {
@@ -15,7 +15,7 @@ Pose example_pose() {
                        Eigen::Vector3d(1.5, -2.0, 3.25));
 }
 
-TEST(SynthConventions, TranslationIsMinusRotatedCentre) {
+TEST(Conventions, TranslationIsMinusRotatedCentre) {
   const Pose p = example_pose();
   EXPECT_TRUE(p.translation().isApprox(-(p.rotation() * p.c)));
   // The centre maps to the camera origin.
@@ -24,14 +24,14 @@ TEST(SynthConventions, TranslationIsMinusRotatedCentre) {
   EXPECT_TRUE(p.to_camera(X).isApprox(p.rotation() * X + p.translation()));
 }
 
-TEST(SynthConventions, FromQtRecoversCentre) {
+TEST(Conventions, FromQtRecoversCentre) {
   const Pose p = example_pose();
   const Pose back = Pose::from_qt(p.q, p.translation());
   EXPECT_LT(position_error(p, back), 1e-12);
   EXPECT_LT(rotation_error_deg(p, back), 1e-9);
 }
 
-TEST(SynthConventions, CameraToWorldRoundTrip) {
+TEST(Conventions, CameraToWorldRoundTrip) {
   const Pose p = example_pose();
   const Eigen::Matrix4d T = p.camera_to_world();
   // Camera→world maps the camera origin to the centre and the optical axis to R's third row.
@@ -43,7 +43,7 @@ TEST(SynthConventions, CameraToWorldRoundTrip) {
   EXPECT_LT(rotation_error_deg(p, back), 1e-6);
 }
 
-TEST(SynthConventions, RotationErrorIsSignFreeAndInDegrees) {
+TEST(Conventions, RotationErrorIsSignFreeAndInDegrees) {
   const Pose a = example_pose();
   Pose b = a;
   b.q.coeffs() = -b.q.coeffs();
@@ -55,7 +55,7 @@ TEST(SynthConventions, RotationErrorIsSignFreeAndInDegrees) {
   EXPECT_NEAR(position_error(a, c), 5.0, 1e-12);
 }
 
-TEST(SynthConventions, ProjectPinholeAndRadial) {
+TEST(Conventions, ProjectPinholeAndRadial) {
   Intrinsics K{640, 480, 500, 510, 320, 240, 0, 0};
   const Pose id;  // identity: camera at origin looking down +z
   const auto px = project(K, id, Eigen::Vector3d(0.2, -0.1, 2.0));
@@ -70,7 +70,7 @@ TEST(SynthConventions, ProjectPinholeAndRadial) {
   EXPECT_NEAR(pd->x(), 320 + 500 * 0.1 * f, 1e-12);
 }
 
-TEST(SynthConventions, NvmRadialMatchesOurDistortion) {
+TEST(Conventions, NvmRadialMatchesOurDistortion) {
   // A point distorted by our (k1, k2) from NVM's r must undistort back under NVM's own formula, which acts on
   // normalised coordinates: the same r means the same lens whatever the focal length.
   for (double focal : {500.0, 1600.0}) {
@@ -90,14 +90,14 @@ TEST(SynthConventions, NvmRadialMatchesOurDistortion) {
   }
 }
 
-TEST(SynthConventions, NvmMeasurementIsRelativeToCentre) {
+TEST(Conventions, NvmMeasurementIsRelativeToCentre) {
   const Eigen::Vector2d origin(960, 540);
   EXPECT_TRUE(nvm_measurement_to_pixel(-960, -540, origin).isApprox(Eigen::Vector2d(0, 0)));
   EXPECT_TRUE(pixel_to_nvm_measurement(nvm_measurement_to_pixel(12.5, -3, origin), origin)
                   .isApprox(Eigen::Vector2d(12.5, -3)));
 }
 
-TEST(SynthFormatError, MessageNamesFileLineExpectedFound) {
+TEST(FormatError, MessageNamesFileLineExpectedFound) {
   const FormatError e =
       FormatError::at_line("reconstruction.nvm", 12, "3 numbers for the camera centre", "\"1.0 abc\"");
   EXPECT_STREQ(e.what(), "reconstruction.nvm:12: expected 3 numbers for the camera centre, found \"1.0 abc\"");
@@ -107,7 +107,7 @@ TEST(SynthFormatError, MessageNamesFileLineExpectedFound) {
   EXPECT_EQ(r.location(), "image 2 of 3");
 }
 
-TEST(SynthFormatError, QuoteEscapesControlBytes) {
+TEST(FormatError, QuoteEscapesControlBytes) {
   EXPECT_EQ(quote_found(std::string_view("a\0b\n", 4)), "\"a\\x00b\\x0a\"");
   EXPECT_EQ(quote_found(std::string(100, 'x')).size(), 60u + 2u + 3u);
 }

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "mapping_fixture.h"
-#include "synth/mapping/epipolar_verification.h"
-#include "synth/mapping/pair_selection.h"
-#include "synth/mapping/undistortion.h"
+#include "tests/support/mapping_fixture.h"
+#include "synth/sfm/epipolar_verification.h"
+#include "synth/sfm/pair_selection.h"
+#include "synth/sfm/undistortion.h"
 
 namespace sppnet::test {
 namespace {

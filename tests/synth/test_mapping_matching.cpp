@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/features2d.hpp>
 
-#include "mapping_fixture.h"
-#include "synth/mapping/feature_matching.h"
+#include "tests/support/mapping_fixture.h"
+#include "synth/sfm/feature_matching.h"
 
 namespace sppnet::test {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "synth/mapping/tracks.h"
+#include "synth/sfm/tracks.h"
 
 namespace sppnet::test {
 namespace {

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "mapping_fixture.h"
-#include "synth/mapping/known_pose_mapper.h"
-#include "synth/mapping/triangulation.h"
+#include "tests/support/mapping_fixture.h"
+#include "synth/sfm/known_pose_mapper.h"
+#include "synth/sfm/triangulation.h"
 
 namespace sppnet::test {
 namespace {

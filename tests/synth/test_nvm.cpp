@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "synth/conventions.h"
+#include "synth/core/conventions.h"
 #include "synth/io/nvm.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -79,7 +79,7 @@ std::string join(const std::vector<std::string>& lines) {
   return out;
 }
 
-TEST(SynthNvm, ReadsCamerasPointsAndMeasurements) {
+TEST(Nvm, ReadsCamerasPointsAndMeasurements) {
   TempDir dir;
   const Scene s;
   const std::string path = dir.write("reconstruction.nvm", join(file_lines(s)));
@@ -112,7 +112,7 @@ TEST(SynthNvm, ReadsCamerasPointsAndMeasurements) {
   }
 }
 
-TEST(SynthNvm, ReadsAllModelsAndKeepsTheFirst) {
+TEST(Nvm, ReadsAllModelsAndKeepsTheFirst) {
   TempDir dir;
   Scene a, b;
   b.names = {"x/a.jpg", "x/b.jpg", "x/c.jpg"};
@@ -127,14 +127,14 @@ TEST(SynthNvm, ReadsAllModelsAndKeepsTheFirst) {
   EXPECT_EQ(io::read_nvm(path, io::same_size_for_all(kW, kH)), models[0]);
 }
 
-TEST(SynthNvm, EndOfFileWithoutTerminatingZeroIsAccepted) {
+TEST(Nvm, EndOfFileWithoutTerminatingZeroIsAccepted) {
   TempDir dir;
   auto l = file_lines(Scene());
   l.pop_back();
   EXPECT_EQ(io::read_nvm(dir.write("r.nvm", join(l)), io::same_size_for_all(kW, kH)).views.size(), 3u);
 }
 
-TEST(SynthNvm, FixedKGivesCalibrationAndMeasurementOrigin) {
+TEST(Nvm, FixedKGivesCalibrationAndMeasurementOrigin) {
   TempDir dir;
   auto l = file_lines(Scene());
   l[0] = "NVM_V3 FixedK 1500 950 1510 530 0";
@@ -146,7 +146,7 @@ TEST(SynthNvm, FixedKGivesCalibrationAndMeasurementOrigin) {
   EXPECT_NEAR(k.y, meas.y() + 530, 1e-9);
 }
 
-TEST(SynthNvm, RadialIsDimensionless) {
+TEST(Nvm, RadialIsDimensionless) {
   // r acts on normalised coordinates: k1 = −r, k2 = 3r², whatever the focal length (not −r·f²).
   TempDir dir;
   auto l = file_lines(Scene());
@@ -173,7 +173,7 @@ std::vector<std::string> corner_lines(const Scene& s) {
   return l;
 }
 
-TEST(SynthNvm, NegativeMeasurementsMeanTheCentredConvention) {
+TEST(Nvm, NegativeMeasurementsMeanTheCentredConvention) {
   TempDir dir;
   io::NvmReading reading;
   const Map m = io::read_nvm(dir.write("r.nvm", join(file_lines(Scene()))), io::same_size_for_all(kW, kH),
@@ -184,7 +184,7 @@ TEST(SynthNvm, NegativeMeasurementsMeanTheCentredConvention) {
   EXPECT_LT(reading.median_reprojection_px, 1e-6);
 }
 
-TEST(SynthNvm, AbsolutePixelsAreDetectedByReprojection) {
+TEST(Nvm, AbsolutePixelsAreDetectedByReprojection) {
   TempDir dir;
   const std::string path = dir.write("corner.nvm", join(corner_lines(Scene())));
   io::NvmReading reading;
@@ -207,7 +207,7 @@ TEST(SynthNvm, AbsolutePixelsAreDetectedByReprojection) {
   EXPECT_GT(forced.median_reprojection_px, 500);
 }
 
-TEST(SynthNvm, CentredMeasurementsWithoutNegativesAreDetectedByReprojection) {
+TEST(Nvm, CentredMeasurementsWithoutNegativesAreDetectedByReprojection) {
   // Every point in the lower right quarter of every image: centred measurements, none negative.
   Scene s;
   s.points = {{0.3, 0.2, 5}, {0.5, 0.25, 6}, {0.4, 0.3, 4.5}, {0.6, 0.35, 7}};
@@ -221,7 +221,7 @@ TEST(SynthNvm, CentredMeasurementsWithoutNegativesAreDetectedByReprojection) {
   EXPECT_LT(reading.median_reprojection_px, 1e-6);
 }
 
-TEST(SynthNvm, OriginNames) {
+TEST(Nvm, OriginNames) {
   EXPECT_EQ(io::parse_nvm_origin("centre"), io::NvmOrigin::centre);
   EXPECT_EQ(io::parse_nvm_origin("center"), io::NvmOrigin::centre);
   EXPECT_EQ(io::parse_nvm_origin("corner"), io::NvmOrigin::corner);
@@ -230,7 +230,7 @@ TEST(SynthNvm, OriginNames) {
   EXPECT_STREQ(io::nvm_origin_name(io::NvmOrigin::corner), "corner");
 }
 
-TEST(SynthNvm, SizesByNameMissingImageIsAnError) {
+TEST(Nvm, SizesByNameMissingImageIsAnError) {
   TempDir dir;
   const std::string path = dir.write("reconstruction.nvm", join(file_lines(Scene())));
   const auto e = expect_format_error([&] {
@@ -315,7 +315,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"point_count", 6, "1e3", false, "7", "the number of points"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.label); });
 
-TEST(SynthNvmBadFile, MissingAndEmptyFiles) {
+TEST(NvmBadFile, MissingAndEmptyFiles) {
   TempDir dir;
   const auto missing = expect_format_error([&] { io::read_nvm(dir.file("nope.nvm"), io::same_size_for_all(kW, kH)); });
   EXPECT_NE(std::string(missing.what()).find("nope.nvm"), std::string::npos);
@@ -327,7 +327,7 @@ TEST(SynthNvmBadFile, MissingAndEmptyFiles) {
   EXPECT_NE(std::string(n.what()).find("at least one model"), std::string::npos);
 }
 
-TEST(SynthNvmBadFile, BinaryGarbageIsAnErrorNotACrash) {
+TEST(NvmBadFile, BinaryGarbageIsAnErrorNotACrash) {
   TempDir dir;
   std::string junk = "NVM_V3\n2\n";
   for (int i = 0; i < 300; ++i) junk += static_cast<char>((i * 37 + 11) % 256);

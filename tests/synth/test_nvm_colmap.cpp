@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "synth/io/nvm.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {

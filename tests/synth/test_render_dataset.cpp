@@ -12,15 +12,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "synth/features/sift.h"
-#include "synth/format_error.h"
+#include "synth/sfm/sift.h"
+#include "synth/core/format_error.h"
 #include "synth/io/cambridge.h"
 #include "synth/io/colmap_model.h"
 #include "synth/render/image_renderer.h"
 #include "synth/render/presets.h"
 #include "synth/render/render_scene.h"
 #include "synth/render/trajectory.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {
@@ -47,7 +47,8 @@ TEST(RenderPresets, ParseAndKeepClear) {
 }
 
 TEST(RenderPresets, TestPathLeavesTheTrainingPath) {
-  // What the issue asks of the places: metres outdoors, decimetres indoors, and tens of degrees.
+  // What a test path off the training path must be for the demo's comparison: metres outdoors, decimetres indoors,
+  // and tens of degrees.
   for (const auto& [name, least_m] : {std::pair<std::string, double>{"courtyard", 2.0}, {"room", 0.2}}) {
     const SceneDescription d = load_preset(name);
     const double promised = d.test_path.offset - 2 * d.train_path.jitter;

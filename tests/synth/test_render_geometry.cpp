@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/render/image_renderer.h"
 #include "synth/render/procedural_texture.h"
 #include "synth/render/raycaster.h"
 #include "synth/render/scene_description.h"
 #include "synth/render/trajectory.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {

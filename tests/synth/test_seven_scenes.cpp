@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "colmap_writer.h"
+#include "tests/support/colmap_writer.h"
 #include "synth/io/colmap_model.h"
 #include "synth/io/seven_scenes.h"
-#include "temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
 namespace {

@@ -6,12 +6,12 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "synth/conventions.h"
-#include "synth/features/image_size.h"
-#include "synth/features/sift.h"
-#include "synth/keypoint_association.h"
-#include "synthetic_image.h"
-#include "temp_dir.h"
+#include "synth/core/conventions.h"
+#include "synth/sfm/image_size.h"
+#include "synth/sfm/sift.h"
+#include "synth/io/keypoint_association.h"
+#include "tests/support/synthetic_image.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -21,7 +21,7 @@ using test::TempDir;
 
 constexpr int kW = 320, kH = 240;
 
-TEST(SynthSift, FindsFeaturesInOurConventions) {
+TEST(Sift, FindsFeaturesInOurConventions) {
   const auto k = extract_sift(test::synthetic_image(kW, kH, 1), SiftOptions{});
   ASSERT_GT(k.size(), 50u);
   for (const Keypoint& p : k) {
@@ -39,7 +39,7 @@ TEST(SynthSift, FindsFeaturesInOurConventions) {
   EXPECT_TRUE(std::is_sorted(k.begin(), k.end(), [](const Keypoint& a, const Keypoint& b) { return a.y < b.y; }));
 }
 
-TEST(SynthSift, MaxFeaturesKeepsTheStrongest) {
+TEST(Sift, MaxFeaturesKeepsTheStrongest) {
   const auto all = extract_sift(test::synthetic_image(kW, kH, 1), SiftOptions{0, 1});
   const auto some = extract_sift(test::synthetic_image(kW, kH, 1), SiftOptions{40, 1});
   EXPECT_GT(all.size(), some.size());
@@ -48,7 +48,7 @@ TEST(SynthSift, MaxFeaturesKeepsTheStrongest) {
 }
 
 // A Gaussian blob centred on OpenCV's pixel (100, 80), i.e. our (100.5, 80.5): SIFT's position must say so.
-TEST(SynthSift, PixelCentresAreAtHalfIntegers) {
+TEST(Sift, PixelCentresAreAtHalfIntegers) {
   cv::Mat img(200, 240, CV_32FC1);
   for (int r = 0; r < img.rows; ++r) {
     for (int c = 0; c < img.cols; ++c) {
@@ -69,7 +69,7 @@ TEST(SynthSift, PixelCentresAreAtHalfIntegers) {
   EXPECT_LT(k[static_cast<std::size_t>(i)].scale, 8.0);
 }
 
-TEST(SynthSift, ConversionsOfAngleAndDescriptor) {
+TEST(Sift, ConversionsOfAngleAndDescriptor) {
   EXPECT_NEAR(opencv_angle_to_orientation(90), M_PI / 2, 1e-12);
   EXPECT_NEAR(opencv_angle_to_orientation(270), -M_PI / 2, 1e-12);
   EXPECT_NEAR(opencv_angle_to_orientation(180), M_PI, 1e-12);
@@ -102,7 +102,7 @@ std::vector<View> write_views(const TempDir& dir, int count) {
   return views;
 }
 
-TEST(SynthSift, SameResultForAnyThreadCount) {
+TEST(Sift, SameResultForAnyThreadCount) {
   TempDir dir;
   const auto views = write_views(dir, 5);
   std::size_t calls = 0, last = 0;
@@ -119,7 +119,7 @@ TEST(SynthSift, SameResultForAnyThreadCount) {
   for (const auto& k : one) EXPECT_GT(k.size(), 20u);
 }
 
-TEST(SynthSift, MissingAndMisSizedImagesAreNamed) {
+TEST(Sift, MissingAndMisSizedImagesAreNamed) {
   TempDir dir;
   auto views = write_views(dir, 3);
   views[1].name = "seq/none.png";
@@ -132,7 +132,7 @@ TEST(SynthSift, MissingAndMisSizedImagesAreNamed) {
   EXPECT_EQ(sized.found(), "320x240");
 }
 
-TEST(SynthSift, QueryImagesAsViewsAndCheckedFirst) {
+TEST(Sift, QueryImagesAsViewsAndCheckedFirst) {
   TempDir dir;
   const auto views = write_views(dir, 3);
   std::vector<std::string> paths;
@@ -164,7 +164,7 @@ TEST(SynthSift, QueryImagesAsViewsAndCheckedFirst) {
             dir.file("junk.png"));
 }
 
-TEST(SynthSift, ImageSizesFromHeaders) {
+TEST(Sift, ImageSizesFromHeaders) {
   TempDir dir;
   const cv::Mat img = test::synthetic_image(123, 45, 2);
   cv::imwrite(dir.file("a.png"), img);
@@ -181,7 +181,7 @@ TEST(SynthSift, ImageSizesFromHeaders) {
 }
 
 // Observations measured ≤ 1 px from extracted keypoints find them; one 10 px from everything does not.
-TEST(SynthAssociation, NearestKeypointWithinTheRadius) {
+TEST(Association, NearestKeypointWithinTheRadius) {
   const auto extracted = extract_sift(test::synthetic_image(kW, kH, 4), SiftOptions{});
   ASSERT_GT(extracted.size(), 20u);
   Map m;

@@ -2,11 +2,11 @@
 // missing, repeated or foreign shard is refused by name.
 #include <gtest/gtest.h>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/synthesis/synthesis_shard.h"
 #include "synth/synthesis/synthesizer.h"
 #include "tests/synth/synthesis_fixture.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <fstream>
 
-#include "synth/format_error.h"
+#include "synth/core/format_error.h"
 #include "synth/synthesis/synthesizer.h"
 #include "synth/synthesis/synthetic_store.h"
 #include "synth/synthesis/synthetic_view_builder.h"
 #include "tests/synth/synthesis_fixture.h"
-#include "tests/synth/temp_dir.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -140,8 +140,7 @@ TEST(SyntheticViewBuilder, DescriptorNoiseHasEachTracksDiagonalCovariance) {
   SyntheticView s;
   s.descriptor_noise = true;
   SynthKeypoint k;
-  k.a = 0;
-  k.b = 0;
+  k.set_observation({0, 0});
   k.x = 320;
   k.y = 240;
   s.keypoints.assign(1, k);

@@ -100,7 +100,7 @@ MapBuilder wall_behind_patch() {
 std::size_t far_points_in(const Map& map, const SyntheticView& v, double lo, double hi) {
   std::size_t n = 0;
   for (const SynthKeypoint& k : v.keypoints) {
-    const Eigen::Vector3d& X = map.points[k.a].xyz;
+    const Eigen::Vector3d& X = map.points[k.observation().point].xyz;
     const double r = std::max(std::abs(X.x()), std::abs(X.y()));
     n += X.z() > 5 && r >= lo && r < hi;
   }
@@ -197,8 +197,8 @@ TEST(SynthesisRealism, TheHomographyMovesUnmatchedSourceKeypointsWhereThePlaneSe
   std::size_t checked = 0;
   for (const SynthKeypoint& k : r.view.keypoints) {
     if (k.kind != SynthKeypointKind::homography) continue;
-    ASSERT_GE(k.b, first_unmatched);
-    const auto expected = project(src.intrinsics, target, hidden[k.b - first_unmatched]);
+    ASSERT_GE(k.copied().keypoint, first_unmatched);
+    const auto expected = project(src.intrinsics, target, hidden[k.copied().keypoint - first_unmatched]);
     EXPECT_NEAR(k.x, expected->x(), 0.05);
     EXPECT_NEAR(k.y, expected->y(), 0.05);
     ++checked;
@@ -252,13 +252,13 @@ TEST(SynthesisRealism, OutliersCopyMapObservationsOrWithTheOptionUnmatchedKeypoi
     EXPECT_EQ(out.size(), r.outliers);
     return out;
   };
-  for (const SynthKeypoint& k : outliers_of(o)) EXPECT_LT(k.b, first_unmatched);  // the paper's: map observations
+  for (const SynthKeypoint& k : outliers_of(o)) EXPECT_LT(k.copied().keypoint, first_unmatched);  // the paper's: map observations
   o.realism.unmatched_outlier_descriptors = true;
   const std::vector<SynthKeypoint> unmatched = outliers_of(o);
   ASSERT_FALSE(unmatched.empty());
   for (const SynthKeypoint& k : unmatched) {
-    EXPECT_EQ(k.a, 0u);
-    EXPECT_GE(k.b, first_unmatched);
+    EXPECT_EQ(k.copied().view, 0u);
+    EXPECT_GE(k.copied().keypoint, first_unmatched);
     EXPECT_EQ(k.scale, 7.0f);  // the copied keypoint's scale and orientation, at a random pixel
     EXPECT_EQ(k.orientation, 0.5f);
   }
@@ -315,8 +315,8 @@ TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtThe
   std::vector<int> per_cell(16, 0);
   for (const SynthKeypoint& k : kps) {
     EXPECT_EQ(k.kind, SynthKeypointKind::outlier);
-    EXPECT_EQ(k.a, 0u);
-    EXPECT_GE(k.b, first_unmatched);  // a keypoint no map point holds
+    EXPECT_EQ(k.copied().view, 0u);
+    EXPECT_GE(k.copied().keypoint, first_unmatched);  // a keypoint no map point holds
     EXPECT_EQ(k.scale, 7.0f);
     EXPECT_EQ(k.orientation, 0.5f);
     ASSERT_GE(k.x, K.width / 2.0);  // never in a covered cell
@@ -365,7 +365,7 @@ TEST(SynthesisRealism, TheFillCopiesTheSourceImagesUnmatchedKeypointsOrWithTheOp
     EXPECT_GT(r.uncovered, 20u);
     std::set<uint32_t> views;
     for (const SynthKeypoint& k : r.view.keypoints)
-      if (k.kind == SynthKeypointKind::outlier) views.insert(k.a);
+      if (k.kind == SynthKeypointKind::outlier) views.insert(k.copied().view);
     return views;
   };
   EXPECT_TRUE(o.realism.uncovered_from_source);  // the default
@@ -391,7 +391,7 @@ TEST(SynthesisRealism, PixelNoiseHasUnitVarianceAndOutliersAQuarterOfTheProjecte
   std::size_t matched = 0;
   for (const SynthKeypoint& k : n.view.keypoints) {
     for (const SynthKeypoint& e : a.view.keypoints) {
-      if (e.a != k.a) continue;
+      if (e.observation().point != k.observation().point) continue;
       sum2 += (k.x - e.x) * (k.x - e.x) + (k.y - e.y) * (k.y - e.y);
       ++matched;
       break;

@@ -1,11 +1,11 @@
-// Which workspace view an image path is (synth/view_lookup.h): the view whose name spells the path's last
+// Which workspace view an image path is (synth/io/view_lookup.h): the view whose name spells the path's last
 // components, the longest, an exact extension first; relative paths count from the working folder.
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
-#include "synth/view_lookup.h"
-#include "temp_dir.h"
+#include "synth/io/view_lookup.h"
+#include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
 namespace {
@@ -19,7 +19,7 @@ Workspace workspace(const std::vector<std::string>& train, const std::vector<std
   return ws;
 }
 
-TEST(SynthViewLookup, TheViewWhoseNameEndsThePath) {
+TEST(ViewLookup, TheViewWhoseNameEndsThePath) {
   const ViewLookup lookup(workspace({"seq-01/frame-000000.color.png", "seq-01/frame-000001.color.png"},
                                     {"seq-02/frame-000000.color.png"}));
   EXPECT_EQ(lookup.find("/data/chess/seq-01/frame-000000.color.png"), "seq-01/frame-000000.color.png");
@@ -37,7 +37,7 @@ TEST(SynthViewLookup, TheViewWhoseNameEndsThePath) {
   fs::current_path(cwd);
 }
 
-TEST(SynthViewLookup, LongestMatchThenExactExtension) {
+TEST(ViewLookup, LongestMatchThenExactExtension) {
   const ViewLookup lookup(workspace({"b.png", "a/b.png", "seq1/frame00001.jpg", "x/y.jpg", "x/y.png"}, {}));
   EXPECT_EQ(lookup.find("/r/a/b.png"), "a/b.png");
   EXPECT_EQ(lookup.find("/r/c/b.png"), "b.png");

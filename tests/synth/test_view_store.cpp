@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "synth/map_store.h"
-#include "synth/view_store.h"
-#include "temp_dir.h"
+#include "synth/io/map_store.h"
+#include "synth/io/view_store.h"
+#include "tests/support/temp_dir.h"
 #include "workspace_fixture.h"
 
 namespace sppnet::synth {
@@ -39,7 +39,7 @@ void write_bytes(const std::string& path, const std::vector<char>& b) {
   out.write(b.data(), static_cast<std::streamsize>(b.size()));
 }
 
-TEST(SynthViewStore, RoundTripIsBitExact) {
+TEST(ViewStore, RoundTripIsBitExact) {
   TempDir dir;
   const auto views = some_views();
   const std::string path = dir.file("train.views");
@@ -53,13 +53,13 @@ TEST(SynthViewStore, RoundTripIsBitExact) {
   EXPECT_EQ(read_bytes(path), read_bytes(dir.file("again.views")));
 }
 
-TEST(SynthViewStore, EmptyStore) {
+TEST(ViewStore, EmptyStore) {
   TempDir dir;
   write_view_store(dir.file("e.views"), {});
   EXPECT_TRUE(read_view_store(dir.file("e.views")).empty());
 }
 
-TEST(SynthViewStore, WriteLeavesNoTemporaryFiles) {
+TEST(ViewStore, WriteLeavesNoTemporaryFiles) {
   TempDir dir;
   write_view_store(dir.file("a.views"), some_views());
   write_view_store(dir.file("a.views"), some_views());  // replacing works too
@@ -68,7 +68,7 @@ TEST(SynthViewStore, WriteLeavesNoTemporaryFiles) {
   EXPECT_EQ(files, 1u);
 }
 
-TEST(SynthViewStore, EveryFlippedByteIsRefused) {
+TEST(ViewStore, EveryFlippedByteIsRefused) {
   TempDir dir;
   const std::string path = dir.file("v.views");
   write_view_store(path, some_views());
@@ -88,7 +88,7 @@ TEST(SynthViewStore, EveryFlippedByteIsRefused) {
             std::string::npos);
 }
 
-TEST(SynthViewStore, EveryTruncationIsRefused) {
+TEST(ViewStore, EveryTruncationIsRefused) {
   TempDir dir;
   const std::string path = dir.file("v.views");
   write_view_store(path, some_views());
@@ -103,7 +103,7 @@ TEST(SynthViewStore, EveryTruncationIsRefused) {
   }
 }
 
-TEST(SynthViewStore, WrongMagicAndVersion) {
+TEST(ViewStore, WrongMagicAndVersion) {
   TempDir dir;
   const std::string path = dir.file("v.views");
   write_map_points(path, {});  // a map file is not a view store
@@ -128,14 +128,14 @@ std::vector<MapPoint> some_points() {
   return points;
 }
 
-TEST(SynthMapStore, RoundTripIsBitExact) {
+TEST(MapStore, RoundTripIsBitExact) {
   TempDir dir;
   const std::string path = dir.file("map.bin");
   write_map_points(path, some_points());
   EXPECT_EQ(read_map_points(path), some_points());
 }
 
-TEST(SynthMapStore, DamageIsRefused) {
+TEST(MapStore, DamageIsRefused) {
   TempDir dir;
   const std::string path = dir.file("map.bin");
   write_map_points(path, some_points());
@@ -150,7 +150,7 @@ TEST(SynthMapStore, DamageIsRefused) {
   }
 }
 
-TEST(SynthMapStore, ReferencesAreChecked) {
+TEST(MapStore, ReferencesAreChecked) {
   std::mt19937 rng(1);
   std::vector<View> views{test::random_view(rng, "a", 5), test::random_view(rng, "b", 1),
                           test::random_view(rng, "c", 2)};

@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "synth/map_split.h"
-#include "synth/workspace.h"
-#include "temp_dir.h"
+#include "synth/io/map_split.h"
+#include "synth/io/workspace.h"
+#include "tests/support/temp_dir.h"
 #include "workspace_fixture.h"
 
 namespace sppnet::synth {
@@ -42,7 +42,7 @@ Map split_fixture() {
   return m;
 }
 
-TEST(SynthMapSplit, TestObservationsAndWeakPointsLeaveTheMap) {
+TEST(MapSplit, TestObservationsAndWeakPointsLeaveTheMap) {
   const Map m = split_fixture();
   SplitCounts n;
   const TrainTestSplit s = split_train_test(m, &n);
@@ -66,7 +66,7 @@ TEST(SynthMapSplit, TestObservationsAndWeakPointsLeaveTheMap) {
   EXPECT_EQ(n.points_kept, 2u);
 }
 
-TEST(SynthMapSplit, NoTrainingObservationNamesATestView) {
+TEST(MapSplit, NoTrainingObservationNamesATestView) {
   const TrainTestSplit s = split_train_test(split_fixture());
   for (const MapPoint& p : s.train.points) {
     for (const Observation& o : p.track) {
@@ -77,7 +77,7 @@ TEST(SynthMapSplit, NoTrainingObservationNamesATestView) {
   }
 }
 
-TEST(SynthMapSplit, ViewInBothListsIsRefused) {
+TEST(MapSplit, ViewInBothListsIsRefused) {
   Map m = split_fixture();
   m.views[0].test = true;
   EXPECT_THROW(split_train_test(m), std::invalid_argument);
@@ -110,7 +110,7 @@ void expect_same(const Workspace& a, const Workspace& b) {
   EXPECT_EQ(a.test, b.test);
 }
 
-TEST(SynthWorkspace, RoundTrip) {
+TEST(Workspace, RoundTrip) {
   TempDir dir;
   const std::string ws_dir = dir.file("ws");
   write_workspace(ws_dir, some_workspace());
@@ -122,7 +122,7 @@ TEST(SynthWorkspace, RoundTrip) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
 }
 
-TEST(SynthWorkspace, ReplacesAnOldWorkspaceButNoOtherFolder) {
+TEST(Workspace, ReplacesAnOldWorkspaceButNoOtherFolder) {
   TempDir dir;
   const std::string ws_dir = dir.file("ws");
   Workspace ws = some_workspace();
@@ -139,7 +139,7 @@ TEST(SynthWorkspace, ReplacesAnOldWorkspaceButNoOtherFolder) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2);
 }
 
-TEST(SynthWorkspace, CountsAndDescription) {
+TEST(Workspace, CountsAndDescription) {
   const Workspace ws = some_workspace();
   const WorkspaceCounts n = count_workspace(ws);
   EXPECT_EQ(n.points, 2u);
@@ -153,7 +153,7 @@ TEST(SynthWorkspace, CountsAndDescription) {
   EXPECT_NE(std::find(lines.begin(), lines.end(), "keypoints per train view: 4.0"), lines.end());
 }
 
-TEST(SynthWorkspace, DamagedFilesAreNamed) {
+TEST(Workspace, DamagedFilesAreNamed) {
   TempDir dir;
   const std::string ws_dir = dir.file("ws");
   write_workspace(ws_dir, some_workspace());
@@ -171,7 +171,7 @@ TEST(SynthWorkspace, DamagedFilesAreNamed) {
 }
 
 // scene.json records where the keypoints came from; a workspace written before it did reads as default SIFT.
-TEST(SynthWorkspace, FeatureSourceIsRecordedAndDefaultsForOlderScenes) {
+TEST(Workspace, FeatureSourceIsRecordedAndDefaultsForOlderScenes) {
   TempDir dir;
   const std::string ws_dir = dir.file("ws");
   Workspace ws = some_workspace();

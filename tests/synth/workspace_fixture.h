@@ -2,7 +2,7 @@
 // Small maps and views with every field set to something non-trivial, for store and workspace tests.
 #include <random>
 
-#include "synth/scene.h"
+#include "synth/core/scene.h"
 
 namespace sppnet::test {
 

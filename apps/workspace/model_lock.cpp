@@ -1,0 +1,43 @@
+#include "apps/workspace/model_lock.h"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+namespace sppnet::apps {
+
+std::string ModelLock::lock_path(const std::string& model_path) { return model_path + ".lock"; }
+
+ModelLock::ModelLock(const std::string& model_path) {
+  const std::string path = lock_path(model_path);
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::invalid_argument(path + ": expected a lock file that can be created beside the model, found " +
+                                std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char holder[32] = {};
+    const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) throw std::invalid_argument(path + ": expected a lockable file, found " + std::strerror(err));
+    const std::string pid = n > 0 ? std::string(holder, size_t(n)) : "unknown";
+    throw std::invalid_argument(model_path + ": expected no other training of this model, found one running (PID " +
+                                pid + ", holding " + path + ")");
+  }
+  const std::string pid = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != ssize_t(pid.size())) {
+    // The lock is held all the same; only the message a second run prints would lack the PID.
+  }
+}
+
+ModelLock::~ModelLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
+}
+
+}  // namespace sppnet::apps

@@ -1,0 +1,27 @@
+#pragma once
+// The one way sppnet replaces a file or a folder: write everything under a temporary name beside the target
+// (`NAME.tmp-PID`: the same folder, so the rename never crosses file systems, and the pid keeps writers apart),
+// then rename it over the target. A kill leaves either the old target or the whole new one, never a part, plus
+// a leftover that `apps/workspace/stale_files.h` recognises by these names and removes.
+#include <cstddef>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace sppnet::synth {
+
+// `target.tmp-PID` and `target.old-PID` for this process.
+std::filesystem::path temporary_sibling(const std::filesystem::path& target);
+std::filesystem::path aside_sibling(const std::filesystem::path& target);
+
+// Writes `data` to `path` atomically (flushed to disk before the rename). FormatError naming `path` when the
+// folder is not writable, the disk is full or the target cannot be replaced.
+void write_file_atomically(const std::string& path, std::span<const unsigned char> data);
+void write_file_atomically(const std::string& path, std::string_view text);
+
+// Moves the finished folder `temp` to `target`; an existing `target` is moved aside (`target.old-PID`) first and
+// removed only once the new one is in place. std::filesystem::filesystem_error when a rename fails.
+void replace_folder(const std::filesystem::path& temp, const std::filesystem::path& target);
+
+}  // namespace sppnet::synth
