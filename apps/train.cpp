@@ -26,6 +26,7 @@
 #include "net/pose_frame.h"
 #include "net/view_source.h"
 #include "runtime/context.h"
+#include "synth/core/atomic_write.h"
 #include "synth/core/format_error.h"
 #include "synth/io/workspace.h"
 
@@ -137,6 +138,12 @@ TrainSummary run_train(const TrainRequest& r) {
   // Options first (a NaN rate is refused before any file is read), with the grid checked once it is known.
   o.config.grid = r.grid ? r.grid : 16;
   net::validate(o);
+  // Outputs next: a folder, a FIFO or a device is never replaced by a model, a log or a curve.
+  if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
+  for (const std::string& output : {o.checkpoint, o.log_csv, fs::path(o.checkpoint).replace_extension(".train.svg").string(),
+                                    o.checkpoint + ".lock"}) {
+    synth::require_regular_or_new(output);
+  }
 
   const synth::Workspace ws = synth::read_workspace(r.workspace);
   o.config.grid = r.grid ? r.grid : ws.scene.grid;
@@ -168,7 +175,6 @@ TrainSummary run_train(const TrainRequest& r) {
   s.real_views = real.size();
   s.synthetic_views = synthetic ? synthetic->size() : 0;
   s.synthetic_nearest_m = synthetic ? mean_distance_to_nearest(*synthetic, real) : 0;
-  if (fs::is_directory(o.checkpoint)) throw std::invalid_argument(o.checkpoint + ": expected a model file, found a folder");
   const fs::path model_dir = fs::path(o.checkpoint).parent_path();
   std::error_code ec;
   if (writer && !model_dir.empty()) fs::create_directories(model_dir, ec);

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "apps/evaluation/model_file.h"
+#include "synth/core/atomic_write.h"
 #include "synth/io/view_lookup.h"
 
 namespace sppnet::apps {
@@ -42,6 +43,7 @@ void check_output_file(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw synth::FormatError::whole_file(path, "a file name to write", "a folder of that name");
+  synth::require_regular_or_new(path);  // a FIFO or a device is never replaced by a report
   // The nearest existing folder above it is where the missing folders (or the file) get created.
   fs::path dir = fs::path(path).parent_path();
   while (!dir.empty() && !fs::exists(dir, ec)) dir = dir.parent_path();

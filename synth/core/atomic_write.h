@@ -11,12 +11,21 @@
 
 namespace sppnet::synth {
 
+// The file a write of `path` replaces: `path` itself, or where its chain of symbolic links ends (a link is
+// written through, never replaced by a file).
+std::filesystem::path write_target(const std::filesystem::path& path);
+
+// FormatError naming `path` when it exists and is not a regular file (a folder, a FIFO, a device, a socket): such
+// a path is never replaced by a file. Verbs call it on every output before any work.
+void require_regular_or_new(const std::string& path);
+
 // `target.tmp-PID` and `target.old-PID` for this process.
 std::filesystem::path temporary_sibling(const std::filesystem::path& target);
 std::filesystem::path aside_sibling(const std::filesystem::path& target);
 
-// Writes `data` to `path` atomically (flushed to disk before the rename). FormatError naming `path` when the
-// folder is not writable, the disk is full or the target cannot be replaced.
+// Writes `data` to `path` atomically (flushed to disk before the rename), through symbolic links. FormatError naming
+// `path` when it is not a regular file (require_regular_or_new), the folder is not writable, the disk is full or
+// the target cannot be replaced.
 void write_file_atomically(const std::string& path, std::span<const unsigned char> data);
 void write_file_atomically(const std::string& path, std::string_view text);
 

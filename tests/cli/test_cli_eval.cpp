@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -28,6 +30,22 @@ using CliEval = CliWorkspace;
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A report path that is not a regular file is refused before any model predicts; nothing is written beside it.
+TEST_F(CliEval, AReportPathThatIsAFifoIsRefusedBeforeAnyWork) {
+  import_seven_scenes();
+  train();
+  const std::string fifo = dir.file("pipe");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const RunResult r = sppnet("eval " + ws() + " --baseline pnp --csv " + q("pipe"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + fifo + ": expected a regular file to write (or a new name), found a FIFO"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_FALSE(fs::exists(dir.file("pipe_cdf.svg")));
+  EXPECT_FALSE(fs::exists(dir.file("pipe_pnp.csv")));
 }
 
 TEST_F(CliEval, JsonCsvAndPlotAgree) {

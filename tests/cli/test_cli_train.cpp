@@ -10,6 +10,7 @@
 #include <limits>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -43,6 +44,28 @@ class CliTrain : public ::testing::Test {
   }
   static constexpr const char* kTiny = " --grid 16 --width 0.0625 --batch 2";
 };
+
+// An output that is not a regular file is never replaced: a FIFO as the model is refused (status 2) before any
+// lock, log or curve is written beside it; a link as the model is written through to its target.
+TEST_F(CliTrain, AModelPathThatIsNotARegularFileIsRefusedAndALinkIsWrittenThrough) {
+  const std::string fifo = dir.file("pipe");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 -o " + q("pipe"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + fifo + ": expected a regular file to write (or a new name), found a FIFO"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  for (const char* beside : {"pipe.lock", "pipe.train.csv", "pipe.train.svg"}) EXPECT_FALSE(fs::exists(dir.file(beside)));
+
+  fs::create_directory(dir.file("kept"));
+  fs::create_symlink(dir.file("kept/real.sppc"), dir.file("link.sppc"));
+  const RunResult l = sppnet("train " + ws() + kTiny + " --epochs 1 -o " + q("link.sppc"));
+  ASSERT_EQ(l.status, 0) << l.output;
+  EXPECT_TRUE(fs::is_symlink(dir.file("link.sppc")));
+  EXPECT_TRUE(fs::is_regular_file(dir.file("kept/real.sppc")));
+  EXPECT_EQ(net::read_checkpoint(dir.file("link.sppc")).step, 1u);  // 3 views, batch 2: one step an epoch
+}
 
 TEST_F(CliTrain, TrainsThenResumes) {
   const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --seed 3");

@@ -1,4 +1,6 @@
 sppnet_gtest(test_synth_conventions test_conventions.cpp LIBS sppnet_io)
+# Atomic writes: whole files, through links, never over a FIFO or a folder.
+sppnet_gtest(test_synth_atomic_write test_atomic_write.cpp LIBS sppnet_core)
 sppnet_gtest(test_synth_nvm test_nvm.cpp LIBS sppnet_io)
 # NVM files written by COLMAP's own export (skipped without `colmap`): origin and radial conventions.
 sppnet_gtest(test_synth_nvm_colmap test_nvm_colmap.cpp LIBS sppnet_io)
