@@ -1,5 +1,7 @@
 #include "apps/cli_common.h"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -24,6 +26,30 @@ void add_global_options(CLI::App& app) {
 }
 
 namespace {
+
+// The reason `value` is not a value of an option of CLI11 type `type` ("FLOAT", "INT", "UINT", "TEXT", …), or "".
+std::string value_problem(const std::string& type, const std::string& value) {
+  if (value.empty()) return "expected a value, found an empty one";
+  errno = 0;
+  char* end = nullptr;
+  if (type == "FLOAT") {
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0') return "expected a number, found '" + value + "'";
+    if (!std::isfinite(v) || errno == ERANGE) return "expected a finite number, found '" + value + "'";
+  } else if (type == "UINT") {
+    if (value.find_first_not_of("0123456789") != std::string::npos)
+      return "expected a non-negative whole number, found '" + value + "'";
+    std::strtoull(value.c_str(), &end, 10);
+    if (errno == ERANGE) return "expected a whole number below 2^64, found '" + value + "'";
+  } else if (type == "INT") {
+    const std::size_t digits = value[0] == '-' ? 1 : 0;
+    if (digits == value.size() || value.find_first_not_of("0123456789", digits) != std::string::npos)
+      return "expected a whole number, found '" + value + "'";
+    std::strtoll(value.c_str(), &end, 10);
+    if (errno == ERANGE) return "expected a whole number within 64 bits, found '" + value + "'";
+  }
+  return "";
+}
 
 int parse_and_run(CLI::App& app, int argc, char** argv) {
   // Every refusal starts "error: ", a bad command line's too (CLI11 alone prints the bare message).
@@ -52,7 +78,22 @@ int parse_and_run(CLI::App& app, int argc, char** argv) {
 
 }  // namespace
 
+void check_every_option_value(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_items_expected_max() == 0) continue;  // a flag
+    const std::string full = option->get_type_name();
+    const std::string type = full.substr(0, full.find(':'));
+    // Beside the option's own checks: a range check lets a nan through (no comparison refuses it).
+    option->each([type](const std::string& value) {
+      const std::string problem = value_problem(type, value);
+      if (!problem.empty()) throw CLI::ValidationError(problem);  // CLI11 puts the option's name before it
+    });
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_every_option_value(*sub);
+}
+
 int run_cli(CLI::App& app, int argc, char** argv) {
+  check_every_option_value(app);
   const int status = parse_and_run(app, argc, argv);
   net::distributed::end_world(status);  // one failed rank of several ends them all
   return status;

@@ -7,6 +7,11 @@ namespace sppnet::apps {
 
 void add_global_options(CLI::App& app);  // --device N, --profile
 
+// Adds to every option of `app` and its subcommands the checks every value gets, whatever the verb: not empty;
+// for a number, all of it a number; for a floating-point one, finite (no nan or inf standing for "the default");
+// for an unsigned one, no sign and within 64 bits (no -1 wrapped round to 2^64 - 1). run_cli calls it.
+void check_every_option_value(CLI::App& app);
+
 // Parses argv and runs the chosen verb. Bad input (flags, files): "error: …" and status 2; missing Vulkan: the
 // install advice and status 2; internal faults: "internal error: …" and status 1.
 int run_cli(CLI::App& app, int argc, char** argv);

@@ -240,14 +240,9 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::IsMember({"all", kKeypointsMapMatched}));
   cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096));
-  // A negative seed is refused, not wrapped round into another seed without a word.
   cmd->add_option("--encodings", r.encodings, kEncodingsHelp)->check(CLI::Range(1, 1024));
-  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            return v.find('-') == std::string::npos ? std::string() : "must be a non-negative integer, not " + v;
-          },
-          "UINT", "non-negative"));
+  // A negative seed is refused, not wrapped round (apps/cli_common.h checks every unsigned value).
+  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell");
   cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", r.csv,
                   "per-frame CSV of a lone model (default: WS/reports/eval.csv); other models' CSVs, the "

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -25,13 +26,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// "I/N" → (I, N), refused unless 0 <= I < N.
+// "I/N" → (I, N), refused unless both are whole numbers (no sign) and 0 <= I < N < 2^32.
 std::pair<uint32_t, uint32_t> parse_shard(const std::string& text) {
-  unsigned i = 0, n = 0;
-  char end = 0;
-  if (std::sscanf(text.c_str(), "%u/%u%c", &i, &n, &end) != 2 || n == 0 || i >= n)
+  const std::size_t slash = text.find('/');
+  auto number = [&](const std::string& part, uint64_t& out) {
+    if (part.empty() || part.size() > 10 || part.find_first_not_of("0123456789") != std::string::npos) return false;
+    out = std::stoull(part);
+    return out <= UINT32_MAX;
+  };
+  uint64_t i = 0, n = 0;
+  if (slash == std::string::npos || !number(text.substr(0, slash), i) || !number(text.substr(slash + 1), n) ||
+      n == 0 || i >= n)
     throw std::invalid_argument("synth: expected --shard I/N with 0 <= I < N, found '" + text + "'");
-  return {i, n};
+  return {uint32_t(i), uint32_t(n)};
 }
 
 void print_summary(const synth::SynthesisSummary& s, const std::string& path) {
@@ -64,6 +71,14 @@ std::vector<fs::path> shard_files(const std::string& workspace, uint32_t count) 
   return files;
 }
 
+// An empty store would replace a good one with nothing to train on: keep what is there and say why.
+void refuse_no_views(const std::string& workspace, std::size_t views, uint64_t candidates, const std::string& path) {
+  if (views > 0) return;
+  const std::string kept = fs::exists(path) ? path + " is kept as it was" : "nothing is written";
+  throw std::invalid_argument(workspace + ": expected at least one synthetic view, found none of " +
+                              std::to_string(candidates) + " candidates (every one pruned); " + kept);
+}
+
 // Merges the shard files (of `count` shards, or all there are) into synth.views and the summary into scene.json,
 // then removes the shard files.
 synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Workspace& ws, bool quiet,
@@ -74,6 +89,7 @@ synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Worksp
   synth::SynthesisSummary s;
   const auto views = synth::merge_synthesis_shards(std::move(shards), workspace, &s);
   const std::string path = (fs::path(workspace) / synth::kSynthViewsFile).string();
+  refuse_no_views(workspace, views.size(), s.candidates, path);
   synth::write_synthetic_views(path, ws.map, views);
   ws.scene.synthesis = s.json();
   synth::write_scene_info(workspace, ws);
@@ -152,6 +168,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
     ranks.barrier();  // synth.views written before any rank reports success
     return s;
   }
+  refuse_no_views(r.workspace, views.size(), s.candidates, path);
   synth::write_synthetic_views(path, ws.map, views);
   ws.scene.synthesis = s.json();
   synth::write_scene_info(r.workspace, ws);
@@ -204,7 +221,7 @@ void add_synth_command(CLI::App& app) {
          "what the random outliers copy: map (a random map point's observation, the paper's) or unmatched (a "
          "random training keypoint that no map point holds, like the features an off-path image sees)")
       ->check(CLI::IsMember({"map", "unmatched"}));
-  cmd->add_option("--seed", o.seed, "seed of every random choice")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o.seed, "seed of every random choice");
   cmd->add_option("--threads", o.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
   cmd->add_option("--shard", r->shard,
                   "I/N: make only shard I of N into WS/synth-shard-I-of-N.views (then --merge); under mpirun "

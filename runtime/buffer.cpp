@@ -55,9 +55,10 @@ void destroy(const Context& ctx, RawBuffer& raw) {
 Buffer::Buffer(Context& ctx, size_t bytes, std::string name) : ctx_(&ctx), name_(std::move(name)), bytes_(bytes) {
   if (bytes == 0) throw std::invalid_argument("buffer '" + name_ + "': size 0");
   if (bytes > ctx.info().max_storage_buffer_range)
-    throw std::length_error("buffer '" + name_ + "' needs " + std::to_string(bytes) + " bytes, over the " +
-                            std::to_string(ctx.info().max_storage_buffer_range) +
-                            "-byte maxStorageBufferRange of '" + ctx.info().name + "': use a smaller batch");
+    throw DeviceMemoryExhausted("buffer '" + name_ + "' needs " + std::to_string(bytes) + " bytes, over the " +
+                                std::to_string(ctx.info().max_storage_buffer_range) +
+                                "-byte maxStorageBufferRange of '" + ctx.info().name +
+                                "': use a smaller batch or width");
   VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   bci.size = (bytes + kTexel - 1) / kTexel * kTexel;
   bci.usage = kUsage;

@@ -59,13 +59,8 @@ void add_query_verb_options(CLI::App* cmd, QueryVerbArgs& a, const std::string& 
                             const std::string& max_features_help, Run run) {
   cmd->add_option("workspace", a.workspace, "the workspace folder (its camera: " + camera_help + ")")->required();
   cmd->add_option("--model", a.model, "model file (default: WS/models/model.sppc)");
-  // A negative seed is refused, not wrapped round or saturated into another seed without a word.
-  cmd->add_option("--seed", a.seed, "seed of the grid encoder's keypoint choice per cell (as eval's)")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            return v.find('-') == std::string::npos ? std::string() : "must be a non-negative integer, not " + v;
-          },
-          "UINT", "non-negative"));
+  // A negative seed is refused, not wrapped round (apps/cli_common.h checks every unsigned value).
+  cmd->add_option("--seed", a.seed, "seed of the grid encoder's keypoint choice per cell (as eval's)");
   cmd->add_flag("--json", a.json, "print one JSON document");
   CLI::Option* max_features = add_sift_options(cmd, a.sift, max_features_help);
   cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([&a, max_features, run]() mutable {

@@ -41,7 +41,13 @@ std::unique_ptr<net::ViewSource> open_synthetic_views(const std::string& workspa
   if (!std::filesystem::exists(path, ec)) {
     throw synth::FormatError::whole_file(path, "synthetic views (run `sppnet synth WS` first)", "no file");
   }
-  return std::make_unique<StoredSyntheticViews>(synth::read_synthetic_views(path, ws.map), ws.map);
+  std::vector<synth::SyntheticView> views = synth::read_synthetic_views(path, ws.map);
+  // Training "real+synthetic" on no synthetic view would quietly be a real-only model under another name.
+  if (views.empty()) {
+    throw synth::FormatError::whole_file(path, "at least one synthetic view (run `sppnet synth WS` again)",
+                                         "none");
+  }
+  return std::make_unique<StoredSyntheticViews>(std::move(views), ws.map);
 }
 
 }  // namespace sppnet::apps

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -11,6 +12,9 @@
 namespace sppnet::synth {
 
 ByteReader::ByteReader(std::string path) : path_(std::move(path)) {
+  std::error_code ec;
+  // A folder opens as a stream on Linux and fails only when read, with the C++ library's own words.
+  if (std::filesystem::is_directory(path_, ec)) throw FormatError::whole_file(path_, "a readable file", "a folder");
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw FormatError::whole_file(path_, "a readable file", "none (missing or unreadable)");
   data_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

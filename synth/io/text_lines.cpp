@@ -2,12 +2,15 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 namespace sppnet::synth::io {
 
 TextLines::TextLines(std::string path) : path_(std::move(path)) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path_, ec)) throw FormatError::whole_file(path_, "a readable file", "a folder");
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw FormatError::whole_file(path_, "a readable file", "none (missing or unreadable)");
   std::ostringstream ss;

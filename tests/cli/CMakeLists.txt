@@ -109,9 +109,14 @@ target_compile_definitions(test_cli_shards PRIVATE SPPNET_BINARY="$<TARGET_FILE:
   SPPNET_MPIRUN="$<$<BOOL:${SPPNET_HAVE_MPI}>:${MPIEXEC_EXECUTABLE}>")
 add_dependencies(test_cli_shards sppnet)
 
+# Option values every verb refuses alike: not finite, empty, signed or wrapped.
+sppnet_gtest(test_cli_options test_cli_options.cpp LIBS sppnet_core nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_options PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_options sppnet)
+
 # `synth` as a user runs it: what its options do to the views it writes, and bad workspaces.
 sppnet_gtest(test_cli_synth test_cli_synth.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
-  LIBS sppnet_sift nlohmann_json::nlohmann_json)
+  LIBS sppnet_synthesis sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_synth PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_synth sppnet)
 

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "synth/io/workspace.h"
+#include "synth/synthesis/synthetic_store.h"
 #include "tests/cli/synth_workspace.h"
 
 namespace sppnet::test {
@@ -105,6 +107,46 @@ TEST_F(CliSynth, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
   EXPECT_EQ(line_of(any.output, "keypoints per view: "), kp) << any.output;
   EXPECT_NE(views("sharded"), views("ws"));
   expect_bad_input(sppnet("synth " + q("sharded") + " --fill-from all"), "--fill-from");
+}
+
+// A run that keeps no view must not replace a good store with an empty one: it is refused, saying why, and the
+// store stays as it was; and a store without views is not trained on as if it were real+synthetic data.
+TEST_F(CliSynth, ARunThatKeepsNoViewKeepsTheOldStoreAndAnEmptyStoreIsNotTrainedOn) {
+  const std::string before = views("ws");
+  const RunResult r = sppnet("synth " + q("ws") + " --per-pose 2 --shift 0 --turn 0");
+  expect_bad_input(r, dir.file("ws") + ": expected at least one synthetic view, found none of ");
+  EXPECT_NE(r.output.find(dir.file("ws/synth.views") + " is kept as it was"), std::string::npos) << r.output;
+  EXPECT_EQ(views("ws"), before);
+
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  synth::write_synthetic_views(dir.file("ws/synth.views"), ws.map, {});
+  expect_bad_input(sppnet("train " + q("ws") + " --synthetic --width 0.0625 --batch 2 --steps 1"),
+                   dir.file("ws/synth.views") + ": expected at least one synthetic view");
+}
+
+// A workspace file replaced by a folder is bad input naming it, in every verb that reads it (not the C++ library's
+// "basic_filebuf::underflow").
+TEST_F(CliSynth, AWorkspaceFileThatIsAFolderIsBadInputInEveryVerb) {
+  const std::string train = " --synthetic --width 0.0625 --batch 2 --steps 1";
+  for (const char* file : {"map.bin", "train.views", "test.views", "scene.json", "synth.views"}) {
+    SCOPED_TRACE(file);
+    const std::string path = dir.file(std::string("ws/") + file);
+    fs::rename(path, path + ".aside");
+    fs::create_directory(path);
+    const std::string read = path + ": expected a readable ";
+    expect_bad_input(sppnet("train " + q("ws") + train), read);
+    if (std::string(file) == "synth.views") {
+      // Only training reads it; synthesis would replace it, and a folder is never replaced by a file.
+      expect_bad_input(sppnet("synth " + q("ws") + kSynth), path + ": expected a regular file to write");
+    } else {
+      expect_bad_input(sppnet("info " + q("ws")), read);
+      expect_bad_input(sppnet("synth " + q("ws") + kSynth), read);
+      expect_bad_input(sppnet("eval " + q("ws")), read);
+    }
+    EXPECT_TRUE(fs::is_directory(path));
+    fs::remove(path);
+    fs::rename(path + ".aside", path);
+  }
 }
 
 TEST(CliSynthBadInput, AMissingWorkspaceIsAClearError) {

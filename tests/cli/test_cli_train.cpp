@@ -67,6 +67,15 @@ TEST_F(CliTrain, AModelPathThatIsNotARegularFileIsRefusedAndALinkIsWrittenThroug
   EXPECT_EQ(net::read_checkpoint(dir.file("link.sppc")).step, 1u);  // 3 views, batch 2: one step an epoch
 }
 
+// A width whose parameters do not fit the device is bad input that says to lower the width (status 2), not an
+// internal fault. On a device with room for it, it trains.
+TEST_F(CliTrain, AWidthTooLargeForTheDeviceIsBadInputThatNamesTheWidth) {
+  const RunResult r = sppnet("train " + ws() + " --grid 16 --width 16 --batch 2 --steps 1");
+  EXPECT_NE(r.status, 1) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  if (r.status == 2) EXPECT_NE(r.output.find("use a smaller batch or width"), std::string::npos) << r.output;
+}
+
 TEST_F(CliTrain, TrainsThenResumes) {
   const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --seed 3");
   ASSERT_EQ(r.status, 0) << r.output;
