@@ -12,6 +12,29 @@ namespace sppnet::apps {
 
 std::string ModelLock::lock_path(const std::string& model_path) { return model_path + ".lock"; }
 
+namespace {
+
+std::string written_pid(int fd) {
+  char holder[32] = {};
+  const ssize_t n = ::pread(fd, holder, sizeof holder - 1, 0);
+  return n > 0 ? std::string(holder, size_t(n)) : "unknown";
+}
+
+}  // namespace
+
+std::optional<std::string> ModelLock::holder(const std::string& lock_file) {
+  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  std::optional<std::string> pid;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (errno == EWOULDBLOCK) pid = written_pid(fd);
+  } else {
+    ::flock(fd, LOCK_UN);
+  }
+  ::close(fd);
+  return pid;
+}
+
 ModelLock::ModelLock(const std::string& model_path) {
   const std::string path = lock_path(model_path);
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -21,12 +44,10 @@ ModelLock::ModelLock(const std::string& model_path) {
   }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
-    char holder[32] = {};
-    const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
+    const std::string pid = written_pid(fd_);
     ::close(fd_);
     fd_ = -1;
     if (err != EWOULDBLOCK) throw std::invalid_argument(path + ": expected a lockable file, found " + std::strerror(err));
-    const std::string pid = n > 0 ? std::string(holder, size_t(n)) : "unknown";
     throw std::invalid_argument(model_path + ": expected no other training of this model, found one running (PID " +
                                 pid + ", holding " + path + ")");
   }

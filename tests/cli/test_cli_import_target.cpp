@@ -1,6 +1,8 @@
 // `sppnet import`'s -o WS, checked before any work: a re-import never deletes trained models, reports or synthetic
 // views without --force, `-o .` is a clear error, leftovers of killed imports are removed (or, for a workspace a
 // killed import had moved aside, moved back).
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -78,6 +80,29 @@ TEST_F(CliImportTarget, RefusesToReplaceAWorkspaceWithModelsOrReportsUnlessForce
   ASSERT_EQ(forced.status, 0) << forced.output;
   EXPECT_FALSE(fs::exists(dir.file("ws/models")));
   EXPECT_NO_THROW(synth::read_workspace(dir.file("ws")));
+}
+
+// A model that trains holds its lock (apps/workspace/model_lock.h): not even --force replaces its workspace, and
+// the refusal names the PID. Here this process holds the lock, as a running `train` would.
+TEST_F(CliImportTarget, AWorkspaceWhoseModelTrainsIsNotReplacedEvenWithForce) {
+  fs::create_directories(dir.file("ws/models"));
+  const std::string lock = dir.file("ws/models/model.sppc.lock");
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string pid = std::to_string(::getpid());
+  ASSERT_EQ(::write(fd, pid.data(), pid.size()), ssize_t(pid.size()));
+  const RunResult r = import_nvm(q("ws"), "--force");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + dir.file("ws") + ": a model in it is being trained (PID " + pid + ", holding " +
+                          lock + ")"),
+            std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(lock));
+  ::close(fd);  // the run ends: now --force replaces the workspace
+  const RunResult again = import_nvm(q("ws"), "--force");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/models")));
 }
 
 TEST_F(CliImportTarget, DotAndTheCurrentFolderAreRefusedByName) {
