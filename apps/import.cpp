@@ -18,6 +18,7 @@
 #include "synth/io/cambridge.h"
 #include "synth/io/colmap_database.h"
 #include "synth/io/colmap_model.h"
+#include "synth/io/dataset_names.h"
 #include "synth/io/image_list.h"
 #include "synth/io/nvm.h"
 #include "synth/io/seven_scenes.h"
@@ -32,6 +33,7 @@ struct SourceArgs {
   std::string source, images, test_list, test_poses, database, model;
   ImportOptions options;
   bool force = false;  // replace a workspace even if it holds models, reports or synthetic views
+  bool allow_outside_names = false;  // image names may leave the dataset's folder (synth/io/dataset_names.h)
   std::string nvm_origin = "detect";  // NVM measurements: detect, centre or corner (synth/io/nvm.h)
 };
 
@@ -60,6 +62,9 @@ CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, 
   cmd->add_option("-o,--output", a.options.output, "workspace folder to create (replaced if it is a workspace)")
       ->required();
   cmd->add_flag("--force", a.force, "replace the workspace even if it holds models/, reports/ or synth.views");
+  cmd->add_flag("--allow-outside-names", a.allow_outside_names,
+                "read image names that leave the dataset's folder (absolute, or with a '..' component); refused "
+                "by default, so that a dataset's files cannot make an import open files elsewhere");
   cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, a.options.sift, "SIFT features kept per image (0: all)");
@@ -74,6 +79,7 @@ template <typename Import>
 std::function<void()> checked_import(const SourceArgs* a, Import import) {
   return as_bad_input<synth::FormatError>([a, import] {
     prepare_import_target(a->options.output, a->force);
+    synth::io::allow_names_outside_dataset(a->allow_outside_names);
     import(*a);
   });
 }

@@ -17,6 +17,7 @@ target_link_libraries(sppnet_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE 
 # File formats (NVM, COLMAP, Cambridge, 7-Scenes, image lists) and workspaces (map, view stores, scene.json).
 add_library(sppnet_io STATIC
   io/text_lines.cpp
+  io/dataset_names.cpp
   io/nvm.cpp
   io/cambridge.cpp
   io/colmap_cameras.cpp

@@ -23,7 +23,7 @@ std::vector<PoseEntry> read_cambridge_list(const std::string& path) {
     Tokens tok(in, line);
     PoseEntry e;
     e.line = in.line_number();
-    e.name = std::string(tok.word("an image name"));
+    e.name = std::string(tok.image_name("an image name"));
     const auto c = tok.numbers<3>("the camera position (X Y Z)");
     const auto q = tok.numbers<4>("the quaternion (W P Q R)");
     tok.expect_end("the pose");

@@ -8,7 +8,9 @@
 
 #include "synth/core/conventions.h"
 #include "synth/core/byte_reader.h"
+#include "synth/core/format_error.h"
 #include "synth/io/colmap_model.h"
+#include "synth/io/dataset_names.h"
 
 namespace sppnet::synth::io {
 
@@ -62,6 +64,9 @@ std::vector<ColmapImage> read_images(const std::string& path) {
     im.t = Eigen::Vector3d(t[0], t[1], t[2]);
     im.camera_id = in.u32("camera_id");
     im.name = in.cstring("image name");
+    if (const std::string reason = outside_dataset_reason(im.name); !reason.empty()) {
+      in.fail(kNameInsideDataset, quote_found(im.name) + ", " + reason);
+    }
     const uint64_t m = in.u64("the number of points2D");
     in.check_count(m, 24, "points2D");
     im.points2d.resize(m);

@@ -51,7 +51,7 @@ std::vector<ColmapImage> read_images(const std::string& path) {
     im.q = quaternion_wxyz(q[0], q[1], q[2], q[3]);
     im.t = Eigen::Vector3d(t[0], t[1], t[2]);
     im.camera_id = static_cast<uint32_t>(tok.integer("CAMERA_ID", 0, kU32Max));
-    im.name = std::string(tok.word("the image NAME"));
+    im.name = std::string(tok.image_name("the image NAME"));
     tok.expect_end("the image NAME");
     // The points line follows directly, blank or not; only end of file means it is missing.
     if (!in.next(line)) in.fail("the POINTS2D line of image " + std::to_string(im.id), "end of file");

@@ -14,7 +14,7 @@ std::vector<ListedName> read_image_list(const std::string& path) {
   std::string_view line;
   while (in.next_content(line)) {
     Tokens tok(in, line);
-    out.push_back(ListedName{std::string(tok.word("an image name")), in.line_number()});
+    out.push_back(ListedName{std::string(tok.image_name("an image name")), in.line_number()});
   }
   return out;
 }

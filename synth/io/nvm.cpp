@@ -49,7 +49,7 @@ View read_camera(TextLines& in, const Header& h, const ImageSizeFn& image_size, 
   const std::string what = "camera " + std::to_string(index + 1) + " of " + std::to_string(count);
   Tokens tok(in, in.require_content(what + " (name focal qw qx qy qz cx cy cz r 0)"));
   View v;
-  v.name = std::string(tok.word("the image name"));
+  v.name = std::string(tok.image_name("the image name"));
   const double focal = tok.number("the focal length");
   if (!(focal > 0)) tok.fail("a positive focal length", std::to_string(focal));
   const auto q = tok.numbers<4>("the quaternion (qw qx qy qz)");

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "synth/io/dataset_names.h"
+
 namespace sppnet::synth::io {
 
 TextLines::TextLines(std::string path) : path_(std::move(path)) {
@@ -65,6 +67,14 @@ std::string Tokens::found_from(std::size_t first, std::size_t count) const {
 std::string_view Tokens::word(const std::string& what) {
   if (empty()) fail(what, "end of line");
   return tokens_[next_++];
+}
+
+std::string_view Tokens::image_name(const std::string& what) {
+  const std::string_view name = word(what);
+  if (const std::string reason = outside_dataset_reason(name); !reason.empty()) {
+    fail(kNameInsideDataset, quote_found(name) + ", " + reason);
+  }
+  return name;
 }
 
 double Tokens::number(const std::string& what) {

@@ -46,6 +46,8 @@ class Tokens {
   std::size_t remaining() const { return tokens_.size() - next_; }
 
   std::string_view word(const std::string& what);
+  // A word that names an image of the dataset: refused when it leaves the dataset's folder (dataset_names.h).
+  std::string_view image_name(const std::string& what);
   double number(const std::string& what);  // finite double
   int64_t integer(const std::string& what, int64_t min, int64_t max);
   template <std::size_t N>

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <regex>
 
@@ -43,6 +44,24 @@ class CliImport : public ::testing::Test {
     return quoted;
   }
 };
+
+// An image name that leaves the dataset's folder is refused at its line, nothing is written; with
+// --allow-outside-names the same file imports (the image it names is the dataset's own, reached from outside).
+TEST_F(CliImport, NamesThatLeaveTheDatasetFolderAreRefusedUnlessAllowed) {
+  data.write_nvm(dir.file("scene.nvm"));
+  std::ifstream in(dir.file("scene.nvm"));
+  std::string text{std::istreambuf_iterator<char>(in), {}};
+  const std::string first = data.names.front();
+  text.replace(text.find(first), first.size(), "../" + fs::path(dir.path()).filename().string() + "/" + first);
+  dir.write("outside.nvm", text);
+  const RunResult r = sppnet("import nvm " + q("outside.nvm") + " --images " + q("") + " -o " + q("ws") + " --threads 2");
+  expect_bad_input_at(r, dir.file("outside.nvm") + ":4: expected an image name inside the dataset's folder");
+  EXPECT_NE(r.output.find("a '..' component"), std::string::npos) << r.output;
+  expect_no_workspace(dir);
+  const RunResult allowed = sppnet("import nvm " + q("outside.nvm") + " --images " + q("") + " -o " + q("ws") +
+                                   " --threads 2 --allow-outside-names");
+  EXPECT_EQ(allowed.status, 0) << allowed.output;
+}
 
 TEST_F(CliImport, ColmapWithTestList) {
   data.write_colmap_text(dir.file("model"));

@@ -86,9 +86,9 @@ struct BadList {
 };
 void PrintTo(const BadList& c, std::ostream* os) { *os << c.label; }
 
-class SynthCambridgeBad : public ::testing::TestWithParam<BadList> {};
+class CambridgeBad : public ::testing::TestWithParam<BadList> {};
 
-TEST_P(SynthCambridgeBad, RaisesFormatErrorNamingFileAndLine) {
+TEST_P(CambridgeBad, RaisesFormatErrorNamingFileAndLine) {
   TempDir dir;
   const std::string path = dir.write("dataset_test.txt", std::string(kHeader) + GetParam().body);
   const auto e = expect_format_error([&] { io::read_cambridge_list(path); });
@@ -100,7 +100,7 @@ TEST_P(SynthCambridgeBad, RaisesFormatErrorNamingFileAndLine) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Cases, SynthCambridgeBad,
+    Cases, CambridgeBad,
     ::testing::Values(
         BadList{"text_in_position", "a.png 1 2 3 1 0 0 0\nb.png 1 x 3 1 0 0 0\n", "5",
                 "3 numbers for the camera position (X Y Z), found \"1 x 3\""},
@@ -109,7 +109,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadList{"extra_column", "a.png 1 2 3 1 0 0 0 9\n", "4", "end of line"},
         BadList{"not_unit", "a.png 1 2 3 2 0 0 0\n", "4", "unit quaternion"},
         BadList{"duplicate", "a.png 1 2 3 1 0 0 0\na.jpg 1 2 3 1 0 0 0\n", "5", "first on line 4"},
-        BadList{"name_only", "a.png\n", "4", "camera position"}),
+        BadList{"name_only", "a.png\n", "4", "camera position"},
+        BadList{"name_outside", "a.png 1 2 3 1 0 0 0\n../scene0/images/test/frame-00003.png 1 2 3 1 0 0 0\n", "5",
+                "an image name inside the dataset's folder (or --allow-outside-names), found "
+                "\"../scene0/images/test/frame-00003.png\", a '..' component"},
+        BadList{"name_absolute", "/etc/passwd 1 2 3 1 0 0 0\n", "4", "an absolute path"}),
     [](const ::testing::TestParamInfo<BadList>& info) { return std::string(info.param.label); });
 
 TEST(CambridgeBadFile, MissingFileAndShortHeader) {

@@ -7,6 +7,7 @@
 
 #include "tests/support/colmap_writer.h"
 #include "synth/io/colmap_model.h"
+#include "synth/io/dataset_names.h"
 #include "tests/support/temp_dir.h"
 
 namespace sppnet::synth {
@@ -50,9 +51,9 @@ struct TextCase {
 };
 void PrintTo(const TextCase& c, std::ostream* os) { *os << c.label; }
 
-class SynthColmapTextBad : public ::testing::TestWithParam<TextCase> {};
+class ColmapTextBad : public ::testing::TestWithParam<TextCase> {};
 
-TEST_P(SynthColmapTextBad, RaisesFormatErrorNamingFileAndLine) {
+TEST_P(ColmapTextBad, RaisesFormatErrorNamingFileAndLine) {
   const TextCase& c = GetParam();
   TempDir dir;
   test::write_colmap_text(test::small_colmap_model(), dir.path());
@@ -65,7 +66,7 @@ TEST_P(SynthColmapTextBad, RaisesFormatErrorNamingFileAndLine) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Cases, SynthColmapTextBad,
+    Cases, ColmapTextBad,
     ::testing::Values(
         TextCase{"unknown_model", "cameras.txt", 5, "2 PINHOLISH 800 600 1 2 3 4", "5", "a COLMAP camera model"},
         TextCase{"param_count", "cameras.txt", 5, "2 PINHOLE 800 600 1 2 3", "5", "4 parameters for PINHOLE"},
@@ -89,8 +90,25 @@ INSTANTIATE_TEST_SUITE_P(
                  "POINT2D_IDX below 3"},
         TextCase{"track_disagrees", "points3D.txt", 4, "11 0.5 -0.25 4 255 0 17 0.75 5 1 1 1", "4", "to name this"},
         TextCase{"colour", "points3D.txt", 4, "11 0.5 -0.25 4 256 0 17 0.75 5 0 1 1", "4", "colour"},
-        TextCase{"error_inf", "points3D.txt", 4, "11 0.5 -0.25 4 255 0 17 inf 5 0 1 1", "4", "ERROR"}),
+        TextCase{"error_inf", "points3D.txt", 4, "11 0.5 -0.25 4 255 0 17 inf 5 0 1 1", "4", "ERROR"},
+        TextCase{"name_outside", "images.txt", 5, "5 1 0 0 0 0 0 0 7 ../../../../etc/passwd", "5",
+                 "an image name inside the dataset's folder"},
+        TextCase{"name_absolute", "images.txt", 5, "5 1 0 0 0 0 0 0 7 /etc/passwd", "5", "an absolute path"}),
     [](const ::testing::TestParamInfo<TextCase>& info) { return std::string(info.param.label); });
+
+// A binary model's image name that leaves the dataset's folder is refused at its record; allowed, it is read.
+TEST(ColmapBinaryBadFile, ANameOutsideTheDatasetIsRefusedUnlessAllowed) {
+  io::ColmapModel m = test::small_colmap_model();
+  m.images.front().name = "../../outside.jpg";
+  TempDir dir;
+  test::write_colmap_binary(m, dir.path());
+  const FormatError e = expect_format_error([&] { io::read_colmap_binary(dir.path()); });
+  EXPECT_NE(e.location().find("image 1 of 3"), std::string::npos) << e.what();
+  EXPECT_EQ(e.expected(), io::kNameInsideDataset);
+  io::allow_names_outside_dataset(true);
+  EXPECT_EQ(io::read_colmap_binary(dir.path()).images.front().name, "../../outside.jpg");
+  io::allow_names_outside_dataset(false);
+}
 
 TEST(ColmapTextBadFile, MissingPointsLineAndMissingFiles) {
   TempDir dir;
@@ -157,9 +175,9 @@ struct BinCase {
 };
 void PrintTo(const BinCase& c, std::ostream* os) { *os << c.label; }
 
-class SynthColmapBinaryBadValue : public ::testing::TestWithParam<BinCase> {};
+class ColmapBinaryBadValue : public ::testing::TestWithParam<BinCase> {};
 
-TEST_P(SynthColmapBinaryBadValue, RaisesFormatErrorNamingRecord) {
+TEST_P(ColmapBinaryBadValue, RaisesFormatErrorNamingRecord) {
   const BinCase& c = GetParam();
   TempDir dir;
   test::write_colmap_binary(test::small_colmap_model(), dir.path());
@@ -175,7 +193,7 @@ constexpr uint64_t kNaN = 0x7ff8000000000000ull;
 // camera 2 at 72. images.bin: image 1 at 8 (id 8, qw 12, tx 44, camera_id 68, name 72 "images/a.jpg\0",
 // points2D count 85, first x 93). points3D.bin: point 1 at 8 (id 8, x 16, rgb 40, error 43, track length 51).
 INSTANTIATE_TEST_SUITE_P(
-    Cases, SynthColmapBinaryBadValue,
+    Cases, ColmapBinaryBadValue,
     ::testing::Values(
         BinCase{"huge_camera_count", "cameras.bin", 0, le(1ull << 40, 8), "byte 8", "cameras (at least"},
         BinCase{"unknown_model_id", "cameras.bin", 12, le(42, 4), "camera 1 of 2", "camera model id"},

@@ -254,9 +254,9 @@ struct BadCase {
 // Keeps CTest's test list readable (gtest would dump the bytes of the struct).
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.label; }
 
-class SynthNvmBad : public ::testing::TestWithParam<BadCase> {};
+class NvmBad : public ::testing::TestWithParam<BadCase> {};
 
-TEST_P(SynthNvmBad, RaisesFormatErrorNamingFileAndLine) {
+TEST_P(NvmBad, RaisesFormatErrorNamingFileAndLine) {
   const BadCase& c = GetParam();
   auto l = file_lines(Scene());
   if (c.line >= 0) l[c.line] = c.text;
@@ -290,7 +290,7 @@ std::string with_token(const std::string& line, int index, const std::string& to
 const std::string kPoint0 = model_lines(kScene)[5];
 
 INSTANTIATE_TEST_SUITE_P(
-    Cases, SynthNvmBad,
+    Cases, NvmBad,
     ::testing::Values(
         BadCase{"header", 0, "NVM_V2", false, "1", "expected the header NVM_V3"},
         BadCase{"r9t", 0, "NVM_V3_R9T", false, "1", "not supported"},
@@ -312,7 +312,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"colour", 7, with_token(kPoint0, 3, "256"), false, "8", "a colour channel"},
         BadCase{"nan_point", 7, with_token(kPoint0, 0, "NaN"), false, "8", "the point position"},
         BadCase{"nan_measurement", 7, with_token(kPoint0, 9, "nan"), false, "8", "the measurement"},
-        BadCase{"point_count", 6, "1e3", false, "7", "the number of points"}),
+        BadCase{"point_count", 6, "1e3", false, "7", "the number of points"},
+        BadCase{"name_outside", 3, with_token(kCam0, 0, "../../../../etc/passwd"), false, "4",
+                "an image name inside the dataset's folder (or --allow-outside-names), found \"../../../../etc/passwd\", "
+                "a '..' component"},
+        BadCase{"name_absolute", 3, with_token(kCam0, 0, "/etc/passwd"), false, "4", "an absolute path"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.label); });
 
 TEST(NvmBadFile, MissingAndEmptyFiles) {

@@ -86,14 +86,14 @@ std::string colmap_nvm(const TempDir& dir, const KnownModel& model) {
   return nvm;
 }
 
-class SynthNvmColmap : public ::testing::TestWithParam<double> {
+class NvmColmap : public ::testing::TestWithParam<double> {
  protected:
   void SetUp() override {
     if (!colmap_available()) GTEST_SKIP() << "colmap is not installed (apt-get install colmap): NVM files from COLMAP untested";
   }
 };
 
-TEST_P(SynthNvmColmap, ExportIsReadWithTheCornerOriginAndDimensionlessRadial) {
+TEST_P(NvmColmap, ExportIsReadWithTheCornerOriginAndDimensionlessRadial) {
   TempDir dir;
   const KnownModel model(GetParam());
   const std::string nvm = colmap_nvm(dir, model);
@@ -144,7 +144,7 @@ TEST_P(SynthNvmColmap, ExportIsReadWithTheCornerOriginAndDimensionlessRadial) {
   EXPECT_EQ(checked, written);
 }
 
-INSTANTIATE_TEST_SUITE_P(K, SynthNvmColmap, ::testing::Values(-0.08, 0.0, 0.05),
+INSTANTIATE_TEST_SUITE_P(K, NvmColmap, ::testing::Values(-0.08, 0.0, 0.05),
                          [](const auto& info) { return info.index == 0 ? std::string("barrel") : info.index == 1 ? std::string("none") : std::string("pincushion"); });
 
 }  // namespace
