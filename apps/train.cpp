@@ -65,6 +65,50 @@ void print(std::FILE* out, const char* format, auto... args) {
   std::fflush(out);
 }
 
+// With --resume, each training setting the command line did not give is the checkpoint's; returns "name value" of
+// each taken, for the first line. A seed other than the checkpoint's is refused: a resumed run continues its
+// shuffles, keypoint choices and dropout masks, so another seed could not be honoured.
+std::vector<std::string> take_checkpoint_settings(TrainRequest& r, const net::Checkpoint& c, const std::string& path) {
+  std::vector<std::string> taken;
+  auto given = [&](const char* option) { return r.given.count(option) > 0; };
+  auto take = [&](const char* option, auto& field, auto value, const std::string& text) {
+    if (given(option) || field == value) return;
+    field = value;
+    taken.push_back(text);
+  };
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
+  if (given("--seed") && r.seed != c.seed) {
+    throw net::CheckpointError(path, "--seed " + std::to_string(c.seed) + " or none (a resumed run continues the "
+                               "checkpoint's random streams)", "--seed " + std::to_string(r.seed));
+  }
+  r.seed = c.seed;
+  take("--grid", r.grid, int(c.config.grid), "grid " + std::to_string(c.config.grid));
+  take("--width", r.width, c.config.parameter_multiplier, "width " + num(c.config.parameter_multiplier));
+  take("--pooling", r.pooling, std::string(net::pooling_name(c.config.pooling)),
+       std::string("pooling ") + net::pooling_name(c.config.pooling));
+  if (c.version == 1) return taken;  // a version 1 file knows only its learning rate of the settings below
+  const net::TrainingSettings& t = c.training;
+  take("--batch", r.batch, t.batch, "batch " + std::to_string(t.batch));
+  take("--lr", r.lr, t.lr, "lr " + num(t.lr));
+  if (!given("--lr-step") && !given("--lr-step-steps")) {
+    take("--lr-step-steps", r.lr_step_steps, t.lr_step_steps,
+         t.lr_step_steps ? "lr step " + std::to_string(t.lr_step_steps) + " steps" : "lr step in epochs");
+    if (!t.lr_step_steps) take("--lr-step", r.lr_step_epochs, t.lr_step_epochs, "lr step " + std::to_string(t.lr_step_epochs) + " epochs");
+  }
+  take("--lr-factor", r.lr_factor, t.lr_factor, "lr factor " + num(t.lr_factor));
+  take("--warmup-steps", r.warmup_steps, t.warmup_steps, "warm-up " + std::to_string(t.warmup_steps) + " steps");
+  take("--dropout", r.dropout, t.dropout, "dropout " + num(t.dropout));
+  take("--weight-decay", r.weight_decay, t.weight_decay, "weight decay " + num(t.weight_decay));
+  take("--raw-targets", r.raw_targets, !t.normalised_targets, t.normalised_targets ? "normalised targets" : "raw targets");
+  take("--standardise-descriptors", r.standardise_descriptors, c.descriptors.enabled(),
+       c.descriptors.enabled() ? "standardised descriptors" : "d/255 descriptors");
+  return taken;
+}
+
 // The trainer's options from a request (budget defaults, paths), before any workspace is read.
 net::TrainOptions train_options(const TrainRequest& r) {
   net::TrainOptions o;
@@ -128,11 +172,23 @@ void write_loss_curve(const std::string& csv, const std::string& svg, const std:
 
 }  // namespace
 
-TrainSummary run_train(const TrainRequest& r) {
+TrainSummary run_train(const TrainRequest& request) {
   // Data-parallel ranks (mpirun): every rank trains on its share of each batch; rank 0 alone prints and writes.
   net::distributed::Communicator& ranks = net::distributed::world();
   const bool writer = ranks.rank() == 0;
-  std::FILE* const out = writer ? r.out : nullptr;
+  std::FILE* const out = writer ? request.out : nullptr;
+  if (request.allow_changes && !request.resume) {
+    throw std::invalid_argument("train: --override continues a checkpoint with changed settings; give it with --resume");
+  }
+  TrainRequest r = request;
+  const std::string model = r.model.empty() ? default_model_path(r.workspace) : r.model;
+  if (r.resume && r.settings_from_checkpoint && fs::exists(model)) {
+    const std::vector<std::string> taken = take_checkpoint_settings(r, net::read_checkpoint(model), model);
+    std::string list;
+    for (const std::string& t : taken) list += (list.empty() ? "" : ", ") + t;
+    print(out, "resume: %s; from the checkpoint: %s\n", model.c_str(),
+          list.empty() ? "nothing (the command line gives every setting it differs in)" : list.c_str());
+  }
   net::TrainOptions o = train_options(r);
   if (ranks.size() > 1) o.ranks = &ranks;
   // Options first (a NaN rate is refused before any file is read), with the grid checked once it is known.
@@ -313,11 +369,19 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds,
                   "write the checkpoint at most this often (and always at the end)")
       ->check(CLI::Range(0.0, 1e9));
-  cmd->add_flag("--resume", a->resume, "continue from the model file (same configuration and settings)");
-  cmd->add_flag("--override", a->allow_changes, "with --resume: continue although the training settings changed");
+  cmd->add_flag("--resume", a->resume,
+                "continue from the model file: every setting not given here is the checkpoint's (the first line "
+                "lists them)");
+  cmd->add_flag("--override", a->allow_changes, "with --resume: continue with the settings given here although "
+                "they differ from the checkpoint's");
   cmd->add_option("-o,--output", a->model, "model file (default: WS/models/model.sppc)");
   // Bad workspaces, checkpoints and a diverging run end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a] { run_train(*a); }));
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a, cmd] {
+    a->settings_from_checkpoint = true;
+    for (const CLI::Option* option : cmd->get_options())
+      if (option->count() > 0) a->given.insert(option->get_name());
+    run_train(*a);
+  }));
 }
 
 }  // namespace sppnet::apps

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <set>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -40,6 +41,10 @@ struct TrainRequest {
   float position_weight = 1.f;   // the position term's starting weight against the paper's (net/trainer.h)
   bool resume = false;
   bool allow_changes = false;    // resume although training settings differ from the checkpoint's
+  // With `resume`: the settings not named here are taken from the checkpoint (the command line names those it
+  // gave: "--lr", "--batch", …), so a resumed run continues the run it was. Off for callers that set every field.
+  bool settings_from_checkpoint = false;
+  std::set<std::string> given;
   double checkpoint_seconds = 60;
   std::FILE* out = stdout;       // progress and summary lines; nullptr: quiet
   std::function<void(const net::TrainLog&)> on_log;  // every log line, as it is computed

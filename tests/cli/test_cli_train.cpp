@@ -76,6 +76,32 @@ TEST_F(CliTrain, AWidthTooLargeForTheDeviceIsBadInputThatNamesTheWidth) {
   if (r.status == 2) EXPECT_NE(r.output.find("use a smaller batch or width"), std::string::npos) << r.output;
 }
 
+// A resume takes every setting the command line does not give from the checkpoint, and says which in its first
+// line; a setting given with another value needs --override; another seed cannot be honoured and is refused;
+// --override without --resume is refused.
+TEST_F(CliTrain, AResumeTakesTheCheckpointsSettingsAndSaysWhich) {
+  RunResult r = sppnet("train " + ws() + " --grid 16 --width 0.0625 --batch 2 --epochs 2 --lr 0.003 --dropout 0.25");
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = sppnet("train " + ws() + " --epochs 3 --resume");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("resume: " + dir.file("ws/models/model.sppc") + "; from the checkpoint: ", 0), 0u)
+      << r.output;
+  for (const char* taken : {"width 0.0625", "batch 2", "lr 0.003", "dropout 0.25"})
+    EXPECT_NE(r.output.substr(0, r.output.find('\n')).find(taken), std::string::npos) << taken << ": " << r.output;
+  EXPECT_NE(r.output.find("from step 2 (resumed)"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + " --epochs 4 --resume --lr 0.001");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("lr 0.003 (now 0.001)"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + " --epochs 4 --resume --lr 0.001 --override");
+  EXPECT_EQ(r.status, 0) << r.output;
+  r = sppnet("train " + ws() + " --epochs 5 --resume --seed 7");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("found --seed 7"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 1 --override -o " + q("other.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("give it with --resume"), std::string::npos) << r.output;
+}
+
 TEST_F(CliTrain, TrainsThenResumes) {
   const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --seed 3");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -190,8 +216,8 @@ TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("synth.views"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sppnet synth"), std::string::npos) << r.output;
-  // The tiny map (12 points) gives few or no synthetic views; the count train prints must be synth's.
-  r = sppnet("synth " + ws() + " --per-pose 4 --threads 2");
+  // The tiny map (12 points) gives few synthetic views; the count train prints must be synth's.
+  r = sppnet("synth " + ws() + " --per-pose 40 --seed 4 --threads 2");
   ASSERT_EQ(r.status, 0) << r.output;
   const size_t made = r.output.find("synthetic views: ");
   ASSERT_NE(made, std::string::npos) << r.output;
@@ -227,12 +253,14 @@ TEST_F(CliTrain, StandardisedDescriptorsAreKeptInTheModelAndPredictWithIt) {
     ASSERT_EQ(r.status, 0) << m << ": " << r.output;
   }
   EXPECT_NE(text_of(dir.file("std.csv")), text_of(dir.file("stripped.csv")));
-  // The first layer learnt one encoding: a resume must ask for the same.
+  // The first layer learnt one encoding: a resume continues it when none is asked for, and says so ...
   r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume -o " + q("std.sppc"));
-  EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("standardised, --standardise-descriptors"), std::string::npos) << r.output;
-  r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --standardise-descriptors -o " + q("std.sppc"));
   EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("from the checkpoint: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("standardised descriptors"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 4 --resume --standardise-descriptors -o " + q("std.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  // ... and refuses the other one when it is asked for.
   r = sppnet("train " + ws() + kTiny + " --epochs 3 --resume --standardise-descriptors -o " + q("plain.sppc"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("trained on (d/255), found standardised descriptors"), std::string::npos) << r.output;
