@@ -17,12 +17,14 @@ namespace sppnet::net {
 
 namespace {
 
-constexpr synth::FileKind kCheckpointKind{"SPPC", kCheckpointVersion, "an SPP-Net checkpoint", 1};
+constexpr synth::FileKind kCheckpointKind{"SPPC", kCheckpointVersionWithPartialLog, "an SPP-Net checkpoint", 1};
 constexpr std::size_t kChecksumBytes = 4;
 constexpr std::size_t header_bytes(uint32_t version) { return version == 1 ? 64 : 128; }
 constexpr uint32_t kNormalisedTargets = 1;
 constexpr uint32_t kLrStepInSteps = 2;  // the lr-step word counts steps, not epochs
 constexpr uint32_t kStandardisedDescriptors = 4;  // version 3: the descriptor statistics follow the header
+constexpr uint32_t kPartialLogRow = 8;            // version 4: the partial log row follows them
+constexpr std::size_t kPartialLogBytes = 8 + 4 * 8;
 constexpr std::size_t kStandardisationFloats = 2 * 128;
 
 // Statistics written or read must be usable: refused naming the file otherwise.
@@ -72,7 +74,10 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   check_size(path, "running_mean", s.running_mean.size(), layout.stat_floats);
   check_size(path, "running_var", s.running_var.size(), layout.stat_floats);
 
-  synth::ByteWriter w = synth::begin_checked_file(kCheckpointKind);
+  const bool partial = c.partial_log.steps > 0;
+  synth::FileKind kind = kCheckpointKind;
+  kind.version = partial ? kCheckpointVersionWithPartialLog : kCheckpointVersion;
+  synth::ByteWriter w = synth::begin_checked_file(kind);
   w.u32(static_cast<uint32_t>(c.config.grid));
   w.u32(pooling_code(c.config.pooling));
   w.f64(c.config.parameter_multiplier);
@@ -92,13 +97,19 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   w.f32(t.dropout);
   w.f32(t.weight_decay);
   w.u32((t.normalised_targets ? kNormalisedTargets : 0) | (t.lr_step_steps ? kLrStepInSteps : 0) |
-        (c.descriptors.enabled() ? kStandardisedDescriptors : 0));
+        (c.descriptors.enabled() ? kStandardisedDescriptors : 0) | (partial ? kPartialLogRow : 0));
   w.u64(t.views);
-  if (w.size() != header_bytes(kCheckpointVersion)) throw std::logic_error("checkpoint header size");
+  if (w.size() != header_bytes(kind.version)) throw std::logic_error("checkpoint header size");
   require_valid_statistics(path, c.descriptors);
   if (c.descriptors.enabled()) {
     w.f32s(c.descriptors.mean);
     w.f32s(c.descriptors.std);
+  }
+  if (partial) {
+    const PartialLogRow& p = c.partial_log;
+    w.u32(p.steps);
+    w.u32(0);
+    for (double x : {p.loss, p.t_term, p.q_term, p.seconds}) w.f64(x);
   }
   for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.f32s(*v);
   synth::finish_checked_file(w, path);
@@ -140,7 +151,8 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   uint32_t header_flags = 0;
   for (int i = 0; version >= 2 && i < 4; ++i) header_flags |= uint32_t(d[kFlagsOffset + i]) << (8 * i);
   const bool standardised = version >= 3 && (header_flags & kStandardisedDescriptors) != 0;
-  const uint64_t want = header + (standardised ? kStandardisationFloats * 4 : 0) +
+  const bool partial = version >= 4 && (header_flags & kPartialLogRow) != 0;
+  const uint64_t want = header + (standardised ? kStandardisationFloats * 4 : 0) + (partial ? kPartialLogBytes : 0) +
                         (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
   if (size != want) {
     throw CheckpointError(path, std::to_string(want) + " bytes for " + describe_config(c.config),
@@ -165,7 +177,8 @@ Checkpoint read_checkpoint_file(const std::string& path) {
     t.weight_decay = in.f32("the weight decay");
     const uint32_t flags = in.u32("the flags");
     t.views = in.u64("the training views");
-    const uint32_t known = kNormalisedTargets | kLrStepInSteps | (version >= 3 ? kStandardisedDescriptors : 0);
+    const uint32_t known = kNormalisedTargets | kLrStepInSteps | (version >= 3 ? kStandardisedDescriptors : 0) |
+                           (version >= 4 ? kPartialLogRow : 0);
     if (flags & ~known)
       throw CheckpointError(path, "flags 0 to " + std::to_string(known), std::to_string(flags));
     t.normalised_targets = (flags & kNormalisedTargets) != 0;
@@ -182,6 +195,19 @@ Checkpoint read_checkpoint_file(const std::string& path) {
     c.descriptors.mean = in.f32s(kStandardisationFloats / 2, "descriptor means");
     c.descriptors.std = in.f32s(kStandardisationFloats / 2, "descriptor deviations");
     require_valid_statistics(path, c.descriptors);
+  }
+  if (partial) {
+    PartialLogRow& p = c.partial_log;
+    p.steps = in.u32("the partial log row's steps");
+    in.u32("a reserved word");
+    p.loss = in.finite_f64("the partial log row's loss");
+    p.t_term = in.finite_f64("the partial log row's t term");
+    p.q_term = in.finite_f64("the partial log row's q term");
+    p.seconds = in.finite_f64("the partial log row's seconds");
+    if (p.steps == 0 || p.steps > c.step) {
+      throw CheckpointError(path, "a partial log row of 1 to " + std::to_string(c.step) + " steps",
+                            std::to_string(p.steps));
+    }
   }
   c.state.params = in.f32s(floats, "parameters");
   c.state.adam_m = in.f32s(floats, "first moments");

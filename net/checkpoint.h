@@ -4,7 +4,7 @@
 // core that net/ links). Layout, all little-endian:
 //
 //   offset 0   4 bytes   magic "SPPC"
-//          4   uint32    format version (kCheckpointVersion)
+//          4   uint32    format version (kCheckpointVersion, or kCheckpointVersionWithPartialLog)
 //          8   uint64    size of the whole file in bytes, checksum included (tells truncation from corruption)
 //         16   int32     grid
 //         20   uint32    pooling (0 spp, 1 single, 2 multi)
@@ -17,7 +17,9 @@
 //         56   float32   base learning rate
 //         60   uint32    warm-up steps (0, reserved, in version 1)
 //         64   …         (versions 2 and 3) the regression frame and training settings, to byte 128
-//        128   float32   (version 3, flag 4 set) descriptor means[128], then deviations[128]
+//        128   float32   (version 3 or 4, flag 4 set) descriptor means[128], then deviations[128]
+//          …   (version 4, flag 8 set) the partial log row: uint32 steps, uint32 0, float64 sums of loss, t term
+//              and q term over those steps, float64 seconds
 //          …   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
 //   size − 4   uint32    CRC-32 (zlib) of every byte before it
 #include <cstdint>
@@ -33,7 +35,10 @@
 
 namespace sppnet::net {
 
-inline constexpr uint32_t kCheckpointVersion = 3;  // written; versions 1 to 3 are read
+// Written; versions 1 to 4 are read. A checkpoint taken inside a log row's window (PartialLogRow) is written as
+// version 4, so that builds without the partial row refuse it rather than resume with a different log.
+inline constexpr uint32_t kCheckpointVersion = 3;
+inline constexpr uint32_t kCheckpointVersionWithPartialLog = 4;
 
 // Bad checkpoint files; the message names the file, what was expected and what was found.
 class CheckpointError : public synth::FormatError {
@@ -57,6 +62,15 @@ struct TrainingSettings {
   bool operator==(const TrainingSettings&) const = default;
 };
 
+// The training log's row that a checkpoint falls inside: the sums over the steps since the last full row, so that
+// a resumed run writes the very row an uninterrupted one would (steps 0: the checkpoint ends a row).
+struct PartialLogRow {
+  uint32_t steps = 0;
+  double loss = 0, t_term = 0, q_term = 0;  // sums over those steps, not means
+  double seconds = 0;
+  bool operator==(const PartialLogRow&) const = default;
+};
+
 struct Checkpoint {
   uint32_t version = kCheckpointVersion;  // as read; a version 1 file knows only training.lr of its settings
   ModelConfig config;
@@ -66,6 +80,7 @@ struct Checkpoint {
   TrainingSettings training;
   PoseFrame frame;     // positions were regressed as (c − centre) / scale; identity for raw targets
   DescriptorStandardisation descriptors;  // off in files before version 3
+  PartialLogRow partial_log;              // none in files before version 4
   NetworkState state;
 };
 

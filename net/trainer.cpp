@@ -188,7 +188,11 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
     opt_.seed = resumed.seed;  // shuffles, encoder choices and dropout masks continue the same streams
     start_step_ = resumed.step;
     frame_ = resumed.frame;
-    kept_log_ = opt_.log_csv.empty() ? std::vector<std::string>{} : log_lines_up_to(opt_.log_csv, start_step_);
+    // A checkpoint inside a row's window carries the row's sums: its lines end at the last full row, and the row
+    // this run writes next is the one an uninterrupted run would have written.
+    carried_ = resumed.partial_log;
+    kept_log_ = opt_.log_csv.empty() ? std::vector<std::string>{}
+                                     : log_lines_up_to(opt_.log_csv, start_step_ - carried_.steps);
   } else if (!opt_.raw_targets) {
     frame_ = opt_.frame ? *opt_.frame : fit_pose_frame(views_);
   }
@@ -236,6 +240,11 @@ TrainResult Trainer::run(const Callbacks& cb) {
   std::vector<uint32_t> order(views_.size());
   uint32_t order_epoch = std::numeric_limits<uint32_t>::max();
   TrainLog line;
+  line.steps = carried_.steps;
+  line.loss = carried_.loss;
+  line.t_term = carried_.t_term;
+  line.q_term = carried_.q_term;
+  double line_carried_seconds = carried_.seconds;
   auto line_t0 = t0;
   for (uint32_t s = start_step_; s < total;) {
     const uint32_t epoch = s / batches_;
@@ -263,17 +272,22 @@ TrainResult Trainer::run(const Callbacks& cb) {
       out_of_time = stop != std::byte{0};
     }
     const bool done = s >= total || out_of_time;
+    const double line_seconds = line_carried_seconds + seconds_since(line_t0);
+    // What a checkpoint of this step carries of the row it falls inside (nothing at a row's end).
+    partial_ = s % window == 0 ? PartialLogRow{}
+                               : PartialLogRow{line.steps, line.loss, line.t_term, line.q_term, line_seconds};
     if (s % window == 0 || done) {
       line.loss /= line.steps;
       line.t_term /= line.steps;
       line.q_term /= line.steps;
       line.step = s;
       line.epoch = double(s) / batches_;
-      line.seconds = seconds_since(line_t0);
+      line.seconds = line_seconds;
       pending_log_.push_back(line);
       r.logs.push_back(line);
       if (cb.on_log) cb.on_log(line);
       line = {};
+      line_carried_seconds = 0;
       line_t0 = Clock::now();
     }
     const bool save_now = !opt_.checkpoint.empty() &&
@@ -373,6 +387,7 @@ void Trainer::save(uint32_t steps_done) {
   c.training = training_settings(opt_, views_.size());
   c.frame = frame_;
   c.descriptors = opt_.descriptors;
+  c.partial_log = partial_;
   c.state = net_->download_state();
   // A step whose loss was finite can still leave non-finite parameters (a huge update): never write those.
   const auto finite = [](const std::vector<float>& v) {

@@ -170,6 +170,8 @@ class Trainer {
   std::vector<std::string> kept_log_;  // a resumed run's log lines up to its checkpoint, rewritten on first flush
   std::vector<TrainLog> pending_log_;  // lines not yet covered by a checkpoint
   bool log_started_ = false;
+  PartialLogRow carried_;  // a resumed run's row that its checkpoint fell inside: this run continues its sums
+  PartialLogRow partial_;  // the same of the step just done, for the next checkpoint
 };
 
 // The seeds the trainer derives from its one seed (public so tests and tools can reproduce an epoch).

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <random>
+#include <string>
+#include <vector>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -100,6 +103,51 @@ TEST_F(CliTrain, AResumeTakesTheCheckpointsSettingsAndSaysWhich) {
   r = sppnet("train " + ws() + kTiny + " --epochs 1 --override -o " + q("other.sppc"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("give it with --resume"), std::string::npos) << r.output;
+}
+
+// The log without its seconds column: what an interrupted and resumed run must give as an uninterrupted one does.
+std::vector<std::string> log_rows_without_seconds(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+std::string final_loss(const std::string& output) {
+  const std::size_t at = output.find("final loss ");
+  return at == std::string::npos ? "" : output.substr(at, output.find(' ', at + 11) - at);
+}
+
+// A resume inside a log row's window writes the row an uninterrupted run writes: the checkpoint carries the row's
+// sums (net/checkpoint.h, PartialLogRow). By a step budget (3, then 6), and by kill -9 at random moments of a run
+// that checkpoints every step.
+TEST_F(CliTrain, TheLogAndTheFinalLossAfterAResumeAreThoseOfAnUninterruptedRun) {
+  const std::string tiny = std::string(kTiny) + " --dropout 0.25 --seed 9";
+  RunResult whole = sppnet("train " + ws() + tiny + " --steps 6 -o " + q("whole.sppc"));
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  ASSERT_EQ(sppnet("train " + ws() + tiny + " --steps 3 -o " + q("parts.sppc")).status, 0);
+  RunResult rest = sppnet("train " + ws() + tiny + " --steps 6 --resume -o " + q("parts.sppc"));
+  ASSERT_EQ(rest.status, 0) << rest.output;
+  EXPECT_EQ(log_rows_without_seconds(dir.file("parts.train.csv")), log_rows_without_seconds(dir.file("whole.train.csv")));
+  EXPECT_EQ(final_loss(rest.output), final_loss(whole.output)) << rest.output << whole.output;
+
+  const std::string every_step = tiny + " --steps 60 --checkpoint-seconds 0";
+  whole = sppnet("train " + ws() + every_step + " -o " + q("whole60.sppc"));
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  std::mt19937 rng(1234);
+  for (int trial = 0; trial < 3; ++trial) {
+    const std::string model = "killed" + std::to_string(trial) + ".sppc";
+    const int delay_ms = 300 + int(rng() % 1200);
+    run_shell(std::string(SPPNET_BINARY) + " train " + ws() + every_step + " -o " + q(model) + " > /dev/null & pid=$!; " +
+              "sleep " + std::to_string(delay_ms / 1000.0) + "; kill -9 $pid; wait $pid");
+    const bool resumable = fs::exists(dir.file(model));
+    rest = sppnet("train " + ws() + every_step + (resumable ? " --resume" : "") + " -o " + q(model));
+    ASSERT_EQ(rest.status, 0) << rest.output;
+    EXPECT_EQ(log_rows_without_seconds(dir.file("killed" + std::to_string(trial) + ".train.csv")),
+              log_rows_without_seconds(dir.file("whole60.train.csv")))
+        << "killed after " << delay_ms << " ms";
+    EXPECT_EQ(final_loss(rest.output), final_loss(whole.output));
+  }
 }
 
 TEST_F(CliTrain, TrainsThenResumes) {

@@ -239,6 +239,23 @@ TEST_F(Checkpoint, AScheduleInStepsRoundTripsAndIsComparedInSteps) {
   EXPECT_EQ(net::training_changes(b, wanted), std::vector<std::string>{"lr step in steps 400 (now 0)"});
 }
 
+// A checkpoint inside a log row's window carries the row's sums, as version 4; one without stays version 3.
+TEST_F(Checkpoint, APartialLogRowRoundTripsAsVersionFour) {
+  net::Checkpoint a = sample(tiny_config(), 11);
+  a.partial_log = {3, 61.25, 2.5, 0.875, 1.5};
+  net::write_checkpoint(path, a);
+  const net::Checkpoint b = net::read_checkpoint(path);
+  EXPECT_EQ(b.version, net::kCheckpointVersionWithPartialLog);
+  EXPECT_EQ(b.partial_log, a.partial_log);
+  EXPECT_EQ(b.state.params, a.state.params);
+  a.partial_log = {};
+  net::write_checkpoint(path, a);
+  EXPECT_EQ(net::read_checkpoint(path).version, net::kCheckpointVersion);
+  a.partial_log = {a.step + 1, 1, 1, 1, 1};  // more steps than the checkpoint has done
+  net::write_checkpoint(path, a);
+  expect_refused("a partial log row of 1 to 1234 steps");
+}
+
 TEST_F(Checkpoint, UnknownFlagsAreRefused) {
   auto d = bytes_of(path);
   d[116] = 8;  // the flags word: bits 0 (normalised targets), 1 (lr step in steps), 2 (descriptor statistics)
