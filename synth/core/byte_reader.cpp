@@ -70,7 +70,7 @@ std::string ByteReader::cstring(const char* what) {
       return s;
     }
   }
-  fail(std::string("a NUL-terminated ") + what, "end of file first");
+  fail(std::string("a NUL-terminated string for ") + what, "end of file first");
 }
 
 void ByteReader::bytes(unsigned char* out, std::size_t count, const char* what) {

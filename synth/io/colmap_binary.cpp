@@ -63,7 +63,7 @@ std::vector<ColmapImage> read_images(const std::string& path) {
     im.q = quaternion_wxyz(q[0], q[1], q[2], q[3]);
     im.t = Eigen::Vector3d(t[0], t[1], t[2]);
     im.camera_id = in.u32("camera_id");
-    im.name = in.cstring("image name");
+    im.name = in.cstring("the image name");
     if (const std::string reason = outside_dataset_reason(im.name); !reason.empty()) {
       in.fail(kNameInsideDataset, quote_found(im.name) + ", " + reason);
     }

@@ -78,28 +78,48 @@ SceneInfo parse_scene_json(const std::string& path) {
     }
     s.name = j.at("name").get<std::string>();
     s.kind = parse_scene_kind(j.at("kind").get<std::string>());
-    s.grid = j.at("grid").get<int>();
+    // Every number checked as what it stands for: a width of −320 or a count past int is a damaged file, not a
+    // camera (nlohmann's get<int> would wrap 10^12 round to a negative int without a word).
+    auto whole = [&](const json& from, const char* key, int64_t lo, int64_t hi) {
+      const json& v = from.at(key);
+      if (!v.is_number_integer() || v.get<int64_t>() < lo || (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(hi)) ||
+          v.get<int64_t>() > hi) {
+        throw FormatError::whole_file(path, std::string(key) + " a whole number in [" + std::to_string(lo) + ", " +
+                                                std::to_string(hi) + "]",
+                                      v.dump());
+      }
+      return int(v.get<int64_t>());
+    };
+    auto real = [&](const json& from, const char* key, bool positive) {
+      const json& v = from.at(key);
+      const double x = v.is_number() ? v.get<double>() : NAN;
+      if (!std::isfinite(x) || (positive && !(x > 0))) {
+        throw FormatError::whole_file(path, std::string(key) + (positive ? " a positive number" : " a finite number"),
+                                      v.dump());
+      }
+      return x;
+    };
+    s.grid = whole(j, "grid", 16, 32);
     if (s.grid != 16 && s.grid != 32) throw FormatError::whole_file(path, "grid 16 or 32", std::to_string(s.grid));
     const json& k = j.at("intrinsics");
     Intrinsics& K = s.intrinsics;
-    K.width = k.at("width").get<int>();
-    K.height = k.at("height").get<int>();
-    K.fx = k.at("fx").get<double>();
-    K.fy = k.at("fy").get<double>();
-    K.cx = k.at("cx").get<double>();
-    K.cy = k.at("cy").get<double>();
-    K.k1 = k.at("k1").get<double>();
-    K.k2 = k.at("k2").get<double>();
+    K.width = whole(k, "width", 1, 1 << 16);
+    K.height = whole(k, "height", 1, 1 << 16);
+    K.fx = real(k, "fx", true);
+    K.fy = real(k, "fy", true);
+    K.cx = real(k, "cx", false);
+    K.cy = real(k, "cy", false);
+    K.k1 = real(k, "k1", false);
+    K.k2 = real(k, "k2", false);
     s.source = j.value("source", "");
     if (j.contains("features")) {
       const json& f = j.at("features");
       s.features = f.at("extractor").get<std::string>();
-      s.max_features = f.at("max_features").get<int>();
+      s.max_features = whole(f, "max_features", 0, INT32_MAX);
       if (s.features != kFeaturesSift && s.features != kFeaturesColmapDatabase)
         throw FormatError::whole_file(path, std::string("features extractor \"") + kFeaturesSift + "\" or \"" +
                                                 kFeaturesColmapDatabase + "\"",
                                       f.at("extractor").dump());
-      if (s.max_features < 0) throw FormatError::whole_file(path, "max_features ≥ 0", std::to_string(s.max_features));
     }
     s.metres_per_unit = j.value("metres_per_unit", 1.0);
     if (!(s.metres_per_unit > 0) || !std::isfinite(s.metres_per_unit)) {
@@ -194,16 +214,6 @@ WorkspaceCounts count_workspace(const Workspace& ws) {
   return n;
 }
 
-namespace {
-
-// As the last `synth` run recorded it in scene.json (0 when none ran).
-uint64_t synthetic_views(const Workspace& ws) {
-  if (ws.scene.synthesis.empty()) return 0;
-  return json::parse(ws.scene.synthesis).value("views", uint64_t(0));
-}
-
-}  // namespace
-
 std::vector<std::string> describe_workspace(const Workspace& ws) {
   const WorkspaceCounts n = count_workspace(ws);
   auto per_view = [](std::size_t keypoints, std::size_t views) {
@@ -221,8 +231,7 @@ std::vector<std::string> describe_workspace(const Workspace& ws) {
           "test views: " + std::to_string(n.test_views),
           "keypoints per train view: " + per_view(n.train_keypoints, n.train_views),
           "keypoints per test view: " + per_view(n.test_keypoints, n.test_views),
-          "views with descriptors: " + std::to_string(n.views_with_descriptors),
-          "synthetic views: " + std::to_string(synthetic_views(ws))};
+          "views with descriptors: " + std::to_string(n.views_with_descriptors)};
 }
 
 }  // namespace sppnet::synth

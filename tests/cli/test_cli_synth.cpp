@@ -149,6 +149,21 @@ TEST_F(CliSynth, AWorkspaceFileThatIsAFolderIsBadInputInEveryVerb) {
   }
 }
 
+// info counts synth.views itself: none when it is missing, and a damaged one is bad input naming it (scene.json's
+// record of the last synthesis would say otherwise).
+TEST_F(CliSynth, InfoCountsTheStoreItselfAndRefusesADamagedOne) {
+  RunResult r = sppnet("info " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("synthetic views: 0"), std::string::npos) << r.output;
+  const std::string store = dir.file("ws/synth.views");
+  fs::resize_file(store, fs::file_size(store) - 3);
+  expect_bad_input(sppnet("info " + q("ws")), store + ": expected ");
+  fs::remove(store);
+  r = sppnet("info " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "synthetic views: 0 (no synth.views)")) << r.output;
+}
+
 TEST(CliSynthBadInput, AMissingWorkspaceIsAClearError) {
   TempDir dir;
   const RunResult r = sppnet("synth " + dir.file("nope"));

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <nlohmann/json.hpp>
 
 #include "synth/io/map_split.h"
@@ -168,6 +170,38 @@ TEST(Workspace, DamagedFilesAreNamed) {
   dir.write("ws/scene.json", "{ not json");
   EXPECT_EQ(expect_format_error([&] { read_workspace(ws_dir); }).file(), scene);
   expect_format_error([&] { read_workspace(dir.file("nothing")); });
+}
+
+// scene.json's numbers are checked as what they stand for: a negative width or a count past int is a damaged
+// file named with the key and the value found, never a camera of -320 pixels or a wrapped count.
+TEST(Workspace, SceneNumbersOutOfTheirRangeAreDamage) {
+  TempDir dir;
+  const std::string ws_dir = dir.file("ws");
+  Workspace ws = some_workspace();
+  ws.scene.features = kFeaturesSift;
+  ws.scene.max_features = 2000;
+  write_workspace(ws_dir, ws);
+  const std::string scene = (fs::path(ws_dir) / kSceneFile).string();
+  std::ifstream in(scene);
+  const nlohmann::json good = nlohmann::json::parse(in);
+  auto refused_with = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json j = good;
+    edit(j);
+    dir.write("ws/scene.json", j.dump(2));
+    const FormatError e = expect_format_error([&] { read_workspace(ws_dir); });
+    EXPECT_EQ(e.file(), scene);
+    return std::string(e.what());
+  };
+  EXPECT_NE(refused_with([](nlohmann::json& j) { j["intrinsics"]["width"] = -320; })
+                .find("width a whole number in [1, 65536], found -320"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](nlohmann::json& j) { j["features"]["max_features"] = 1000000000000ll; })
+                .find("found 1000000000000"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](nlohmann::json& j) { j["intrinsics"]["fx"] = -1; }).find("fx a positive number"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](nlohmann::json& j) { j["intrinsics"]["cx"] = "middle"; }).find("cx a finite number"),
+            std::string::npos);
 }
 
 // scene.json records where the keypoints came from; a workspace written before it did reads as default SIFT.
