@@ -52,7 +52,7 @@ add_library(sppnet_workspace STATIC
   workspace/stale_files.cpp
   workspace/import_target.cpp
   workspace/import_pipeline.cpp
-  workspace/model_lock.cpp
+  workspace/run_lock.cpp
   workspace/map_colmap.cpp
   workspace/synthetic_views.cpp
 )

@@ -7,12 +7,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "apps/bad_input.h"
 #include "apps/report/progress_bar.h"
+#include "apps/workspace/run_lock.h"
 #include "net/distributed/communicator.h"
 #include "synth/core/format_error.h"
 #include "synth/synthesis/realism.h"
@@ -108,6 +110,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   if (r.merge) {
     if (!r.shard.empty()) throw std::invalid_argument("synth: --merge and --shard exclude each other");
     synth::Workspace ws = synth::read_workspace(r.workspace);
+    const SynthesisLock lock(r.workspace);
     return merge_shards(r.workspace, ws, r.quiet);
   }
   // Under mpirun every rank makes its shard; rank 0 merges them and alone prints.
@@ -117,6 +120,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                                                  : parse_shard(r.shard);
   if (ranked && ranks.rank() != 0) r.quiet = true;
   synth::Workspace ws = synth::read_workspace(r.workspace);
+  // One writer of synth.views and scene.json at a time; shards of one run (--shard) write files of their own.
+  std::optional<SynthesisLock> lock;
+  if (shards == 1 || (ranked && ranks.rank() == 0)) lock.emplace(r.workspace);
   synth::SynthesisOptions& o = r.options;
   const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
                                                                      ws.scene.metres_per_unit);

@@ -17,7 +17,7 @@
 #include "apps/report/loss_curve.h"
 #include "apps/workspace/stale_files.h"
 #include "apps/evaluation/model_file.h"
-#include "apps/workspace/model_lock.h"
+#include "apps/workspace/run_lock.h"
 #include "apps/workspace/synthetic_views.h"
 #include "apps/report/text_report.h"
 #include "net/checkpoint.h"

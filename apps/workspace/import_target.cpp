@@ -6,7 +6,7 @@
 
 #include <unistd.h>
 
-#include "apps/workspace/model_lock.h"
+#include "apps/workspace/run_lock.h"
 #include "apps/workspace/stale_files.h"
 #include "synth/core/format_error.h"
 #include "synth/io/workspace.h"
@@ -103,11 +103,12 @@ void prepare_import_target(const std::string& output, bool force, FILE* notes) {
       throw synth::FormatError::whole_file(name.string(), "a new folder, an empty one or a workspace to replace",
                                            "a folder that is not a workspace");
     }
-    // Not even --force replaces a workspace while a model in it trains: the run would lose its progress.
+    // Not even --force replaces a workspace while a run uses it (a model's training, a synthesis): the run would
+    // lose its progress.
     for (const fs::directory_entry& e : fs::recursive_directory_iterator(name, ec)) {
       if (e.path().extension() != ".lock") continue;
-      if (const std::optional<std::string> pid = ModelLock::holder(e.path().string())) {
-        throw std::invalid_argument(name.string() + ": a model in it is being trained (PID " + *pid + ", holding " +
+      if (const std::optional<std::string> pid = RunLock::holder(e.path().string())) {
+        throw std::invalid_argument(name.string() + ": a run is using it (PID " + *pid + ", holding " +
                                     e.path().string() + "), which a re-import would delete; wait for that run to "
                                     "end or stop it, then import again");
       }

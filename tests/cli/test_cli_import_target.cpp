@@ -82,7 +82,7 @@ TEST_F(CliImportTarget, RefusesToReplaceAWorkspaceWithModelsOrReportsUnlessForce
   EXPECT_NO_THROW(synth::read_workspace(dir.file("ws")));
 }
 
-// A model that trains holds its lock (apps/workspace/model_lock.h): not even --force replaces its workspace, and
+// A model that trains holds its lock (apps/workspace/run_lock.h): not even --force replaces its workspace, and
 // the refusal names the PID. Here this process holds the lock, as a running `train` would.
 TEST_F(CliImportTarget, AWorkspaceWhoseModelTrainsIsNotReplacedEvenWithForce) {
   fs::create_directories(dir.file("ws/models"));
@@ -94,7 +94,7 @@ TEST_F(CliImportTarget, AWorkspaceWhoseModelTrainsIsNotReplacedEvenWithForce) {
   ASSERT_EQ(::write(fd, pid.data(), pid.size()), ssize_t(pid.size()));
   const RunResult r = import_nvm(q("ws"), "--force");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("error: " + dir.file("ws") + ": a model in it is being trained (PID " + pid + ", holding " +
+  EXPECT_NE(r.output.find("error: " + dir.file("ws") + ": a run is using it (PID " + pid + ", holding " +
                           lock + ")"),
             std::string::npos)
       << r.output;

@@ -1,6 +1,10 @@
 // `sppnet synth` as a user runs it: what its options do to the views it writes (the outliers per projected point
 // and what they copy, the uncovered cells' fill), and clear errors for a workspace it cannot use. Its shards are
 // tests/cli/test_cli_shards.cpp.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -162,6 +166,23 @@ TEST_F(CliSynth, InfoCountsTheStoreItselfAndRefusesADamagedOne) {
   r = sppnet("info " + q("ws"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(has_line(r.output, "synthetic views: 0 (no synth.views)")) << r.output;
+}
+
+// Two syntheses into one workspace would rewrite synth.views and scene.json over each other: the second is
+// refused naming the first's PID (this process holds the lock here, as a running `synth` would).
+TEST_F(CliSynth, ASecondSynthesisIntoTheSameWorkspaceIsRefused) {
+  const std::string lock = dir.file("ws/synth.lock");
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string pid = std::to_string(::getpid());
+  ASSERT_EQ(::write(fd, pid.data(), pid.size()), ssize_t(pid.size()));
+  const std::string before = views("ws");
+  expect_bad_input(sppnet("synth " + q("ws") + kSynth),
+                   dir.file("ws") + ": expected no other synthesis into this workspace, found one running (PID " + pid);
+  EXPECT_EQ(views("ws"), before);
+  ::close(fd);
+  EXPECT_EQ(sppnet("synth " + q("ws") + kSynth).status, 0);
 }
 
 TEST(CliSynthBadInput, AMissingWorkspaceIsAClearError) {

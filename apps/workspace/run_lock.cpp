@@ -1,4 +1,4 @@
-#include "apps/workspace/model_lock.h"
+#include "apps/workspace/run_lock.h"
 
 #include <cerrno>
 #include <cstring>
@@ -10,8 +10,6 @@
 
 namespace sppnet::apps {
 
-std::string ModelLock::lock_path(const std::string& model_path) { return model_path + ".lock"; }
-
 namespace {
 
 std::string written_pid(int fd) {
@@ -22,7 +20,7 @@ std::string written_pid(int fd) {
 
 }  // namespace
 
-std::optional<std::string> ModelLock::holder(const std::string& lock_file) {
+std::optional<std::string> RunLock::holder(const std::string& lock_file) {
   const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return std::nullopt;
   std::optional<std::string> pid;
@@ -35,21 +33,17 @@ std::optional<std::string> ModelLock::holder(const std::string& lock_file) {
   return pid;
 }
 
-ModelLock::ModelLock(const std::string& model_path) {
-  const std::string path = lock_path(model_path);
+RunLock::RunLock(const std::string& path, const std::string& subject, const std::string& activity) {
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) {
-    throw std::invalid_argument(path + ": expected a lock file that can be created beside the model, found " +
-                                std::strerror(errno));
-  }
+  if (fd_ < 0) throw std::invalid_argument(path + ": expected a lock file that can be created, found " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     const std::string pid = written_pid(fd_);
     ::close(fd_);
     fd_ = -1;
     if (err != EWOULDBLOCK) throw std::invalid_argument(path + ": expected a lockable file, found " + std::strerror(err));
-    throw std::invalid_argument(model_path + ": expected no other training of this model, found one running (PID " +
-                                pid + ", holding " + path + ")");
+    throw std::invalid_argument(subject + ": expected no other " + activity + ", found one running (PID " + pid +
+                                ", holding " + path + ")");
   }
   const std::string pid = std::to_string(::getpid());
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != ssize_t(pid.size())) {
@@ -57,7 +51,7 @@ ModelLock::ModelLock(const std::string& model_path) {
   }
 }
 
-ModelLock::~ModelLock() {
+RunLock::~RunLock() {
   if (fd_ >= 0) ::close(fd_);  // releases the flock
 }
 
