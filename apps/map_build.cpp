@@ -28,6 +28,7 @@
 #include "synth/io/colmap_model.h"
 #include "synth/sfm/known_pose_mapper.h"
 #include "synth/core/parallel_for.h"
+#include "synth/sfm/image_file.h"
 #include "synth/io/workspace.h"
 
 namespace sppnet::apps {
@@ -182,8 +183,7 @@ void colour_points(const fs::path& dir, synth::Map& map, int threads) {
   synth::parallel_for(map.views.size(), threads, [&](std::size_t v) {
     if (points_of_view[v].empty()) return;
     const std::string path = (dir / map.views[v].name).string();
-    const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-    if (bgr.empty()) throw synth::FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
+    const cv::Mat bgr = synth::read_image(path, cv::IMREAD_COLOR);
     for (std::size_t p : points_of_view[v]) {
       const synth::Keypoint& k = map.views[v].keypoints[map.points[p].track.front().keypoint];
       // Pixel i covers [i, i + 1) in our corner convention.

@@ -21,6 +21,7 @@
 #include "net/checkpoint.h"
 #include "net/grid_encoder.h"
 #include "net/predictor.h"
+#include "synth/sfm/image_file.h"
 #include "runtime/context.h"
 #include "synth/core/format_error.h"
 #include "synth/io/workspace.h"
@@ -50,9 +51,7 @@ void check_output(const std::string& out) {
 
 // The image as drawn: colour when it has colour, else grey (the plot converts it).
 cv::Mat read_for_drawing(const std::string& path) {
-  cv::Mat m = cv::imread(path, cv::IMREAD_ANYCOLOR);
-  if (m.empty())
-    throw synth::FormatError::whole_file(path, "a readable image", "a missing or undecodable file");
+  cv::Mat m = synth::read_image(path, cv::IMREAD_ANYCOLOR);
   if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
   return m;
 }

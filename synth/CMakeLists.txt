@@ -37,7 +37,7 @@ add_library(sppnet_io STATIC
 target_link_libraries(sppnet_io PUBLIC sppnet_core PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 # Structure from motion: SIFT and image files (OpenCV: only the `sppnet` executable links it) ...
-add_library(sppnet_sift STATIC sfm/sift.cpp sfm/image_size.cpp)
+add_library(sppnet_sift STATIC sfm/sift.cpp sfm/image_size.cpp sfm/image_file.cpp)
 target_include_directories(sppnet_sift PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(sppnet_sift PUBLIC sppnet_io ${OpenCV_LIBS})
 # ... and map building from images of known pose (`sppnet map`): pairs, matching, epipolar checks, tracks,

@@ -11,6 +11,7 @@
 
 #include "synth/core/conventions.h"
 #include "synth/core/parallel_for.h"
+#include "synth/sfm/image_file.h"
 #include "synth/sfm/image_size.h"
 #include "synth/core/format_error.h"
 
@@ -83,8 +84,7 @@ std::vector<std::vector<Keypoint>> extract_jobs(const std::vector<ImageJob>& job
       jobs.size(), options.threads,
       [&](std::size_t i) {
         const ImageJob& job = jobs[i];
-        const cv::Mat gray = cv::imread(job.path, cv::IMREAD_GRAYSCALE);
-        if (gray.empty()) throw unreadable(job.path);
+        const cv::Mat gray = read_image(job.path, cv::IMREAD_GRAYSCALE);
         if (gray.cols != job.width || gray.rows != job.height) throw wrong_size(job, gray.cols, gray.rows, size_note);
         out[i] = extract_sift(gray, options);
       },

@@ -358,7 +358,8 @@ TEST_F(CliEval, BadModelsAndBaselinesWriteNothing) {
   EXPECT_NE(r.output.find("foo"), std::string::npos) << r.output;
   const RunResult negative = sppnet("eval " + ws() + " --seed -1");
   EXPECT_EQ(negative.status, 2) << negative.output;
-  EXPECT_NE(negative.output.find("non-negative integer, not -1"), std::string::npos) << negative.output;
+  EXPECT_NE(negative.output.find("--seed: expected a non-negative whole number, found '-1'"), std::string::npos)
+      << negative.output;
   // A report path that cannot be written is refused before any prediction: here the baseline's CSV is a folder.
   fs::create_directories(dir.file("ws/reports/eval_pnp.csv"));
   expect_bad_input(sppnet("eval " + ws() + " --baseline pnp"),

@@ -334,13 +334,17 @@ TEST_F(Trainer, ResumingContinuesExactlyAsAnUninterruptedRun) {
   EXPECT_EQ(tail.last_step, 12u);
   expect_same_steps(joined.steps, whole.steps);
   EXPECT_EQ(net::read_checkpoint(first.checkpoint).epoch, 4u);
-  // The log: tiny epochs (3 steps) are logged 4 at a time (12 steps); the run that stopped at 5 logged its part.
+  // The log: tiny epochs (3 steps) are logged 4 at a time (12 steps). The run that stopped at 5 logged its part,
+  // and its checkpoint carried that part's sums: the resumed run replaces the part by the uninterrupted run's row.
   const auto csv = lines_of(first.log_csv);
-  ASSERT_EQ(csv.size(), 3u);
-  EXPECT_EQ(csv[1].rfind("5,", 0), 0u) << csv[1];
-  EXPECT_EQ(csv[2].rfind("12,4,", 0), 0u) << csv[2];
+  ASSERT_EQ(csv.size(), 2u);
+  EXPECT_EQ(csv[1].rfind("12,4,", 0), 0u) << csv[1];
   ASSERT_EQ(whole_run.logs.size(), 1u);
   EXPECT_EQ(whole_run.logs[0].step, 12u);
+  ASSERT_EQ(tail.logs.size(), 1u);
+  EXPECT_EQ(tail.logs[0].steps, 12u);
+  EXPECT_EQ(tail.logs[0].loss, whole_run.logs[0].loss);
+  EXPECT_EQ(tail.logs[0].q_term, whole_run.logs[0].q_term);
   // Nothing is left to do once the budget is reached.
   const auto again = net::Trainer(ctx, rest, source).run();
   EXPECT_EQ(again.reason, net::StopReason::AlreadyDone);
@@ -363,7 +367,8 @@ TEST_F(Trainer, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
   EXPECT_EQ(saved, std::vector<uint32_t>{9});
   EXPECT_EQ(log_lines_when_saved, std::vector<size_t>{4});  // header + 3 epochs, written after the checkpoint
 
-  // A resumed run truncates the log to its checkpoint: here a checkpoint of step 3 with a log of 3 epochs.
+  // A resumed run truncates the log to its checkpoint: here a checkpoint of step 3 (one epoch), inside the first
+  // row's window, whose sums it carries; the resumed run's row at step 6 covers epochs 1 and 2.
   net::TrainOptions short_run = tiny(1);
   short_run.checkpoint = dir.file("short.sppc");
   net::Trainer(ctx, short_run, source).run();
@@ -373,9 +378,8 @@ TEST_F(Trainer, CheckpointsAtMostAsOftenAsAskedAndTheLogFollowsThem) {
   more.epochs = 2;
   net::Trainer(ctx, more, source).run();
   const auto csv = lines_of(o.log_csv);
-  ASSERT_EQ(csv.size(), 3u);  // header, epoch 1 (of the first run), epoch 2 (of the resumed one)
-  EXPECT_EQ(csv[1].rfind("3,1,", 0), 0u) << csv[1];
-  EXPECT_EQ(csv[2].rfind("6,2,", 0), 0u) << csv[2];
+  ASSERT_EQ(csv.size(), 2u);  // header, epochs 1 and 2 in one row, as an uninterrupted run of 2 epochs writes it
+  EXPECT_EQ(csv[1].rfind("6,2,", 0), 0u) << csv[1];
 }
 
 TEST_F(Trainer, ResumingWithAnotherConfigurationOrSettingsIsRefused) {

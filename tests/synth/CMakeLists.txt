@@ -10,6 +10,8 @@ sppnet_gtest(test_synth_colmap_errors test_colmap_errors.cpp ../support/colmap_w
 sppnet_gtest(test_synth_view_store test_view_store.cpp LIBS sppnet_io)
 sppnet_gtest(test_synth_workspace test_workspace.cpp LIBS sppnet_io)
 sppnet_gtest(test_synth_sift test_sift.cpp LIBS sppnet_sift)
+# Images read through their container check: damaged files named before libpng or libjpeg print anything.
+sppnet_gtest(test_synth_image_file test_image_file.cpp LIBS sppnet_sift)
 sppnet_gtest(test_synth_colmap_database test_colmap_database.cpp LIBS sppnet_io SQLite::SQLite3)
 sppnet_gtest(test_synth_seven_scenes test_seven_scenes.cpp ../support/colmap_writer.cpp LIBS sppnet_io)
 sppnet_gtest(test_synth_view_lookup test_view_lookup.cpp LIBS sppnet_io)
