@@ -52,8 +52,9 @@ std::string value_problem(const std::string& type, const std::string& value) {
 }
 
 int parse_and_run(CLI::App& app, int argc, char** argv) {
-  // Every refusal starts "error: ", a bad command line's too (CLI11 alone prints the bare message).
-  app.failure_message([](const CLI::App* a, const CLI::Error& e) { return "error: " + CLI::FailureMessage::simple(a, e); });
+  // Every refusal is one line starting "error: ", a bad command line's too (CLI11 alone would print the bare
+  // message and a second line pointing to --help, which every verb has anyway).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) { return "error: " + std::string(e.what()) + "\n"; });
   try {
     net::distributed::world();  // under mpirun: MPI starts (and sets each rank's device slot) before any verb runs
     app.parse(argc, argv);

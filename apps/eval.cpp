@@ -24,6 +24,7 @@
 #include "apps/report/eval_table.h"
 #include "apps/report/svg_plot.h"
 #include "apps/report/text_report.h"
+#include "apps/workspace/stale_files.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
@@ -164,6 +165,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const std::string& csv : paths.model_csv) check_output_file(csv);
   if (!r.baseline.empty()) check_output_file(paths.baseline_csv);
   check_output_file(paths.svg);
+  // Reports of a killed evaluation (NAME.tmp-PID whose process is gone) would otherwise stay for ever.
+  const std::string reports_dir = fs::path(paths.svg).parent_path().string();
+  for (const std::string& stale : remove_stale_leftovers(reports_dir.empty() ? "." : reports_dir))
+    if (r.notes) std::fprintf(r.notes, "removed a killed run's leftover: %s\n", stale.c_str());
 
   const std::vector<synth::View> synthesised = r.views == kViewsSyntheticTest
                                                    ? synthetic_test_views(ws, r.workspace, r.seed, r.notes)

@@ -15,6 +15,7 @@
 #include "apps/bad_input.h"
 #include "apps/report/progress_bar.h"
 #include "apps/workspace/run_lock.h"
+#include "apps/workspace/stale_files.h"
 #include "net/distributed/communicator.h"
 #include "synth/core/format_error.h"
 #include "synth/synthesis/realism.h"
@@ -109,9 +110,17 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   net::distributed::Communicator& ranks = net::distributed::world();
   if (r.merge) {
     if (!r.shard.empty()) throw std::invalid_argument("synth: --merge and --shard exclude each other");
-    synth::Workspace ws = synth::read_workspace(r.workspace);
-    const SynthesisLock lock(r.workspace);
-    return merge_shards(r.workspace, ws, r.quiet);
+    // A merge is one writer's work: under mpirun rank 0 alone merges, the others wait for it.
+    synth::SynthesisSummary s;
+    if (ranks.rank() == 0) {
+      synth::Workspace ws = synth::read_workspace(r.workspace);
+      const SynthesisLock lock(r.workspace);
+      for (const std::string& stale : remove_stale_leftovers(r.workspace))
+        if (!r.quiet) std::printf("removed a killed run's leftover: %s\n", stale.c_str());
+      s = merge_shards(r.workspace, ws, r.quiet);
+    }
+    ranks.barrier();
+    return s;
   }
   // Under mpirun every rank makes its shard; rank 0 merges them and alone prints.
   const bool ranked = r.shard.empty() && ranks.size() > 1;
@@ -122,7 +131,12 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   synth::Workspace ws = synth::read_workspace(r.workspace);
   // One writer of synth.views and scene.json at a time; shards of one run (--shard) write files of their own.
   std::optional<SynthesisLock> lock;
-  if (shards == 1 || (ranked && ranks.rank() == 0)) lock.emplace(r.workspace);
+  if (shards == 1 || (ranked && ranks.rank() == 0)) {
+    lock.emplace(r.workspace);
+    // A killed synthesis leaves synth.views.tmp-PID (tens of megabytes) or scene.json.tmp-PID behind.
+    for (const std::string& stale : remove_stale_leftovers(r.workspace))
+      if (!r.quiet) std::printf("removed a killed run's leftover: %s\n", stale.c_str());
+  }
   synth::SynthesisOptions& o = r.options;
   const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
                                                                      ws.scene.metres_per_unit);

@@ -54,6 +54,10 @@ synth::AssociationCounts extract_and_associate(synth::Map& map, std::vector<synt
 
 void import_map(synth::Map map, const ImportSource& source, const ImportOptions& options) {
   if (options.output.empty()) throw std::invalid_argument("no workspace given: -o WS");
+  // A map without points trains nothing and synthesises nothing: refused before SIFT runs, not after.
+  if (map.points.empty()) {
+    throw std::invalid_argument(source.description + ": expected a reconstruction with 3D points, found none");
+  }
   synth::AssociationCounts matched;
   std::vector<synth::View> held_out = source.held_out_test;
   if (!source.has_descriptors) matched = extract_and_associate(map, held_out, source, options.sift);
@@ -62,6 +66,10 @@ void import_map(synth::Map map, const ImportSource& source, const ImportOptions&
   synth::TrainTestSplit split = synth::split_train_test(map, &removed);
   if (split.train.views.empty()) {
     throw std::invalid_argument(source.description + ": no training views (every view is a test view or unused)");
+  }
+  if (split.train.points.empty()) {
+    throw std::invalid_argument(source.description + ": expected 3D points seen by the training views, found none "
+                                "(every point is seen by test views only)");
   }
   synth::Workspace ws;
   ws.scene.name = source.name;

@@ -26,6 +26,13 @@ std::string kind_of(const fs::file_status& st) {
 
 }  // namespace
 
+std::string non_regular_kind(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st) || fs::is_regular_file(st)) return "";
+  return kind_of(st);
+}
+
 fs::path write_target(const fs::path& path) {
   fs::path p = path;
   std::error_code ec;

@@ -15,6 +15,10 @@ namespace sppnet::synth {
 // written through, never replaced by a file).
 std::filesystem::path write_target(const std::filesystem::path& path);
 
+// "a folder", "a FIFO", "a character device", … when `path` exists (links followed) and is not a regular file;
+// "" for a regular file or nothing at all. Readers refuse such a path too: a FIFO would block them for ever.
+std::string non_regular_kind(const std::filesystem::path& path);
+
 // FormatError naming `path` when it exists and is not a regular file (a folder, a FIFO, a device, a socket): such
 // a path is never replaced by a file. Verbs call it on every output before any work.
 void require_regular_or_new(const std::string& path);

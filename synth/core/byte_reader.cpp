@@ -7,14 +7,15 @@
 #include <fstream>
 #include <iterator>
 
+#include "synth/core/atomic_write.h"
 #include "synth/core/format_error.h"
 
 namespace sppnet::synth {
 
 ByteReader::ByteReader(std::string path) : path_(std::move(path)) {
-  std::error_code ec;
-  // A folder opens as a stream on Linux and fails only when read, with the C++ library's own words.
-  if (std::filesystem::is_directory(path_, ec)) throw FormatError::whole_file(path_, "a readable file", "a folder");
+  // A folder opens as a stream on Linux and fails only when read, with the C++ library's own words; a FIFO blocks.
+  if (const std::string kind = non_regular_kind(path_); !kind.empty())
+    throw FormatError::whole_file(path_, "a readable file", kind);
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw FormatError::whole_file(path_, "a readable file", "none (missing or unreadable)");
   data_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());

@@ -58,7 +58,9 @@ std::vector<Keypoint> decode_keypoints(const Blob& k, const std::string& path, c
     throw FormatError::at_record(path, record, expected, found);
   };
   if (k.cols != 2 && k.cols != 4 && k.cols != 6) fail("keypoints with 2, 4 or 6 columns", std::to_string(k.cols));
-  if (k.rows < 0 || static_cast<uint64_t>(k.data.size()) != static_cast<uint64_t>(k.rows * k.cols) * 4) {
+  // rows·cols·4 compared without overflow: a huge row count must not wrap round to the blob's size.
+  if (k.rows < 0 || uint64_t(k.rows) > uint64_t(k.data.size()) / (uint64_t(k.cols) * 4) ||
+      static_cast<uint64_t>(k.data.size()) != uint64_t(k.rows) * uint64_t(k.cols) * 4) {
     fail(std::to_string(k.rows) + " × " + std::to_string(k.cols) + " float32 keypoint values",
          std::to_string(k.data.size()) + " bytes");
   }
@@ -113,7 +115,8 @@ std::unordered_map<std::string, std::vector<Keypoint>> read_colmap_database(cons
     const auto dsc = descriptors.find(id);
     if (dsc == descriptors.end()) throw FormatError::at_record(path, record, "descriptors for its keypoints", "none");
     const Blob& b = dsc->second;
-    if (b.rows != k->second.rows || b.cols != 128 || b.data.size() != static_cast<std::size_t>(b.rows) * 128) {
+    if (b.rows != k->second.rows || b.cols != 128 || b.rows < 0 || uint64_t(b.rows) > b.data.size() / 128 ||
+        b.data.size() != static_cast<std::size_t>(b.rows) * 128) {
       throw FormatError::at_record(path, record, std::to_string(k->second.rows) + " × 128 uint8 descriptors",
                                    std::to_string(b.rows) + " × " + std::to_string(b.cols) + " in " +
                                        std::to_string(b.data.size()) + " bytes");

@@ -2,6 +2,7 @@
 // models of the same reconstruction give identical Maps.
 #include <algorithm>
 #include <filesystem>
+#include <string>
 #include <unordered_map>
 
 #include "synth/core/conventions.h"
@@ -49,10 +50,14 @@ Map colmap_to_map(const ColmapModel& model) {
 
   Map map;
   std::unordered_map<uint32_t, uint32_t> view_of_image;
+  std::unordered_map<std::string, uint32_t> image_of_name;  // a name is how images, lists and databases meet
   for (const ColmapImage* im : images) {
     auto fail = [&](const std::string& expected, const std::string& found) {
       throw FormatError(model.images_file, im->where, expected + " (image " + std::to_string(im->id) + ")", found);
     };
+    if (const auto [it, fresh] = image_of_name.try_emplace(im->name, im->id); !fresh) {
+      fail("unique image names", quote_found(im->name) + " again (image " + std::to_string(it->second) + ")");
+    }
     const auto K = intrinsics.find(im->camera_id);
     if (K == intrinsics.end()) fail("a CAMERA_ID defined in cameras", std::to_string(im->camera_id));
     if (!is_unit_quaternion(im->q)) fail("a unit quaternion", "norm " + std::to_string(im->q.norm()));

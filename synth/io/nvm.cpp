@@ -153,7 +153,7 @@ std::string px_text(double v) {
 }
 
 // Decides the file's origin (unless given), then moves every keypoint to our pixel convention.
-NvmReading settle_origin(std::vector<Map>& models, NvmOrigin wanted) {
+NvmReading settle_origin(std::vector<Map>& models, NvmOrigin wanted, const std::string& path) {
   NvmReading r;
   bool negative = false;
   for (const Map& m : models)
@@ -161,6 +161,11 @@ NvmReading settle_origin(std::vector<Map>& models, NvmOrigin wanted) {
       r.measurements += v.keypoints.size();
       for (const Keypoint& k : v.keypoints) negative = negative || k.x < 0 || k.y < 0;
     }
+  if (wanted == NvmOrigin::corner && negative) {
+    // Pixels from the corner are never negative: the file cannot be read so, whatever the option says.
+    throw FormatError::whole_file(path, "measurements from the image corner (--nvm-origin corner: never negative)",
+                                  "negative measurements (VisualSFM's, from the image centre: --nvm-origin centre)");
+  }
   if (wanted != NvmOrigin::detect) {
     r.origin = wanted;
     r.reason = "given";
@@ -242,7 +247,7 @@ std::vector<Map> read_nvm_models(const std::string& path, const ImageSizeFn& ima
     for (int64_t i = 0; i < points; ++i) read_point(in, m, feature_to_keypoint, i, points);
     models.push_back(std::move(m));
   }
-  const NvmReading settled = settle_origin(models, origin);
+  const NvmReading settled = settle_origin(models, origin, path);
   if (reading) *reading = settled;
   return models;
 }

@@ -6,13 +6,14 @@
 #include <fstream>
 #include <sstream>
 
+#include "synth/core/atomic_write.h"
 #include "synth/io/dataset_names.h"
 
 namespace sppnet::synth::io {
 
 TextLines::TextLines(std::string path) : path_(std::move(path)) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path_, ec)) throw FormatError::whole_file(path_, "a readable file", "a folder");
+  if (const std::string kind = non_regular_kind(path_); !kind.empty())
+    throw FormatError::whole_file(path_, "a readable file", kind);  // a folder fails late, a FIFO blocks
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw FormatError::whole_file(path_, "a readable file", "none (missing or unreadable)");
   std::ostringstream ss;

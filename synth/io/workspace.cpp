@@ -56,8 +56,8 @@ json scene_json(const Workspace& ws) {
 }
 
 SceneInfo parse_scene_json(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw FormatError::whole_file(path, "a readable scene description", "a folder");
+  if (const std::string kind = non_regular_kind(path); !kind.empty())
+    throw FormatError::whole_file(path, "a readable scene description", kind);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError::whole_file(path, "a readable scene description", "none (missing or unreadable)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -163,13 +163,18 @@ TEST_F(CliImportTarget, TheNvmOriginIsReportedAndCanBeGiven) {
                                  "reprojection error "),
             std::string::npos)
       << detected.output;
-  const RunResult given = import_nvm(q("ws"), "--nvm-origin corner");
+  // Given, the origin is used, but never where the file contradicts it: corner pixels are never negative.
+  const RunResult given = import_nvm(q("ws"), "--nvm-origin centre");
   ASSERT_EQ(given.status, 0) << given.output;
-  const std::size_t at = given.output.find("NVM measurements: from the image corner (given); median reprojection "
-                                           "error ");
-  ASSERT_NE(at, std::string::npos) << given.output;
-  // Read from the wrong origin, the points land about half an image (200 px) away from their measurements.
-  EXPECT_GT(std::stod(given.output.substr(given.output.find("error ", at) + 6)), 100.0) << given.output;
+  EXPECT_NE(given.output.find("NVM measurements: from the image centre (given); median reprojection error "),
+            std::string::npos)
+      << given.output;
+  const RunResult contradicted = import_nvm(q("ws"), "--nvm-origin corner");
+  EXPECT_EQ(contradicted.status, 2) << contradicted.output;
+  EXPECT_NE(contradicted.output.find("error: " + dir.file("scene.nvm") + ": expected measurements from the image "
+                                     "corner (--nvm-origin corner: never negative), found negative measurements"),
+            std::string::npos)
+      << contradicted.output;
   const RunResult bad = import_nvm(q("ws"), "--nvm-origin middle");
   EXPECT_EQ(bad.status, 2) << bad.output;
 }

@@ -43,7 +43,9 @@ TEST(CliOptions, NonFiniteEmptyWrappedAndSignedValuesAreRefusedNamingTheOption) 
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
-    expect_bad_input(sppnet(c.args), c.message);
+    const RunResult r = sppnet(c.args);
+    expect_bad_input(r, c.message);
+    EXPECT_EQ(r.output.find("--help"), std::string::npos) << "one line, not a second one pointing to --help: " << r.output;
   }
 }
 

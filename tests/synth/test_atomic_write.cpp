@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include "synth/core/atomic_write.h"
+#include "synth/core/byte_reader.h"
 #include "tests/support/temp_dir.h"
 
 namespace sppnet::test {
@@ -81,6 +82,15 @@ TEST(AtomicWrite, ALinkToAFifoOrALoopOfLinksIsRefused) {
   EXPECT_EQ(expect_format_error([&] { synth::write_file_atomically(dir.file("a"), std::string_view("x")); }).found(),
             "a loop of symbolic links");
   EXPECT_TRUE(fs::is_fifo(dir.file("pipe")));
+}
+
+// Readers refuse what is not a regular file too: a FIFO given as a model file would block them for ever.
+TEST(AtomicWrite, ReadersRefuseAFifoRatherThanBlock) {
+  TempDir dir;
+  ASSERT_EQ(::mkfifo(dir.file("points3D.bin").c_str(), 0600), 0);
+  EXPECT_EQ(synth::non_regular_kind(dir.file("points3D.bin")), "a FIFO");
+  EXPECT_EQ(expect_format_error([&] { synth::ByteReader in(dir.file("points3D.bin")); }).found(), "a FIFO");
+  EXPECT_EQ(synth::non_regular_kind(dir.file("none")), "");
 }
 
 }  // namespace

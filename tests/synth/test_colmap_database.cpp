@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sqlite3.h>
+
 #include "tests/support/colmap_db_writer.h"
 #include "synth/io/colmap_database.h"
 #include "tests/support/temp_dir.h"
@@ -53,6 +55,18 @@ TEST(ColmapDatabase, BadRecordsNameTheImage) {
   test::write_colmap_database(dir.file("desc.db"), {DbImage{4, "x.jpg", 2, {1, 2, 3, 4}, descriptors(1, 0)}});
   e = expect_format_error([&] { read_colmap_database(dir.file("desc.db")); });
   EXPECT_NE(e.expected().find("2 × 128"), std::string::npos) << e.what();
+  // A row count so large that rows × cols × 4 wraps round to the blob's size is refused, not allocated.
+  test::write_colmap_database(dir.file("huge.db"), {DbImage{4, "x.jpg", 4, {1, 2, 3, 4}, descriptors(1, 0)}});
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(dir.file("huge.db").c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE keypoints SET rows = 4611686018427387905, data = x'00000000'", nullptr, nullptr,
+                           nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  e = expect_format_error([&] { read_colmap_database(dir.file("huge.db")); });
+  EXPECT_EQ(e.location(), "image 4 (x.jpg)");
   dir.write("junk.db", "this is not SQLite");
   EXPECT_EQ(expect_format_error([&] { read_colmap_database(dir.file("junk.db")); }).file(), dir.file("junk.db"));
 }

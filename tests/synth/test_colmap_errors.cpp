@@ -75,6 +75,8 @@ INSTANTIATE_TEST_SUITE_P(
         TextCase{"tangential", "cameras.txt", 4, "7 OPENCV 640 480 500 500 320 240 0 0 0.01 0", "4", "tangential"},
         TextCase{"zero_width", "cameras.txt", 5, "2 PINHOLE 0 600 1 2 3 4", "5", "WIDTH"},
         TextCase{"duplicate_camera", "cameras.txt", 5, "7 PINHOLE 800 600 1 2 3 4", "5", "unique camera ids"},
+        TextCase{"duplicate_name", "images.txt", 9, "9 1 0 0 0 0 0 0 2 images/a.jpg", "9",
+                 "unique image names (image 9), found \"images/a.jpg\" again (image 5)"},
         TextCase{"quaternion_text", "images.txt", 5, "5 1 0 zero 0 0 0 0 7 images/a.jpg", "5", "the quaternion"},
         TextCase{"not_unit", "images.txt", 5, "5 1 1 0 0 0 0 0 7 images/a.jpg", "5", "unit quaternion"},
         TextCase{"missing_camera", "images.txt", 5, "5 1 0 0 0 0 0 0 3 images/a.jpg", "5", "CAMERA_ID defined"},

@@ -184,6 +184,16 @@ TEST(Nvm, NegativeMeasurementsMeanTheCentredConvention) {
   EXPECT_LT(reading.median_reprojection_px, 1e-6);
 }
 
+// Corner pixels are never negative: a file with negative measurements cannot be read from the corner, whatever
+// --nvm-origin says, and the refusal names the file and the reading that fits.
+TEST(Nvm, NegativeMeasurementsCannotBeReadFromTheCorner) {
+  TempDir dir;
+  const std::string path = dir.write("r.nvm", join(file_lines(Scene())));
+  const FormatError e = expect_format_error([&] { io::read_nvm(path, io::same_size_for_all(kW, kH), io::NvmOrigin::corner); });
+  EXPECT_EQ(e.file(), path);
+  EXPECT_NE(e.found().find("--nvm-origin centre"), std::string::npos) << e.what();
+}
+
 TEST(Nvm, AbsolutePixelsAreDetectedByReprojection) {
   TempDir dir;
   const std::string path = dir.write("corner.nvm", join(corner_lines(Scene())));
