@@ -50,5 +50,20 @@ TEST_F(CliShards, MpirunRanksMakeTheOneProcessViews) {
   EXPECT_EQ(views("sharded"), views("ws"));
 }
 
+// `--merge` under mpirun is one writer's work: rank 0 merges, the other waits, and the run succeeds.
+TEST_F(CliShards, AMergeUnderMpirunIsRankZerosAlone) {
+  if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
+  if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
+  for (const char* shard : {"0/2", "1/2"})
+    ASSERT_EQ(sppnet("synth " + q("sharded") + kSynth + " --shard " + shard).status, 0);
+  const RunResult r = run_shell(apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " synth " +
+                                q("sharded") + " --merge");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(count(r.output, "merged 2 shards"), 1u) << r.output;
+  EXPECT_EQ(views("sharded"), views("ws"));
+  for (const auto& e : fs::directory_iterator(dir.file("sharded")))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 }  // namespace
 }  // namespace sppnet::test

@@ -3,6 +3,7 @@
 // tests/cli/test_cli_shards.cpp.
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -183,6 +184,30 @@ TEST_F(CliSynth, ASecondSynthesisIntoTheSameWorkspaceIsRefused) {
   EXPECT_EQ(views("ws"), before);
   ::close(fd);
   EXPECT_EQ(sppnet("synth " + q("ws") + kSynth).status, 0);
+}
+
+// A killed synthesis leaves synth.views.tmp-PID behind (tens of megabytes at the paper's 50 views a pose): the
+// next synthesis removes it, as eval removes its reports' leftovers.
+TEST_F(CliSynth, TheNextRunRemovesAKilledRunsLeftovers) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // its id now names no process
+  const std::string pid = std::to_string(child);
+  dir.write("ws/synth.views.tmp-" + pid, "half a store");
+  dir.write("ws/scene.json.tmp-" + pid, "{");
+  RunResult r = sppnet("synth " + q("ws") + kSynth);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("removed a killed run's leftover: " + dir.file("ws/synth.views.tmp-" + pid)),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/synth.views.tmp-" + pid)));
+  EXPECT_FALSE(fs::exists(dir.file("ws/scene.json.tmp-" + pid)));
+  ASSERT_EQ(sppnet("train " + q("ws") + " --width 0.0625 --batch 2 --steps 1").status, 0);
+  fs::create_directories(dir.file("ws/reports"));
+  dir.write("ws/reports/eval_train.csv.tmp-" + pid, "half a report");
+  r = sppnet("eval " + q("ws") + " --views train");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_train.csv.tmp-" + pid))) << r.output;
 }
 
 TEST(CliSynthBadInput, AMissingWorkspaceIsAClearError) {
