@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "net/distributed/communicator.h"
+#include "net/distributed/rank_agreement.h"
 #include "runtime/context.h"
 #include "runtime/error.h"
 
@@ -59,6 +60,8 @@ int parse_and_run(CLI::App& app, int argc, char** argv) {
     net::distributed::world();  // under mpirun: MPI starts (and sets each rank's device slot) before any verb runs
     app.parse(argc, argv);
     return verb_status;
+  } catch (const net::distributed::DisagreementReported&) {
+    return 2;  // rank 0 says what differs; the other ranks end with its status in silence
   } catch (const CLI::ParseError& e) {
     int code = app.exit(e);
     return code == 0 ? 0 : 2;

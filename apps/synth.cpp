@@ -17,6 +17,7 @@
 #include "apps/workspace/run_lock.h"
 #include "apps/workspace/stale_files.h"
 #include "net/distributed/communicator.h"
+#include "net/distributed/rank_agreement.h"
 #include "synth/core/format_error.h"
 #include "synth/synthesis/realism.h"
 #include "synth/synthesis/synthesis_shard.h"
@@ -144,6 +145,11 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
   o.metres_per_unit = scene.metres_per_unit;
   o.shard = shard, o.shards = shards;
+  // The ranks of one mpirun make shards of one run: other settings on a rank would make a merge of two runs.
+  if (ranked) {
+    net::distributed::require_same_settings(ranks, "synth",
+                                            r.workspace + ": " + synth::synthesis_settings_text(o));
+  }
   synth::check_synthesis_input(ws.map);
   const std::string path =
       (fs::path(r.workspace) / (shards > 1 ? synth::synthesis_shard_file(shard, shards) : synth::kSynthViewsFile))
@@ -179,7 +185,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   });
   if (tty) std::printf("\r\033[K");
   if (shards > 1) {
-    synth::write_synthesis_shard(path, ws.map, {shard, shards, o.seed, s, views});
+    synth::write_synthesis_shard(path, ws.map, {shard, shards, o.seed, synth::synthesis_settings_fingerprint(o), s, views});
     if (!r.quiet) std::printf("shard %u/%u: %llu synthetic views of %llu candidates\nwritten: %s\n", shard, shards,
                               (unsigned long long)s.kept, (unsigned long long)s.candidates, path.c_str());
     if (!ranked) return s;

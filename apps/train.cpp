@@ -22,6 +22,7 @@
 #include "apps/report/text_report.h"
 #include "net/checkpoint.h"
 #include "net/distributed/communicator.h"
+#include "net/distributed/rank_agreement.h"
 #include "net/model_config.h"
 #include "net/pose_frame.h"
 #include "net/view_source.h"
@@ -109,6 +110,22 @@ std::vector<std::string> take_checkpoint_settings(TrainRequest& r, const net::Ch
   return taken;
 }
 
+// Every setting of a request as text, to compare ranks' (net/distributed/rank_agreement.h).
+std::string settings_text(const TrainRequest& r) {
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "workspace %s, model %s, grid %d, width %.17g, pooling %s, epochs %u, steps %llu, minutes %.17g, "
+                "batch %u, lr %.9g, lr step %u/%u steps, lr factor %.9g, warm-up %u, dropout %.9g, weight decay "
+                "%.9g, seed %llu, synthetic %d, raw targets %d, standardised %d, position weight %.9g, resume %d, "
+                "override %d, checkpoint every %.17g s",
+                r.workspace.c_str(), r.model.c_str(), r.grid, r.width, r.pooling.c_str(), r.epochs,
+                (unsigned long long)r.steps, r.minutes, r.batch, double(r.lr), r.lr_step_epochs, r.lr_step_steps,
+                double(r.lr_factor), r.warmup_steps, double(r.dropout), double(r.weight_decay),
+                (unsigned long long)r.seed, r.synthetic, r.raw_targets, r.standardise_descriptors,
+                double(r.position_weight), r.resume, r.allow_changes, r.checkpoint_seconds);
+  return b;
+}
+
 // The trainer's options from a request (budget defaults, paths), before any workspace is read.
 net::TrainOptions train_options(const TrainRequest& r) {
   net::TrainOptions o;
@@ -189,6 +206,8 @@ TrainSummary run_train(const TrainRequest& request) {
     print(out, "resume: %s; from the checkpoint: %s\n", model.c_str(),
           list.empty() ? "nothing (the command line gives every setting it differs in)" : list.c_str());
   }
+  // Every rank must train the same way: ranks of other budgets or sizes would wait for each other for ever.
+  net::distributed::require_same_settings(ranks, "train", settings_text(r));
   net::TrainOptions o = train_options(r);
   if (ranks.size() > 1) o.ranks = &ranks;
   // Options first (a NaN rate is refused before any file is read), with the grid checked once it is known.

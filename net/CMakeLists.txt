@@ -6,7 +6,7 @@ add_library(sppnet_net STATIC
   elementwise.cpp adam.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network_buffers.cpp
   network_recorder.cpp network.cpp predictor.cpp
   checkpoint.cpp trainer.cpp pose_frame.cpp descriptor_standardisation.cpp distributed/communicator.cpp distributed/batch_moments.cpp
-  distributed/step_exchange.cpp)
+  distributed/step_exchange.cpp distributed/rank_agreement.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_core Eigen3::Eigen)
 
 # Which ranks a binary runs as (net/distributed/communicator.h: world()): object libraries, so exactly one

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <tuple>
 
 #include "synth/core/format_error.h"
@@ -19,7 +20,62 @@ std::vector<uint64_t*> counts(SynthesisSummary& s) {
 
 std::string shard_name(uint32_t shard, uint32_t shards) { return std::to_string(shard) + "/" + std::to_string(shards); }
 
+// FNV-1a over bytes, 64 bits.
+struct Fnv {
+  uint64_t h = 0xcbf29ce484222325ull;
+  void add(const void* p, std::size_t n) {
+    for (const unsigned char* b = static_cast<const unsigned char*>(p); n > 0; --n) h = (h ^ *b++) * 0x100000001b3ull;
+  }
+  template <typename T>
+  void value(const T& v) { add(&v, sizeof v); }
+};
+
+// The map's points and tracks, and its views' names: a shard of another workspace whose counts happen to agree
+// (the same model, its points moved) is told apart.
+uint64_t map_content(const Map& map) {
+  Fnv f;
+  for (const MapPoint& p : map.points) {
+    for (int i = 0; i < 3; ++i) f.value(p.xyz[i]);
+    for (const Observation& o : p.track) {
+      f.value(o.view);
+      f.value(o.keypoint);
+    }
+  }
+  for (const View& v : map.views) f.add(v.name.data(), v.name.size());
+  return f.h;
+}
+
+
 }  // namespace
+
+std::string synthesis_settings_text(const SynthesisOptions& o) {
+  const AugmentationOptions& a = o.augmentation;
+  const PruningOptions& p = o.pruning;
+  const SelectionOptions& s = o.selection;
+  const RealismOptions& r = o.realism;
+  const OcclusionOptions& c = o.occlusion;
+  char b[768];
+  std::snprintf(b, sizeof b,
+                "outdoor %d, per pose %u, shift %.17g m, turn %.17g deg; duplicates %.17g m %.17g deg, near %.17g m "
+                "%u points; scale %.17g to %.17g px, angle %.17g deg, bins %u of %u; descriptor noise %d, pixel noise "
+                "%d (%.17g), outliers %d (%.17g, from training %d, unmatched %d), homography from %u inliers, "
+                "uncovered grid %u (from source %d); occlusion %d (%u neighbours, radius %.17g, %u rays, back %.17g); "
+                "metres per unit %.17g, seed %llu",
+                a.outdoor, a.per_pose, a.shift_m, a.turn_deg, p.duplicate_m, p.duplicate_deg, p.near_radius_m,
+                p.near_points, s.min_scale_px, s.max_scale_px, s.max_angle_deg, s.min_filled_bins, s.spread_bins,
+                r.descriptor_noise, r.pixel_noise, r.pixel_sigma, r.outliers, r.outlier_fraction,
+                r.outlier_fraction_from_training, r.unmatched_outlier_descriptors, r.homography_min_inliers,
+                r.uncovered_grid, r.uncovered_from_source, c.enabled, c.neighbours, c.radius_factor, c.inside_rays,
+                c.inside_back_fraction, o.metres_per_unit, (unsigned long long)o.seed);
+  return b;
+}
+
+uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o) {
+  const std::string text = synthesis_settings_text(o);
+  Fnv f;
+  f.add(text.data(), text.size());
+  return f.h;
+}
 
 std::string synthesis_shard_file(uint32_t shard, uint32_t shards) {
   return "synth-shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".views";
@@ -30,6 +86,8 @@ void write_synthesis_shard(const std::string& path, const Map& map, const Synthe
   out.u32(shard.shard);
   out.u32(shard.shards);
   out.u64(shard.seed);
+  out.u64(shard.settings);
+  out.u64(map_content(map));
   SynthesisSummary s = shard.summary;
   for (uint64_t* c : counts(s)) out.u64(*c);
   out.f64(s.outlier_fraction);
@@ -46,6 +104,9 @@ SynthesisShard read_synthesis_shard(const std::string& path, const Map& map) {
   if (shard.shards == 0 || shard.shard >= shard.shards)
     in.fail("a shard I of N with I < N", shard_name(shard.shard, shard.shards));
   shard.seed = in.u64("the seed");
+  shard.settings = in.u64("the settings fingerprint");
+  if (in.u64("the map's fingerprint") != map_content(map))
+    in.fail("a shard made from this workspace's map (run sppnet synth --shard again)", "a shard of another map");
   for (uint64_t* c : counts(shard.summary)) *c = in.u64("a summary count");
   shard.summary.outlier_fraction = in.finite_f64("the shard's outlier fraction");
   shard.summary.seconds = in.finite_f64("the shard's seconds");
@@ -63,9 +124,9 @@ std::vector<SyntheticView> merge_synthesis_shards(std::vector<SynthesisShard> sh
     const std::string name = "shard " + shard_name(s.shard, s.shards);
     if (s.shards != first.shards || s.shard >= first.shards)
       throw FormatError::whole_file(where, "shards of one count " + std::to_string(first.shards), name);
-    if (s.seed != first.seed || s.summary.candidates != first.summary.candidates ||
+    if (s.seed != first.seed || s.settings != first.settings || s.summary.candidates != first.summary.candidates ||
         s.summary.removed_duplicate != first.summary.removed_duplicate)
-      throw FormatError::whole_file(where, "shards of one run (seed, candidates and repeats alike)",
+      throw FormatError::whole_file(where, "shards of one run (seed, settings, candidates and repeats alike)",
                                     name + " of another run");
     if (seen[s.shard]) throw FormatError::whole_file(where, "each shard once", name + " twice");
     seen[s.shard] = true;

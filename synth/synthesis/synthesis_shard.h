@@ -18,16 +18,24 @@
 
 #include "synth/core/checked_file.h"
 #include "synth/core/scene.h"
+#include "synth/synthesis/synthesis_options.h"
 #include "synth/synthesis/synthesizer.h"
 #include "synth/synthesis/synthetic_view.h"
 
 namespace sppnet::synth {
 
-inline constexpr FileKind kSynthShardKind{"SPSH", 3, "a synthesis shard"};
+// Version 4: the settings fingerprint and a fingerprint of the map's content (not only its counts) after the seed.
+inline constexpr FileKind kSynthShardKind{"SPSH", 4, "a synthesis shard"};
+
+// Every setting that shapes the views (not the threads, not the shard), as text: shards of one run, and the ranks of
+// one mpirun, must agree on it.
+std::string synthesis_settings_text(const SynthesisOptions& o);
+uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o);  // FNV-1a of the text
 
 struct SynthesisShard {
   uint32_t shard = 0, shards = 1;
   uint64_t seed = 0;
+  uint64_t settings = 0;  // FNV-1a of synthesis_settings_text: a merge refuses shards of other settings
   SynthesisSummary summary;
   std::vector<SyntheticView> views;
 };
@@ -36,7 +44,8 @@ struct SynthesisShard {
 std::string synthesis_shard_file(uint32_t shard, uint32_t shards);
 
 void write_synthesis_shard(const std::string& path, const Map& map, const SynthesisShard& shard);
-// FormatError naming the file when it is damaged, made from another map, or its shard number is impossible.
+// FormatError naming the file when it is damaged, made from another map (its points or tracks, not only their
+// counts), or its shard number is impossible.
 SynthesisShard read_synthesis_shard(const std::string& path, const Map& map);
 
 // The union of shards 0..N-1 of one run, in candidate order, with the summary of the whole. FormatError naming

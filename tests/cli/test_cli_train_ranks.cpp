@@ -72,5 +72,27 @@ TEST_F(CliTrainRanks, TwoRanksLogOneProcesssLossesAndResumeEitherWay) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(d[i], c[i], 1e-2 * std::max(1.0, std::fabs(c[i]))) << "column " << i;
 }
 
+// Ranks started with other settings (mpirun's `A : B`) would wait for each other for ever: they compare their
+// settings first, and rank 0 alone says they differ (status 2, one error line), for train and for synth.
+TEST_F(CliTrainRanks, RanksWithOtherSettingsAreRefusedNotLeftWaiting) {
+  if (std::string(SPPNET_MPIRUN).empty()) GTEST_SKIP() << "MPI not built (SPPNET_MPI=OFF, or no MPI found by CMake)";
+  if (!fs::exists(SPPNET_MPIRUN)) GTEST_SKIP() << "mpirun not found at " << SPPNET_MPIRUN;
+  const std::string bin = std::string(" ") + SPPNET_BINARY + " ";
+  const std::string train = "train " + q("ws") + kTiny + " -o " + q("ws/models/m.sppc");
+  RunResult r = run_shell("timeout 120 " + apps::mpirun_command(SPPNET_MPIRUN, 1) + bin + train + " --steps 4 : -np 1" +
+                          bin + train + " --steps 2");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(count(r.output, "error: "), 1u) << r.output;
+  EXPECT_NE(r.output.find("error: train: expected the same settings on every MPI rank, found 1 of 2 ranks"),
+            std::string::npos)
+      << r.output;
+  const std::string synth = "synth " + q("ws") + " --per-pose 4 --threads 1";
+  r = run_shell("timeout 120 " + apps::mpirun_command(SPPNET_MPIRUN, 1) + bin + synth + " : -np 1" + bin + synth +
+                " --no-outliers");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: synth: expected the same settings on every MPI rank"), std::string::npos)
+      << r.output;
+}
+
 }  // namespace
 }  // namespace sppnet::test

@@ -23,7 +23,7 @@ std::vector<SynthesisShard> make_shards(const Map& map, SynthesisOptions o, uint
   std::vector<SynthesisShard> out;
   for (uint32_t i = 0; i < shards; ++i) {
     o.shard = i, o.shards = shards;
-    SynthesisShard s{i, shards, o.seed, {}, {}};
+    SynthesisShard s{i, shards, o.seed, synthesis_settings_fingerprint(o), {}, {}};
     s.views = synthesize_views(map, o, &s.summary);
     out.push_back(std::move(s));
   }
@@ -99,7 +99,26 @@ TEST(SynthesisShards, AMissingRepeatedOrForeignShardIsRefused) {
   std::vector<SynthesisShard> mixed = shards;
   mixed[2] = make_shards(map, other, 3)[2];
   EXPECT_NE(message(mixed).find("of another run"), std::string::npos) << message(mixed);
+  // The same seed and candidates, other realism settings: still another run's shard.
+  SynthesisOptions noiseless = with_repeats();
+  noiseless.realism.descriptor_noise = false;
+  noiseless.realism.outlier_fraction = 0.9;
+  mixed[2] = make_shards(map, noiseless, 3)[2];
+  EXPECT_NE(message(mixed).find("of another run"), std::string::npos) << message(mixed);
   EXPECT_NE(message({}).find("WS"), std::string::npos);
+}
+
+// A shard is read only against the map it was made from: the same counts with moved points are another map.
+TEST(SynthesisShards, AShardOfAnotherMapWithTheSameCountsIsRefused) {
+  const test::TempDir dir;
+  const Map map = test::corridor();
+  const std::string path = dir.file(synthesis_shard_file(0, 2));
+  write_synthesis_shard(path, map, make_shards(map, with_repeats(), 2)[0]);
+  Map moved = map;
+  for (MapPoint& p : moved.points) p.xyz += Eigen::Vector3d(3, -2, 1);
+  const FormatError e = test::expect_format_error([&] { read_synthesis_shard(path, moved); });
+  EXPECT_EQ(e.file(), path);
+  EXPECT_EQ(e.found(), "a shard of another map");
 }
 
 TEST(SynthesisShards, AShardOutsideItsCountIsBadInput) {
