@@ -4,22 +4,13 @@
 #include <cstring>
 #include <span>
 
+#include "synth/core/fingerprint.h"
+
 namespace sppnet::net::distributed {
-
-namespace {
-
-// FNV-1a, 64 bits: a description's fingerprint (a collision would need two settings texts differing by design).
-uint64_t fingerprint(const std::string& text) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
-
-}  // namespace
 
 void require_same_settings(Communicator& ranks, const std::string& verb, const std::string& description) {
   if (ranks.size() == 1) return;
-  const uint64_t mine = fingerprint(description);
+  const uint64_t mine = synth::fnv1a(description);
   uint64_t root = mine;
   ranks.broadcast(std::as_writable_bytes(std::span<uint64_t>(&root, 1)), 0);
   double differing = root == mine ? 0.0 : 1.0;

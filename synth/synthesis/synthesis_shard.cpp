@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <tuple>
 
+#include "synth/core/fingerprint.h"
 #include "synth/core/format_error.h"
 #include "synth/synthesis/synthetic_store.h"
 
@@ -19,32 +20,6 @@ std::vector<uint64_t*> counts(SynthesisSummary& s) {
 }
 
 std::string shard_name(uint32_t shard, uint32_t shards) { return std::to_string(shard) + "/" + std::to_string(shards); }
-
-// FNV-1a over bytes, 64 bits.
-struct Fnv {
-  uint64_t h = 0xcbf29ce484222325ull;
-  void add(const void* p, std::size_t n) {
-    for (const unsigned char* b = static_cast<const unsigned char*>(p); n > 0; --n) h = (h ^ *b++) * 0x100000001b3ull;
-  }
-  template <typename T>
-  void value(const T& v) { add(&v, sizeof v); }
-};
-
-// The map's points and tracks, and its views' names: a shard of another workspace whose counts happen to agree
-// (the same model, its points moved) is told apart.
-uint64_t map_content(const Map& map) {
-  Fnv f;
-  for (const MapPoint& p : map.points) {
-    for (int i = 0; i < 3; ++i) f.value(p.xyz[i]);
-    for (const Observation& o : p.track) {
-      f.value(o.view);
-      f.value(o.keypoint);
-    }
-  }
-  for (const View& v : map.views) f.add(v.name.data(), v.name.size());
-  return f.h;
-}
-
 
 }  // namespace
 
@@ -70,12 +45,7 @@ std::string synthesis_settings_text(const SynthesisOptions& o) {
   return b;
 }
 
-uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o) {
-  const std::string text = synthesis_settings_text(o);
-  Fnv f;
-  f.add(text.data(), text.size());
-  return f.h;
-}
+uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o) { return fnv1a(synthesis_settings_text(o)); }
 
 std::string synthesis_shard_file(uint32_t shard, uint32_t shards) {
   return "synth-shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".views";
@@ -87,7 +57,7 @@ void write_synthesis_shard(const std::string& path, const Map& map, const Synthe
   out.u32(shard.shards);
   out.u64(shard.seed);
   out.u64(shard.settings);
-  out.u64(map_content(map));
+  out.u64(map_content_fingerprint(map));
   SynthesisSummary s = shard.summary;
   for (uint64_t* c : counts(s)) out.u64(*c);
   out.f64(s.outlier_fraction);
@@ -105,7 +75,7 @@ SynthesisShard read_synthesis_shard(const std::string& path, const Map& map) {
     in.fail("a shard I of N with I < N", shard_name(shard.shard, shard.shards));
   shard.seed = in.u64("the seed");
   shard.settings = in.u64("the settings fingerprint");
-  if (in.u64("the map's fingerprint") != map_content(map))
+  if (in.u64("the map's fingerprint") != map_content_fingerprint(map))
     in.fail("a shard made from this workspace's map (run sppnet synth --shard again)", "a shard of another map");
   for (uint64_t* c : counts(shard.summary)) *c = in.u64("a summary count");
   shard.summary.outlier_fraction = in.finite_f64("the shard's outlier fraction");

@@ -3,6 +3,8 @@
 #include <bit>
 #include <cmath>
 
+#include "synth/core/fingerprint.h"
+
 namespace sppnet::synth {
 
 namespace {
@@ -40,14 +42,31 @@ void check_reference(ByteReader& in, const Map& map, const SynthKeypoint& k) {
 
 }  // namespace
 
+uint64_t map_content_fingerprint(const Map& map) {
+  Fnv1a f;
+  for (const MapPoint& p : map.points) {
+    for (int i = 0; i < 3; ++i) f.value(p.xyz[i]);
+    for (const Observation& o : p.track) {
+      f.value(o.view);
+      f.value(o.keypoint);
+    }
+  }
+  for (const View& v : map.views) f.add(v.name.data(), v.name.size());
+  return f.h;
+}
+
 void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views) {
   ByteWriter out = begin_checked_file(kSynthStoreKind);
+  out.u64(map_content_fingerprint(map));
   write_synthetic_view_payload(out, map, views);
   finish_checked_file(out, path);
 }
 
 std::vector<SyntheticView> read_synthetic_views(const std::string& path, const Map& map) {
-  ByteReader in = open_checked_file(path, kSynthStoreKind);
+  uint32_t version = 0;
+  ByteReader in = open_checked_file(path, kSynthStoreKind, &version);
+  if (version >= 2 && in.u64("the map's fingerprint") != map_content_fingerprint(map))
+    in.fail("synthetic views of this workspace's map (run sppnet synth again)", "views of another map");
   std::vector<SyntheticView> views = read_synthetic_view_payload(in, map);
   in.expect_end(std::to_string(views.size()) + " synthetic views");
   return views;

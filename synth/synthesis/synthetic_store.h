@@ -18,7 +18,12 @@
 
 namespace sppnet::synth {
 
-inline constexpr FileKind kSynthStoreKind{"SPPS", 1, "a synthetic view store"};
+// Version 2: the fingerprint of the map's content before the payload (version 1, still read, had its counts only).
+inline constexpr FileKind kSynthStoreKind{"SPPS", 2, "a synthetic view store", 1};
+
+// The map's points, tracks and view names: views of another workspace whose counts happen to agree (the same model,
+// its points moved) are told apart.
+uint64_t map_content_fingerprint(const Map& map);
 
 void write_synthetic_views(const std::string& path, const Map& map, const std::vector<SyntheticView>& views);
 // FormatError naming the file (and view) when it is damaged, made from another map, or a reference points

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
+#include <vector>
 
 #include "synth/core/format_error.h"
 #include "synth/synthesis/synthesizer.h"
@@ -92,6 +94,30 @@ TEST(SyntheticStore, RoundTripsExactlyAndRefusesAnotherMapOrDamage) {
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
   }
+}
+
+// The same counts are not the same map: views of a map whose points moved are refused. A store of version 1 (counts
+// only, before the map's fingerprint) is still read.
+TEST(SyntheticStore, AnotherMapOfTheSameCountsIsRefusedAndVersionOneIsStillRead) {
+  test::TempDir dir;
+  const Map map = corridor();
+  const auto views = synthesize_views(map, small_run(2));
+  const std::string path = dir.file("synth.views");
+  write_synthetic_views(path, map, views);
+  Map moved = map;
+  for (MapPoint& p : moved.points) p.xyz.x() += 3;
+  EXPECT_EQ(test::expect_format_error([&] { read_synthetic_views(path, moved); }).found(), "views of another map");
+
+  // Version 1: the same bytes without the 8-byte fingerprint after the header, size and CRC-32 made to match.
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> d{std::istreambuf_iterator<char>(in), {}};
+  d.erase(d.begin() + 16, d.begin() + 24);
+  d[4] = 1;
+  for (int i = 0; i < 8; ++i) d[8 + i] = static_cast<unsigned char>(uint64_t(d.size()) >> (8 * i));
+  const uint32_t crc = crc32_of(d.data(), d.size() - 4);
+  for (int i = 0; i < 4; ++i) d[d.size() - 4 + i] = static_cast<unsigned char>(crc >> (8 * i));
+  std::ofstream(dir.file("v1.views"), std::ios::binary).write(reinterpret_cast<const char*>(d.data()), std::streamsize(d.size()));
+  EXPECT_EQ(read_synthetic_views(dir.file("v1.views"), map), views);
 }
 
 // Geometry first, then the descriptors of some keypoints: those are what build() makes, and so is the geometry.
