@@ -198,6 +198,12 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   synth::write_synthetic_views(path, ws.map, views);
   ws.scene.synthesis = s.json();
   synth::write_scene_info(r.workspace, ws);
+  // Shards of an earlier sharded run (one a killed mpirun left, say) are superseded by this store: a later
+  // --merge of them would replace it with an older run's views.
+  for (const fs::path& f : shard_files(r.workspace, 0)) {
+    std::error_code ec;
+    if (fs::remove(f, ec) && !r.quiet) std::printf("removed an earlier sharded run's %s\n", f.filename().c_str());
+  }
   if (!r.quiet) print_summary(s, path);
   return s;
 }

@@ -65,5 +65,16 @@ TEST_F(CliShards, AMergeUnderMpirunIsRankZerosAlone) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
+// A whole synthesis supersedes the shards of an earlier sharded run (a killed mpirun leaves its shard behind): it
+// removes them, so that a later --merge cannot bring an older run's views back.
+TEST_F(CliShards, AWholeSynthesisRemovesAnEarlierRunsShards) {
+  ASSERT_EQ(sppnet("synth " + q("sharded") + kSynth + " --shard 0/2").status, 0);
+  const RunResult r = sppnet("synth " + q("sharded") + kSynth);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("removed an earlier sharded run's synth-shard-0-of-2.views"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("sharded/synth-shard-0-of-2.views")));
+  EXPECT_EQ(views("sharded"), views("ws"));
+}
+
 }  // namespace
 }  // namespace sppnet::test
