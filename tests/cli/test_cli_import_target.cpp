@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/held_lock.h"
 #include "tests/support/temp_dir.h"
 #include "run_sppnet.h"
 #include "synth/io/workspace.h"
@@ -87,11 +88,8 @@ TEST_F(CliImportTarget, RefusesToReplaceAWorkspaceWithModelsOrReportsUnlessForce
 TEST_F(CliImportTarget, AWorkspaceWhoseModelTrainsIsNotReplacedEvenWithForce) {
   fs::create_directories(dir.file("ws/models"));
   const std::string lock = dir.file("ws/models/model.sppc.lock");
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
-  ASSERT_GE(fd, 0);
-  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-  const std::string pid = std::to_string(::getpid());
-  ASSERT_EQ(::write(fd, pid.data(), pid.size()), ssize_t(pid.size()));
+  HeldLock held(lock);
+  const std::string pid = HeldLock::pid();
   const RunResult r = import_nvm(q("ws"), "--force");
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("error: " + dir.file("ws") + ": a run is using it (PID " + pid + ", holding " +
@@ -99,7 +97,7 @@ TEST_F(CliImportTarget, AWorkspaceWhoseModelTrainsIsNotReplacedEvenWithForce) {
             std::string::npos)
       << r.output;
   EXPECT_TRUE(fs::exists(lock));
-  ::close(fd);  // the run ends: now --force replaces the workspace
+  held.release();  // the run ends: now --force replaces the workspace
   const RunResult again = import_nvm(q("ws"), "--force");
   EXPECT_EQ(again.status, 0) << again.output;
   EXPECT_FALSE(fs::exists(dir.file("ws/models")));

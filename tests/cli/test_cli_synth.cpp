@@ -17,6 +17,7 @@
 #include "synth/io/workspace.h"
 #include "synth/synthesis/synthetic_store.h"
 #include "tests/cli/synth_workspace.h"
+#include "tests/support/held_lock.h"
 
 namespace sppnet::test {
 namespace {
@@ -172,17 +173,13 @@ TEST_F(CliSynth, InfoCountsTheStoreItselfAndRefusesADamagedOne) {
 // Two syntheses into one workspace would rewrite synth.views and scene.json over each other: the second is
 // refused naming the first's PID (this process holds the lock here, as a running `synth` would).
 TEST_F(CliSynth, ASecondSynthesisIntoTheSameWorkspaceIsRefused) {
-  const std::string lock = dir.file("ws/synth.lock");
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
-  ASSERT_GE(fd, 0);
-  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-  const std::string pid = std::to_string(::getpid());
-  ASSERT_EQ(::write(fd, pid.data(), pid.size()), ssize_t(pid.size()));
+  HeldLock held(dir.file("ws/synth.lock"));
+  const std::string pid = HeldLock::pid();
   const std::string before = views("ws");
   expect_bad_input(sppnet("synth " + q("ws") + kSynth),
                    dir.file("ws") + ": expected no other synthesis into this workspace, found one running (PID " + pid);
   EXPECT_EQ(views("ws"), before);
-  ::close(fd);
+  held.release();
   EXPECT_EQ(sppnet("synth " + q("ws") + kSynth).status, 0);
 }
 

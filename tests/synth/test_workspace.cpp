@@ -172,15 +172,20 @@ TEST(Workspace, DamagedFilesAreNamed) {
   expect_format_error([&] { read_workspace(dir.file("nothing")); });
 }
 
+// some_workspace() with SIFT features of at most 2 000 a view recorded, written as WS in `dir`.
+std::string write_sift_workspace(const TempDir& dir) {
+  Workspace ws = some_workspace();
+  ws.scene.features = kFeaturesSift;
+  ws.scene.max_features = 2000;
+  write_workspace(dir.file("ws"), ws);
+  return dir.file("ws");
+}
+
 // scene.json's numbers are checked as what they stand for: a negative width or a count past int is a damaged
 // file named with the key and the value found, never a camera of -320 pixels or a wrapped count.
 TEST(Workspace, SceneNumbersOutOfTheirRangeAreDamage) {
   TempDir dir;
-  const std::string ws_dir = dir.file("ws");
-  Workspace ws = some_workspace();
-  ws.scene.features = kFeaturesSift;
-  ws.scene.max_features = 2000;
-  write_workspace(ws_dir, ws);
+  const std::string ws_dir = write_sift_workspace(dir);
   const std::string scene = (fs::path(ws_dir) / kSceneFile).string();
   std::ifstream in(scene);
   const nlohmann::json good = nlohmann::json::parse(in);
@@ -207,11 +212,7 @@ TEST(Workspace, SceneNumbersOutOfTheirRangeAreDamage) {
 // scene.json records where the keypoints came from; a workspace written before it did reads as default SIFT.
 TEST(Workspace, FeatureSourceIsRecordedAndDefaultsForOlderScenes) {
   TempDir dir;
-  const std::string ws_dir = dir.file("ws");
-  Workspace ws = some_workspace();
-  ws.scene.features = kFeaturesSift;
-  ws.scene.max_features = 2000;
-  write_workspace(ws_dir, ws);
+  const std::string ws_dir = write_sift_workspace(dir);
   EXPECT_EQ(read_workspace(ws_dir).scene.max_features, 2000);
 
   const std::string scene = (fs::path(ws_dir) / kSceneFile).string();
