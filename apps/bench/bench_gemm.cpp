@@ -105,6 +105,20 @@ class DeviceProduct {
 
 }  // namespace
 
+StepGemmReference eigen_step_gemms(int grid, int batch, double width, int reps) {
+  StepGemmReference r;
+  uint32_t seed = 1;
+  for (const net::SppGemm& g : net::spp_training_gemms(grid, batch, width)) {
+    const net::GemmDims& d = g.dims;
+    const std::vector<float> a = random_floats(d.a_extent(g.op), seed++), b = random_floats(d.b_extent(g.op), seed++);
+    std::vector<float> c(d.c_extent());
+    const double s = median_seconds(reps, [&] { net::reference::gemm<float>(g.op, d, a.data(), b.data(), c.data(), nullptr, {}); });
+    r.flops += d.flops() * g.count;
+    r.eigen_seconds += s * g.count;
+  }
+  return r;
+}
+
 int bench_gemm(const BenchGemmOptions& o) {
   rt::ContextOptions co;
   co.device = o.device;

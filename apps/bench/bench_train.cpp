@@ -1,5 +1,6 @@
 #include "apps/bench/bench_train.h"
 
+#include "apps/bench/bench_gemm.h"
 #include "apps/bench/bench_timing.h"
 
 #include <algorithm>
@@ -118,6 +119,7 @@ struct Timed {
   float loss = 0;
   double exchange_seconds = 0;  // data-parallel ranks: median per replay of the time in exchanges
   size_t cuts = 0;
+  size_t dispatches = 0;        // in one step's recordings
 };
 
 // Median time of one training step over the random batch (its recording made before the clock starts). Under
@@ -145,6 +147,7 @@ Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBa
   std::sort(exchanges.begin() + 1, exchanges.end());  // the warm-up's first
   t.exchange_seconds = exchanges[1 + (exchanges.size() - 1) / 2];
   t.cuts = rec.cuts();
+  t.dispatches = rec.dispatch_count();
   if (ctx.profiling()) t.layer_ms = layer_times(rec);
   t.plan = net.row_plan();
   t.loss = net.download_loss().loss;
@@ -230,6 +233,18 @@ int bench_train(const BenchTrainOptions& o) {
   r["ranks"] = ranks.size();
   r["allreduce_ms"] = skip.exchange_seconds * 1e3;
   r["cuts"] = skip.cuts;
+  r["dispatches_per_step"] = skip.dispatches;
+  r["submits_per_step"] = skip.cuts + 1;  // one per recording of the chain
+  // The step's GEMMs at Eigen's rate on this CPU, measured in this run: the physical reference of a step's time.
+  // Counted dense (every cell), so with --fill < 1 the rate is of the work a dense step would do.
+  if (!ranked) {
+    const StepGemmReference e = eigen_step_gemms(o.grid, o.batch, o.width, std::max(1, std::min(o.steps, 3)));
+    r["gemm_flops_per_step"] = e.flops;
+    r["gflops"] = e.flops / skip.seconds * 1e-9;
+    r["eigen_gflops"] = e.flops / e.eigen_seconds * 1e-9;
+    r["eigen_floor_ms"] = e.eigen_seconds * 1e3;
+    r["step_over_eigen_floor"] = skip.seconds / e.eigen_seconds;
+  }
   if (ranked) r["gradient_allreduce_ms"] = bare_allreduce * 1e3;
   if (o.fill < 1.0 && !ranked) {  // the gain of skipping empty cells, measured against computing them in the same run
     const Timed dense = time_training(ctx, o, batch, false);
@@ -242,7 +257,10 @@ int bench_train(const BenchTrainOptions& o) {
   if (!o.no_peer && !ranked) {
     nlohmann::json peer = run_peer(o, false);
     r["peer"] = peer;
-    if (peer.contains("samples_per_s")) r["ratio"] = sps / peer["samples_per_s"].get<double>();
+    if (peer.contains("samples_per_s")) {
+      r["peer_samples_per_s"] = peer["samples_per_s"];
+      r["ratio"] = sps / peer["samples_per_s"].get<double>();
+    }
   }
   if (o.json) {
     std::cout << r.dump(2) << "\n";
@@ -253,6 +271,12 @@ int bench_train(const BenchTrainOptions& o) {
   std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s (%llu of %llu cell rows computed)\n",
               skip.seconds * 1e3, sps, (unsigned long long)r["rows_computed"].get<uint64_t>(),
               (unsigned long long)r["cells"].get<uint64_t>());
+  std::printf("%zu dispatches in %zu submit(s) per step\n", skip.dispatches, skip.cuts + 1);
+  if (r.contains("gflops"))
+    std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
+                "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
+                r["gemm_flops_per_step"].get<double>() * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
+                r["step_over_eigen_floor"].get<double>(), r["eigen_floor_ms"].get<double>());
   if (r.contains("skip_speedup"))
     std::printf("every cell computed: %.2f samples/s  →  skipping empty cells is %.2f× faster\n",
                 r["dense_samples_per_s"].get<double>(), r["skip_speedup"].get<double>());
@@ -293,6 +317,12 @@ int bench_infer(const BenchTrainOptions& o) {
   }
   std::printf("device: %s\nsppnet (Vulkan): %.3f ms per view (grid %d, fill %.2f, upload + forward + download)\n",
               ctx.info().name.c_str(), ms, o.grid, o.fill);
+  std::printf("%zu dispatches in %zu submit(s) per step\n", skip.dispatches, skip.cuts + 1);
+  if (r.contains("gflops"))
+    std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
+                "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
+                r["gemm_flops_per_step"].get<double>() * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
+                r["step_over_eigen_floor"].get<double>(), r["eigen_floor_ms"].get<double>());
   if (r.contains("skip_speedup"))
     std::printf("every cell computed: %.3f ms  →  skipping empty cells is %.2f× faster\n",
                 r["dense_infer_ms_per_image"].get<double>(), r["skip_speedup"].get<double>());

@@ -9,6 +9,12 @@ add_test(NAME cli_bench_train_json
   COMMAND sppnet bench train --json --batch 2 --steps 1 --fill 0.5 --width 0.0625 --no-peer)
 set_tests_properties(cli_bench_train_json PROPERTIES PASS_REGULAR_EXPRESSION
   "\"layer_ms\"[^~]*\"conv0/1\"[^~]*\"params\": 217737[^~]*\"samples_per_s\"[^~]*\"skip_speedup\"")
+# The step's accounting: dispatches and submits, the GEMMs' FLOPs and rate against Eigen's measured in the same run.
+add_test(NAME cli_bench_train_flops_json
+  COMMAND sppnet bench train --json --batch 2 --steps 1 --width 0.0625 --no-peer)
+set_tests_properties(cli_bench_train_flops_json PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1" FAIL_REGULAR_EXPRESSION
+  "validation:" PASS_REGULAR_EXPRESSION
+  "\"dispatches_per_step\": [1-9][^~]*\"eigen_floor_ms\"[^~]*\"eigen_gflops\"[^~]*\"gemm_flops_per_step\"[^~]*\"gflops\"[^~]*\"step_over_eigen_floor\"[^~]*\"submits_per_step\": 1")
 add_test(NAME cli_bench_infer_json COMMAND sppnet bench infer --json --steps 1 --fill 0.5 --width 0.0625 --no-peer)
 set_tests_properties(cli_bench_infer_json PROPERTIES PASS_REGULAR_EXPRESSION
   "\"infer_ms_per_image\"[^~]*\"layer_ms\"[^~]*\"fc6\"[^~]*\"skip_speedup\"")
