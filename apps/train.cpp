@@ -332,6 +332,8 @@ TrainSummary run_train(const TrainRequest& request) {
   s.last_step = result.last_step;
   s.epochs = double(result.last_step) / trainer.batches_per_epoch();
   s.seconds = result.seconds;
+  s.host_seconds = result.host_seconds;
+  s.device_seconds = result.device_seconds;
   s.reason = result.reason;
   if (result.logs.empty()) {
     print(out, "nothing to do: the checkpoint has %u steps (%u epochs), the budget ends there\n", trainer.start_step(),
@@ -346,6 +348,9 @@ TrainSummary run_train(const TrainRequest& request) {
   print(out, "trained %u steps (%u in all, %.3g epochs) in %.1f s, %s; final loss %.5f (t %.4f, q %.4f)\n",
         result.last_step - result.first_step, result.last_step, s.epochs, s.seconds, reason_text(s.reason), s.loss,
         s.t_term, s.q_term);
+  const uint32_t steps_done = result.last_step - result.first_step;
+  print(out, "per step: %.1f ms on the host (views fetched and encoded, the batch uploaded), %.1f ms on the device\n",
+        1e3 * result.host_seconds / std::max(1u, steps_done), 1e3 * result.device_seconds / std::max(1u, steps_done));
   print(out, "model: %s (%u checkpoint%s written)\nlog: %s\nloss curve: %s\n", s.model.c_str(), result.checkpoints,
         result.checkpoints == 1 ? "" : "s", s.log_csv.c_str(), s.loss_svg.c_str());
   return s;

@@ -311,6 +311,8 @@ TrainResult Trainer::run(const Callbacks& cb) {
     }
   }
   r.seconds = seconds_since(t0);
+  r.host_seconds = host_seconds_;
+  r.device_seconds = device_seconds_;
   return r;
 }
 
@@ -335,6 +337,7 @@ void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& orde
 }
 
 void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& l) {
+  const Clock::time_point host_start = Clock::now();
   const uint32_t epoch = (global_step - 1) / batches_, b = (global_step - 1) % batches_;
   const uint32_t first = b * opt_.batch + uint32_t(share_.first), count = uint32_t(share_.count);  // this rank's views
   for (uint32_t i = 0; i < count; ++i) {
@@ -371,8 +374,11 @@ void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, Los
 
   net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
   net_->set_step(global_step, lr_of(opt_, epoch, global_step));
+  const Clock::time_point device_start = Clock::now();
+  host_seconds_ += std::chrono::duration<double>(device_start - host_start).count();
   net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
   l = net_->download_loss();
+  device_seconds_ += seconds_since(device_start);
   if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {
     throw DivergedError(epoch + 1, global_step, "loss " + num(l.loss));
   }

@@ -115,6 +115,9 @@ struct TrainResult {
   uint32_t first_step = 0;     // steps completed before run() (non-zero when resumed)
   uint32_t last_step = 0;      // steps completed when it returned
   double seconds = 0;
+  // Of `seconds`: the host's part of the steps (views fetched and encoded, the batch uploaded) and the device's
+  // (the recorded step replayed, the loss read back); the rest is logging and checkpoints.
+  double host_seconds = 0, device_seconds = 0;
   uint32_t checkpoints = 0;    // checkpoints written
   StopReason reason = StopReason::AlreadyDone;
 };
@@ -172,6 +175,7 @@ class Trainer {
   bool log_started_ = false;
   PartialLogRow carried_;  // a resumed run's row that its checkpoint fell inside: this run continues its sums
   PartialLogRow partial_;  // the same of the step just done, for the next checkpoint
+  double host_seconds_ = 0, device_seconds_ = 0;  // of this run's steps (TrainResult)
 };
 
 // The seeds the trainer derives from its one seed (public so tests and tools can reproduce an epoch).
