@@ -31,8 +31,8 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // lavapipe: 16 invocations (two 8-lane subgroups) of 16×16 register tiles won the sweep in BENCHMARKS.md; larger
   // tiles gain little and cost seconds of LLVM compile time per pipeline. Narrow products get narrower tiles.
   auto groups = [&](const GemmTile& t) {
-    uint64_t cols = uint64_t(t.lx) * 4 * t.tn4;
-    return ((d.n + cols - 1) / cols) * ((d.m + t.tm - 1) / t.tm);
+    uint64_t cols = uint64_t(t.lx) * 4 * t.tn4, rows = uint64_t(t.ly) * t.tm;
+    return ((d.n + cols - 1) / cols) * ((d.m + rows - 1) / rows);
   };
   GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, 4)};
   // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
@@ -42,6 +42,13 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // Enough workgroups to keep every core busy: fewer rows first, then fewer columns per invocation.
   while (groups(t) < 8 && t.tm > 4) t.tm /= 2;
   while (groups(t) < 8 && t.tn4 > 1) t.tn4 /= 2;
+  // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): a workgroup no wider than the
+  // product, the invocations that would idle past its last column stacked along the rows instead. Not for OP_TN,
+  // whose few rows (a weight's) leave nothing to stack: its work is the long reduction.
+  while (op != GemmOp::TN && t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
+    t.lx /= 2;
+    t.ly *= 2;
+  }
   return t;
 }
 
