@@ -87,11 +87,9 @@ void check_every_option_value(CLI::App& app) {
     if (option->get_items_expected_max() == 0) continue;  // a flag
     const std::string full = option->get_type_name();
     const std::string type = full.substr(0, full.find(':'));
-    // Beside the option's own checks: a range check lets a nan through (no comparison refuses it).
-    option->each([type](const std::string& value) {
-      const std::string problem = value_problem(type, value);
-      if (!problem.empty()) throw CLI::ValidationError(problem);  // CLI11 puts the option's name before it
-    });
+    // First of the option's checks (CLI11 runs a transform before them): a range check would let a nan through
+    // (no comparison refuses it), and a membership check would word an empty value its own way.
+    option->transform(CLI::Validator([type](std::string& value) { return value_problem(type, value); }, "", ""));
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_every_option_value(*sub);
 }

@@ -21,7 +21,8 @@ TEST(CliOptions, NonFiniteEmptyWrappedAndSignedValuesAreRefusedNamingTheOption) 
   const std::vector<Case> cases = {
       {"synth no-ws --turn nan", "--turn: expected a finite number, found 'nan'"},
       {"synth no-ws --shift nan", "--shift: expected a finite number, found 'nan'"},
-      {"synth no-ws --shift inf", "--shift: "},
+      {"synth no-ws --shift inf", "--shift: expected a finite number, found 'inf'"},
+      {"import nvm scene.nvm --images . -o no-ws --nvm-origin ''", "--nvm-origin: expected a value, found an empty one"},
       {"synth no-ws --outlier-fraction nan", "--outlier-fraction"},
       {"scene render --preset courtyard -o no-dir --test-offset nan", "--test-offset: expected a finite number"},
       {"scene render --preset courtyard -o no-dir --test-turn -nan", "--test-turn: expected a finite number"},
@@ -30,7 +31,7 @@ TEST(CliOptions, NonFiniteEmptyWrappedAndSignedValuesAreRefusedNamingTheOption) 
       {"train no-ws --grid ''", "--grid: expected a value, found an empty one"},
       {"train no-ws --seed -1", "--seed: expected a non-negative whole number, found '-1'"},
       {"train no-ws --seed 99999999999999999999", "--seed: expected a whole number below 2^64"},
-      {"train no-ws --steps 12x", "--steps: "},
+      {"train no-ws --steps 12x", "--steps: expected a non-negative whole number, found '12x'"},
       {"synth no-ws --seed -1", "--seed: expected a non-negative whole number"},
       {"synth no-ws --shard ''", "--shard: expected a value, found an empty one"},
       {"synth no-ws --shard 1/-2", "synth: expected --shard I/N with 0 <= I < N, found '1/-2'"},
