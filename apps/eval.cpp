@@ -165,10 +165,17 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const std::string& csv : paths.model_csv) check_output_file(csv);
   if (!r.baseline.empty()) check_output_file(paths.baseline_csv);
   check_output_file(paths.svg);
-  // Reports of a killed evaluation (NAME.tmp-PID whose process is gone) would otherwise stay for ever.
-  const std::string reports_dir = fs::path(paths.svg).parent_path().string();
-  for (const std::string& stale : remove_stale_leftovers(reports_dir.empty() ? "." : reports_dir))
-    if (r.notes) std::fprintf(r.notes, "removed a killed run's leftover: %s\n", stale.c_str());
+  // Reports of a killed evaluation (NAME.tmp-PID whose process is gone) would otherwise stay for ever. Only the
+  // leftovers of these reports' own names: --csv may point into a folder that other programs write in too.
+  std::vector<std::string> reports = paths.model_csv;
+  reports.push_back(paths.baseline_csv);
+  reports.push_back(paths.svg);
+  for (const std::string& report : reports) {
+    const fs::path p(report);
+    const std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();
+    for (const std::string& stale : remove_stale_leftovers(dir, p.filename().string()))
+      if (r.notes) std::fprintf(r.notes, "removed a killed run's leftover: %s\n", stale.c_str());
+  }
 
   const std::vector<synth::View> synthesised = r.views == kViewsSyntheticTest
                                                    ? synthetic_test_views(ws, r.workspace, r.seed, r.notes)

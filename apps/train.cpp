@@ -256,10 +256,19 @@ TrainSummary run_train(const TrainRequest& request) {
   if (ec) throw std::invalid_argument(model_dir.string() + ": expected a folder for the model, found " + ec.message());
   std::optional<ModelLock> lock;  // before reading a checkpoint to resume: no other run may replace it meanwhile
   if (writer) lock.emplace(o.checkpoint);
-  // Checkpoints, logs and curves of killed runs (NAME.tmp-PID whose process is gone) would otherwise stay for ever.
-  for (const std::string& stale :
-       writer ? remove_stale_leftovers(model_dir.empty() ? "." : model_dir.string()) : std::vector<std::string>{}) {
-    print(out, "removed a killed run's leftover: %s\n", stale.c_str());
+  // Checkpoints, logs and curves of killed runs (NAME.tmp-PID whose process is gone) would otherwise stay for ever:
+  // in the workspace's own models/ every model's, elsewhere (-o into a folder other programs write in too) only
+  // those of this model's files.
+  const fs::path models = model_dir.empty() ? fs::path(".") : model_dir;
+  const bool own_folder = fs::weakly_canonical(models, ec) == fs::weakly_canonical(fs::path(r.workspace) / "models", ec);
+  const std::vector<std::string> names =
+      own_folder ? std::vector<std::string>{""}
+                 : std::vector<std::string>{fs::path(o.checkpoint).filename().string(),
+                                            fs::path(o.log_csv).filename().string(),
+                                            fs::path(s.loss_svg).filename().string()};
+  for (const std::string& name : names) {
+    for (const std::string& stale : writer ? remove_stale_leftovers(models.string(), name) : std::vector<std::string>{})
+      print(out, "removed a killed run's leftover: %s\n", stale.c_str());
   }
   if (o.resume && !fs::exists(o.checkpoint)) {
     throw std::invalid_argument(o.checkpoint + ": expected a checkpoint to resume from, found no file");

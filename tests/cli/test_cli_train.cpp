@@ -207,6 +207,18 @@ TEST_F(CliTrain, LeftoversOfKilledRunsAreRemovedAndLiveOnesKept) {
   EXPECT_NE(r.output.find("removed a killed run's leftover"), std::string::npos) << r.output;
 }
 
+// Outside the workspace's models/ a folder may hold other programs' files: only this model's leftovers go.
+TEST_F(CliTrain, ElsewhereOnlyTheModelsOwnLeftoversAreRemoved) {
+  fs::create_directories(dir.file("elsewhere"));
+  const std::string mine = dir.file("elsewhere/m.sppc.tmp-4194305"), theirs = dir.file("elsewhere/notes.txt.tmp-4194305");
+  std::ofstream(mine) << "half a checkpoint";
+  std::ofstream(theirs) << "another program's";
+  const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 -o " + q("elsewhere/m.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(mine)) << r.output;
+  EXPECT_TRUE(fs::exists(theirs)) << r.output;
+}
+
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf",
                           " --lr-step 3 --lr-step-steps 10", " --lr-step-steps 0", " --position-weight 0",
