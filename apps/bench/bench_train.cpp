@@ -317,12 +317,6 @@ int bench_infer(const BenchTrainOptions& o) {
   }
   std::printf("device: %s\nsppnet (Vulkan): %.3f ms per view (grid %d, fill %.2f, upload + forward + download)\n",
               ctx.info().name.c_str(), ms, o.grid, o.fill);
-  std::printf("%zu dispatches in %zu submit(s) per step\n", skip.dispatches, skip.cuts + 1);
-  if (r.contains("gflops"))
-    std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
-                "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
-                r["gemm_flops_per_step"].get<double>() * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
-                r["step_over_eigen_floor"].get<double>(), r["eigen_floor_ms"].get<double>());
   if (r.contains("skip_speedup"))
     std::printf("every cell computed: %.3f ms  →  skipping empty cells is %.2f× faster\n",
                 r["dense_infer_ms_per_image"].get<double>(), r["skip_speedup"].get<double>());
