@@ -105,6 +105,14 @@ synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Worksp
   return s;
 }
 
+// The workspace's synthesis lock, then the leftovers of killed syntheses removed (synth.views.tmp-PID, tens of
+// megabytes, or scene.json.tmp-PID): what every run that writes synth.views does first.
+void lock_for_writing(std::optional<SynthesisLock>& lock, const std::string& workspace, bool quiet) {
+  lock.emplace(workspace);
+  for (const std::string& stale : remove_stale_leftovers(workspace))
+    if (!quiet) std::printf("removed a killed run's leftover: %s\n", stale.c_str());
+}
+
 }  // namespace
 
 synth::SynthesisSummary run_synth(SynthRequest r) {
@@ -115,9 +123,8 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
     synth::SynthesisSummary s;
     if (ranks.rank() == 0) {
       synth::Workspace ws = synth::read_workspace(r.workspace);
-      const SynthesisLock lock(r.workspace);
-      for (const std::string& stale : remove_stale_leftovers(r.workspace))
-        if (!r.quiet) std::printf("removed a killed run's leftover: %s\n", stale.c_str());
+      std::optional<SynthesisLock> lock;
+      lock_for_writing(lock, r.workspace, r.quiet);
       s = merge_shards(r.workspace, ws, r.quiet);
     }
     ranks.barrier();
@@ -132,12 +139,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   synth::Workspace ws = synth::read_workspace(r.workspace);
   // One writer of synth.views and scene.json at a time; shards of one run (--shard) write files of their own.
   std::optional<SynthesisLock> lock;
-  if (shards == 1 || (ranked && ranks.rank() == 0)) {
-    lock.emplace(r.workspace);
-    // A killed synthesis leaves synth.views.tmp-PID (tens of megabytes) or scene.json.tmp-PID behind.
-    for (const std::string& stale : remove_stale_leftovers(r.workspace))
-      if (!r.quiet) std::printf("removed a killed run's leftover: %s\n", stale.c_str());
-  }
+  if (shards == 1 || (ranked && ranks.rank() == 0)) lock_for_writing(lock, r.workspace, r.quiet);
   synth::SynthesisOptions& o = r.options;
   const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
                                                                      ws.scene.metres_per_unit);
