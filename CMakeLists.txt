@@ -75,6 +75,7 @@ endif()
 message(STATUS "sppnet: MPI ${SPPNET_HAVE_MPI} (SPPNET_MPI=${SPPNET_MPI})")
 
 include_directories(${CMAKE_SOURCE_DIR})
+include(${CMAKE_SOURCE_DIR}/cmake/embed_json.cmake)
 
 add_subdirectory(shaders)
 add_subdirectory(runtime)

@@ -62,9 +62,15 @@ target_link_libraries(sppnet_workspace PUBLIC sppnet_report sppnet_synthesis PRI
 # The verbs of `sppnet` that read or write workspaces (OpenCV and Embree: never in sppnet-bench), and comparison/,
 # which sits at their layer because it runs the eval verb's run_eval for the demo's real-only vs real+synthetic
 # report.
+# recipe/: the built-in recipes (assets/recipes/*.json, embedded) and how a recipe's sections reach the verbs'
+# options; fit: the whole job on a workspace, which the demo runs too.
+sppnet_embed_json(HEADER ${CMAKE_CURRENT_BINARY_DIR}/recipe/recipe_assets.h NAMESPACE sppnet::apps ARRAY kRecipes
+  FILES cpu=${PROJECT_SOURCE_DIR}/assets/recipes/cpu.json paper=${PROJECT_SOURCE_DIR}/assets/recipes/paper.json
+        tiny=${PROJECT_SOURCE_DIR}/assets/recipes/tiny.json)
 add_library(sppnet_verbs STATIC
   import.cpp info.cpp scene_render.cpp map_build.cpp synth.cpp train.cpp eval.cpp localize.cpp viz.cpp demo.cpp
-  comparison/real_vs_synthetic.cpp)
+  fit.cpp recipe_verb.cpp comparison/real_vs_synthetic.cpp recipe/recipe.cpp)
+target_include_directories(sppnet_verbs PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(sppnet_verbs PUBLIC sppnet_cli sppnet_report sppnet_workspace sppnet_bench_synth sppnet_mapping
   sppnet_render PRIVATE SQLite::SQLite3)
 

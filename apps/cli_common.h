@@ -16,6 +16,10 @@ void check_every_option_value(CLI::App& app);
 // install advice and status 2; internal faults: "internal error: …" and status 1.
 int run_cli(CLI::App& app, int argc, char** argv);
 
+// The --help heading of the options a user seldom needs: the research knobs, each a field of a recipe
+// (apps/recipe/recipe.h). What a user needs stands above it.
+inline constexpr const char* kAdvancedOptions = "Advanced (recipe fields: sppnet recipe show cpu)";
+
 // Verbs set this to their exit status.
 extern int verb_status;
 

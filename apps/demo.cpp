@@ -12,13 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/bad_input.h"
-#include "apps/comparison/real_vs_synthetic.h"
-#include "apps/eval.h"
+#include "apps/fit.h"
 #include "apps/map_build.h"
 #include "apps/scene_render.h"
-#include "apps/synth.h"
 #include "apps/report/text_report.h"
-#include "apps/train.h"
 #include "synth/core/clock.h"
 #include "net/checkpoint.h"
 #include "synth/core/format_error.h"
@@ -29,35 +26,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// What one run of the demo does, fixed per setting so that its numbers can be compared between machines.
-struct DemoSettings {
-  const char* name;
+// What the demo adds to its recipe: the place's size and the map's feature budget (the recipe holds what follows).
+struct DemoPlace {
+  const char* setting;
+  const char* recipe;
   int train_frames, test_frames;  // 0: the preset's
-  int grid;
-  double width;
-  uint32_t batch;
-  uint32_t per_pose;
-  uint64_t steps;            // the real-only model's
-  uint64_t synthetic_steps;  // the real+synthetic model's
   int max_features;
-  float lr, dropout;
-  uint32_t encodings;  // random keypoint choices per cell each test pose is averaged over (the paper: 1)
 };
 
-DemoSettings settings_for(const DemoOptions& o) {
-  // The default fits ten minutes of a 2-core CPU: a network of 1/16 the paper's parameters, whose learning the
-  // paper's dropout of 0.5 stalls at this size (so none), and a higher learning rate for the few hundred steps.
-  // Each test pose is the mean over 16 random keypoint choices per cell (not in the paper, which draws one): a
-  // single choice leaves a model trained to ignore outliers with the noise of the one draw (BENCHMARKS.md).
-  // Each model gets the steps its fit needs at this size: the real-only one fits its 100 views in 600 (more give it
-  // nothing off the path), the real+synthetic one, with ~50 times the views, is still fitting them then and gets
-  // four times the steps (the paper trains both for the same epochs, which gives it ~50 times: BENCHMARKS.md).
-  DemoSettings s{"demo", 0, 0, 16, 0.0625, 50, 50, 600, 2400, 4000, 3e-3f, 0.0f, 16};
-  if (o.full) s = {"full (the paper's settings)", 0, 0, 32, 1.0, 300, 50, 6000, 6000, 8192, 1e-3f, 0.5f, 16};
-  if (o.tiny) s = {"tiny (a check, not a measurement)", 24, 6, 16, 0.0625, 8, 3, 200, 200, 1000, 3e-3f, 0.0f, 2};
-  if (o.steps) s.steps = s.synthetic_steps = o.steps;
-  if (o.synthetic_steps) s.synthetic_steps = o.synthetic_steps;
-  return s;
+DemoPlace place_for(const DemoOptions& o) {
+  // The default fits ten minutes of a 2-core CPU (the cpu recipe: assets/recipes/cpu.json says why).
+  if (o.full) return {"full (the paper's settings)", "paper", 0, 0, 8192};
+  if (o.tiny) return {"tiny (a check, not a measurement)", "tiny", 24, 6, 1000};
+  return {"demo", "cpu", 0, 0, 4000};
 }
 
 using synth::Clock;
@@ -68,41 +49,6 @@ void stage(int n, const char* what) {
   std::fflush(stdout);
 }
 
-// The same learning-rate schedule for both models, each over its own step budget: one drop ×0.1 after two thirds
-// of the steps, counted in steps (an epoch is 2 steps of the real views and ~100 of the real and synthetic ones).
-// Both also ramp the learning rate up over the first tenth of the steps (not in the paper): a full-rate Adam start
-// can leave every ReLU of the 40-D translation head inactive, a constant position output (seen at width 1/4).
-uint32_t lr_drop_step(uint64_t steps) { return uint32_t(std::clamp<uint64_t>(2 * steps / 3, 1, 1u << 30)); }
-uint32_t warmup_steps(uint64_t steps) { return uint32_t(std::min<uint64_t>(steps / 10, 1u << 30)); }
-
-TrainSummary train_model(const std::string& ws, const std::string& model, const DemoSettings& s, uint64_t seed,
-                         bool synthetic) {
-  TrainRequest t;
-  t.workspace = ws;
-  t.model = model;
-  t.grid = s.grid;
-  t.width = s.width;
-  const uint64_t steps = synthetic ? s.synthetic_steps : s.steps;
-  t.steps = steps;
-  t.batch = s.batch;
-  t.seed = seed;
-  t.synthetic = synthetic;
-  t.lr = s.lr;
-  t.dropout = s.dropout;
-  t.lr_step_steps = lr_drop_step(steps);
-  t.warmup_steps = warmup_steps(steps);
-  t.checkpoint_seconds = 1e9;  // only at the end: the demo never resumes
-  return run_train(t);
-}
-
-// Model path of the pair trained with `training_seed`: the first pair's are `NAME.sppc`, the others'
-// `NAME-seed-S.sppc`.
-std::string model_path(const std::string& ws, const char* name, uint64_t training_seed, uint64_t first_seed) {
-  const std::string stem =
-      training_seed == first_seed ? name : std::string(name) + "-seed-" + std::to_string(training_seed);
-  return (fs::path(ws) / "models" / (stem + ".sppc")).string();
-}
-
 }  // namespace
 
 int run_demo(const DemoOptions& o) {
@@ -110,7 +56,7 @@ int run_demo(const DemoOptions& o) {
   if (o.training_seeds < 1 || o.training_seeds > 100) {
     throw std::invalid_argument("demo: expected 1 to 100 training seeds, found " + std::to_string(o.training_seeds));
   }
-  const DemoSettings s = settings_for(o);
+  const DemoPlace p = place_for(o);
   const fs::path root(o.output);
   const std::string scene = (root / "scene").string(), ws = (root / "workspace").string();
   const fs::path reports = root / "reports";
@@ -119,16 +65,8 @@ int run_demo(const DemoOptions& o) {
     throw std::invalid_argument(o.output + ": expected a new folder or an earlier demo's, found other files");
   }
   const auto t0 = Clock::now();
-  const std::string budget =
-      s.steps == s.synthetic_steps
-          ? std::to_string(s.steps) + " steps per model"
-          : std::to_string(s.steps) + " steps of the real-only model and " + std::to_string(s.synthetic_steps) +
-                " of the real+synthetic one";
-  std::printf("sppnet demo (%s): %s, grid %d, width %g, batch %u, %s, lr %g (rising over the first tenth, ×0.1 "
-              "after two thirds), dropout %g, %u candidates per pose, uncovered cells filled from the source image, "
-              "test poses averaged over %u keypoint choices%s\n",
-              s.name, o.preset.c_str(), s.grid, s.width, s.batch, budget.c_str(), double(s.lr),
-              double(s.dropout), s.per_pose, s.encodings,
+  std::printf("sppnet demo (%s): %s, then `sppnet fit --recipe %s --compare` on the workspace it builds%s\n", p.setting,
+              o.preset.c_str(), p.recipe,
               o.training_seeds > 1 ? (", " + std::to_string(o.training_seeds) + " pairs of models").c_str() : "");
 
   stage(1, "rendering the place: a training path and a test path that leaves it");
@@ -136,8 +74,8 @@ int run_demo(const DemoOptions& o) {
   RenderOptions r;
   r.preset = o.preset;
   r.output = scene;
-  r.train = s.train_frames;
-  r.test = s.test_frames;
+  r.train = p.train_frames;
+  r.test = p.test_frames;
   r.seed = o.seed;
   const RenderSummary rendered = render_scene(r);
 
@@ -146,118 +84,71 @@ int run_demo(const DemoOptions& o) {
   m.input = scene;
   m.output = ws;
   m.force = true;
-  m.sift.max_features = s.max_features;
+  m.sift.max_features = p.max_features;
   const MapSummary mapped = build_map(m);
 
-  stage(3, "synthesising views from the map (paper §4, with occlusion; cells no map point covers are filled)");
-  SynthRequest sr;
-  sr.workspace = ws;
-  sr.options.augmentation.per_pose = s.per_pose;
-  sr.options.seed = o.seed;
-  // Beyond the paper: the cells of the encoder's grid that no map point covers get unmatched keypoints of the
-  // view's source image, as an off-path real image holds features there that the map never saw (BENCHMARKS.md;
-  // the source image's rather than any image's: chosen on a validation route, not on the test path).
-  sr.options.realism.uncovered_grid = uint32_t(s.grid);
-  sr.options.realism.uncovered_from_source = true;
-  const synth::SynthesisSummary synthesised = run_synth(sr);
+  // Stages 3 to 6 are `sppnet fit`'s, so that the demo shows what a user gets on their own place.
+  FitRequest f;
+  f.workspace = ws;
+  f.recipe = p.recipe;
+  f.compare = true;
+  f.seed = o.seed;
+  f.training_seeds = o.training_seeds;
+  f.steps = o.steps;
+  f.synthetic_steps = o.synthetic_steps ? o.synthetic_steps : o.steps;
+  f.reports = reports.string();
+  f.first_stage = 3;
+  f.stages = 6;
+  const nlohmann::json fit = run_fit(f);
 
-  const std::string real_model = model_path(ws, "real", o.seed, o.seed);
-  const std::string synth_model = model_path(ws, "synthetic", o.seed, o.seed);
-  // The first pair makes the table; every further pair is trained the same way from the next training seed.
-  std::vector<uint64_t> training_seeds;
-  for (uint32_t k = 0; k < o.training_seeds; ++k) training_seeds.push_back(o.seed + k);
-  const auto train_all = [&](bool synthetic) {
-    std::vector<TrainSummary> runs;
-    for (const uint64_t t : training_seeds) {
-      if (training_seeds.size() > 1) std::printf("-- training seed %llu\n", (unsigned long long)t);
-      runs.push_back(train_model(ws, model_path(ws, synthetic ? "synthetic" : "real", t, o.seed), s, t, synthetic));
-    }
-    return runs;
-  };
-  const auto seconds_of = [](const std::vector<TrainSummary>& runs) {
-    double sum = 0;
-    for (const TrainSummary& r : runs) sum += r.seconds;
-    return sum;
-  };
-  stage(4, "training on the real views only");
-  const std::vector<TrainSummary> real_runs = train_all(false);
-  const TrainSummary& real = real_runs.front();
-  stage(5, "training on the real and the synthetic views");
-  const std::vector<TrainSummary> synthetic_runs = train_all(true);
-  const TrainSummary& synthetic = synthetic_runs.front();
-
-  stage(6, "evaluating both on the test path, next to the PnP baseline (and on their training images)");
-  fs::create_directories(reports);
-  EvalRequest e;
-  e.workspace = ws;
-  e.models = {real_model, synth_model};
-  e.baseline = kBaselinePnp;
-  e.encodings = s.encodings;
-  e.csv = (reports / "eval.csv").string();
-  nlohmann::json doc = run_eval(e);
-  // The same models with the paper's single keypoint choice per cell, for comparison.
-  const nlohmann::json single_doc = quiet_eval(e, "test", 1, reports / "eval_single.csv");
-  const nlohmann::json diagnosis = diagnose(e, s.encodings, reports, doc);
-  const SeedComparison seeds = compare_seeds(
-      e, training_seeds, [&](const char* name, uint64_t t) { return model_path(ws, name, t, o.seed); }, s.encodings,
-      reports, doc);
-
-  const nlohmann::json& mr = doc["models"][0];
-  const nlohmann::json& ms = doc["models"][1];
-  const double dm = reduction(mr, ms, "median_m"), dd = reduction(mr, ms, "median_deg");
-  const nlohmann::json& sr1 = single_doc["models"][0];
-  const nlohmann::json& ss1 = single_doc["models"][1];
-  const double dm1 = reduction(sr1, ss1, "median_m"), dd1 = reduction(sr1, ss1, "median_deg");
-  const auto number_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
-  doc["demo"] = {{"setting", s.name},
+  // demo.json: the evaluation's document with what the demo adds, as before `fit` existed.
+  nlohmann::json doc = fit["evaluation"];
+  const nlohmann::json& recipe = fit["recipe"];
+  const nlohmann::json real = recipe["train"].is_object() ? [&] {
+    nlohmann::json t = recipe["train"];
+    t.update(recipe["real-only"]);
+    return t;
+  }() : nlohmann::json::object();
+  const nlohmann::json& train = recipe["train"];
+  doc["demo"] = {{"setting", p.setting},
+                 {"recipe", p.recipe},
                  {"preset", o.preset},
-                 {"grid", s.grid},
-                 {"width", s.width},
-                 {"batch", s.batch},
-                 {"steps", s.steps},
-                 {"warmup_steps", warmup_steps(s.steps)},
-                 {"lr_step_steps", lr_drop_step(s.steps)},
-                 {"synthetic_steps", s.synthetic_steps},
-                 {"synthetic_warmup_steps", warmup_steps(s.synthetic_steps)},
-                 {"synthetic_lr_step_steps", lr_drop_step(s.synthetic_steps)},
-                 {"lr", s.lr},
-                 {"dropout", s.dropout},
-                 {"per_pose", s.per_pose},
-                 {"fill_uncovered_grid", s.grid},
-                 {"fill_from", sr.options.realism.uncovered_from_source ? "source" : "any"},
-                 {"encodings", s.encodings},
+                 {"grid", train.value("grid", 0)},
+                 {"width", train.value("width", 1.0)},
+                 {"batch", train.value("batch", 300)},
+                 {"steps", real.value("steps", 0)},
+                 {"warmup_steps", real.value("warmup-steps", 0)},
+                 {"lr_step_steps", real.value("lr-step-steps", 0)},
+                 {"synthetic_steps", train.value("steps", 0)},
+                 {"synthetic_warmup_steps", train.value("warmup-steps", 0)},
+                 {"synthetic_lr_step_steps", train.value("lr-step-steps", 0)},
+                 {"lr", train.value("lr", 1e-3)},
+                 {"dropout", train.value("dropout", 0.5)},
+                 {"per_pose", recipe["synth"].value("per-pose", 50)},
+                 {"fill_uncovered_grid", recipe["synth"].value("fill-uncovered", 0)},
+                 {"fill_from", recipe["synth"].value("fill-from", std::string("source"))},
+                 {"encodings", recipe["eval"].value("encodings", 1)},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},
                  {"test_frames", rendered.test},
                  {"map_points", mapped.points},
-                 {"synthetic_views", synthesised.kept},
-                 {"synthetic_nearest_camera_m", synthetic.synthetic_nearest_m},
-                 {"median_position_reduction", number_or_null(dm)},
-                 {"median_rotation_reduction", number_or_null(dd)},
-                 {"single_encoding",
-                  {{"real", pair_medians(single_doc)["real"]},
-                   {"synthetic", pair_medians(single_doc)["synthetic"]},
-                   {"median_position_reduction", number_or_null(dm1)},
-                   {"median_rotation_reduction", number_or_null(dd1)}}},
-                 {"diagnosis", diagnosis},
-                 {"training_seeds", seeds.json()},
+                 {"synthetic_views", fit["counts"]["synthetic_views"]},
+                 {"synthetic_nearest_camera_m", fit["models"]["real+synthetic"]["synthetic_nearest_camera_m"]},
+                 {"median_position_reduction", fit["median_position_reduction"]},
+                 {"median_rotation_reduction", fit["median_rotation_reduction"]},
+                 {"single_encoding", fit["single_encoding"]},
+                 {"diagnosis", fit["diagnosis"]},
+                 {"training_seeds", fit["training_seeds"]},
+                 {"fit", (reports / "fit.json").string()},
                  {"seconds", {{"render", rendered.seconds},
                               {"map", mapped.seconds},
-                              {"synth", synthesised.seconds},
-                              {"train_real", seconds_of(real_runs)},
-                              {"train_synthetic", seconds_of(synthetic_runs)},
+                              {"synth", fit["seconds"]["synth"]},
+                              {"train_real", fit["seconds"]["train_real"]},
+                              {"train_synthetic", fit["seconds"]["train_synthetic"]},
                               {"total", seconds_since(t0)}}}};
   const std::string json_path = (reports / "demo.json").string();
   write_text_atomically(json_path, doc.dump(2) + "\n");
-
-  print_diagnosis(diagnosis);
-  std::printf("\nreal+synthetic against real-only on the test path: median position error %+.0f %%, median "
-              "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
-              "single choice: %+.0f %%, %+.0f %%)\n",
-              -100 * dm, -100 * dd, s.encodings, -100 * dm1, -100 * dd1);  // reduction() is finite or NaN
-  if (training_seeds.size() > 1) print_seed_comparison(seeds);
-  std::printf("training curves: %s, %s\nerror CDFs: %s\nreport: %s\ntotal time: %.0f s\n", real.loss_svg.c_str(),
-              synthetic.loss_svg.c_str(), doc.value("svg", std::string()).c_str(), json_path.c_str(), seconds_since(t0));
+  std::printf("report: %s\ntotal time: %.0f s\n", json_path.c_str(), seconds_since(t0));
   return 0;
 }
 

@@ -14,6 +14,8 @@
 #include <opencv2/core/utility.hpp>
 
 #include "apps/bad_input.h"
+#include "apps/cli_common.h"
+#include "apps/recipe/recipe.h"
 #include "apps/evaluation/error_series.h"
 #include "apps/evaluation/localization_runs.h"
 #include "apps/evaluation/map_matched_keypoints.h"
@@ -228,42 +230,57 @@ nlohmann::json run_eval(const EvalRequest& r) {
   return doc;
 }
 
+void bind_eval_options(CLI::App& cmd, EvalRequest& r) {
+  cmd.add_option("--baseline", r.baseline, "also localize by descriptor matching and PnP RANSAC")
+      ->check(CLI::IsMember({std::string(kBaselinePnp)}));
+  const char* advanced = kAdvancedOptions;
+  cmd.add_option("--encodings", r.encodings, kEncodingsHelp)->check(CLI::Range(1, 1024))->group(advanced);
+  // A negative seed is refused, not wrapped round (apps/cli_common.h checks every unsigned value).
+  cmd.add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell")->group(advanced);
+  cmd.add_option("--keypoints", r.keypoints,
+                 "the models' input: all keypoints, or map-matched (only those matching a map point by "
+                 "descriptor, as the baseline matches: how much error the keypoints the map lacks cause)")
+      ->check(CLI::IsMember({"all", kKeypointsMapMatched}))
+      ->group(advanced);
+  cmd.add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
+      ->check(CLI::Range(1, 4096))
+      ->group(advanced);
+}
+
 void add_eval_command(CLI::App& app) {
   struct Args {
     EvalRequest request;
     bool json = false;
+    std::string recipe;
   };
   auto* a = new Args;  // lives as long as the App (the process)
   EvalRequest& r = a->request;
   CLI::App* cmd = app.add_subcommand("eval", "pose errors of trained models (and a PnP baseline) on a workspace's "
                                              "test views");
   cmd->add_option("workspace", r.workspace, "the workspace folder")->required();
+  add_recipe_option(*cmd, a->recipe);
   cmd->add_option("--model", r.models,
                   "model file, repeatable: one row each, named by the file's stem (default: WS/models/model.sppc)");
-  cmd->add_option("--baseline", r.baseline, "also localize by descriptor matching and PnP RANSAC")
-      ->check(CLI::IsMember({std::string(kBaselinePnp)}));
   cmd->add_option("--views", r.views,
                  "which views to predict: test, train, or synthetic-test (the test poses as synthetic views from the "
                  "map, realism included: the synthetic domain's error next to the real images)")
       ->check(CLI::IsMember({"test", "train", kViewsSyntheticTest}));
-  cmd->add_option("--keypoints", r.keypoints,
-                  "the models' input: all keypoints, or map-matched (only those matching a map point by "
-                  "descriptor, as the baseline matches: how much error the keypoints the map lacks cause)")
-      ->check(CLI::IsMember({"all", kKeypointsMapMatched}));
-  cmd->add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
-      ->check(CLI::Range(1, 4096));
-  cmd->add_option("--encodings", r.encodings, kEncodingsHelp)->check(CLI::Range(1, 1024));
-  // A negative seed is refused, not wrapped round (apps/cli_common.h checks every unsigned value).
-  cmd->add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell");
+  bind_eval_options(*cmd, r);
   cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", r.csv,
                   "per-frame CSV of a lone model (default: WS/reports/eval.csv); other models' CSVs, the "
                   "baseline's and the CDF plot go beside it");
   // Bad workspaces, models and report paths end as "error: …" with status 2.
-  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a] {
+  cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError>([a, cmd] {
     EvalRequest r = a->request;
     r.notes = a->json ? stderr : stdout;  // --json keeps stdout one JSON document
     r.print_table = !a->json;
+    if (!a->recipe.empty()) {
+      const Recipe recipe = load_recipe(a->recipe);
+      apply_recipe_section(recipe.eval, recipe.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, r); },
+                           given_options(*cmd));
+      std::fprintf(r.notes, "recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
+    }
     const nlohmann::json doc = run_eval(r);
     if (a->json) std::printf("%s\n", doc.dump(2).c_str());
   }));

@@ -52,6 +52,10 @@ struct EvalRequest {
 // Bad input (workspace, model, options) is std::invalid_argument, synth::FormatError or net::CheckpointError.
 nlohmann::json run_eval(const EvalRequest& request);
 
+// Declares eval's recipe fields (the baseline, the encoding's draws and seed, keypoints, batch) on `cmd`, bound to
+// `r` (a recipe's "eval" section is applied through them).
+void bind_eval_options(CLI::App& cmd, EvalRequest& r);
+
 void add_eval_command(CLI::App& app);
 
 }  // namespace sppnet::apps

@@ -7,10 +7,12 @@
 #include "apps/demo.h"
 #include "apps/devices.h"
 #include "apps/eval.h"
+#include "apps/fit.h"
 #include "apps/import.h"
 #include "apps/info.h"
 #include "apps/localize.h"
 #include "apps/map_build.h"
+#include "apps/recipe_verb.h"
 #include "apps/scene_render.h"
 #include "apps/selfcheck.h"
 #include "apps/synth.h"
@@ -34,6 +36,8 @@ int main(int argc, char** argv) {
   sppnet::apps::add_eval_command(app);
   sppnet::apps::add_localize_command(app);
   sppnet::apps::add_viz_command(app);
+  sppnet::apps::add_recipe_command(app);
+  sppnet::apps::add_fit_command(app);
   sppnet::apps::add_demo_command(app);
   return sppnet::apps::run_cli(app, argc, argv);
 }

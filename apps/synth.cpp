@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "apps/bad_input.h"
+#include "apps/cli_common.h"
+#include "apps/recipe/recipe.h"
 #include "apps/report/progress_bar.h"
 #include "apps/workspace/run_lock.h"
 #include "apps/workspace/stale_files.h"
@@ -95,7 +97,7 @@ synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Worksp
   const std::string path = (fs::path(workspace) / synth::kSynthViewsFile).string();
   refuse_no_views(workspace, views.size(), s.candidates, path);
   synth::write_synthetic_views(path, ws.map, views);
-  ws.scene.synthesis = s.json();
+  ws.scene.synthesis = s.json();  // the shards' settings agree (read_synthesis_shard), but no shard holds them whole
   synth::write_scene_info(workspace, ws);
   for (const fs::path& f : files) fs::remove(f);
   if (!quiet) {
@@ -103,6 +105,16 @@ synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Worksp
     print_summary(s, path);
   }
   return s;
+}
+
+// What scene.json records as "synthesis": the summary, the settings (so that `fit` can tell whether the store
+// is the one a recipe asks for) and the recipe as used.
+std::string synthesis_record(const synth::SynthesisSummary& s, const synth::SynthesisOptions& o,
+                             const nlohmann::json& recipe) {
+  nlohmann::json j = nlohmann::json::parse(s.json());
+  j["settings"] = synth::synthesis_settings_text(o);  // neither shards nor threads change the views
+  if (!recipe.is_null()) j["recipe"] = recipe;
+  return j.dump();
 }
 
 // The workspace's synthesis lock, then the leftovers of killed syntheses removed (synth.views.tmp-PID, tens of
@@ -114,6 +126,16 @@ void lock_for_writing(std::optional<SynthesisLock>& lock, const std::string& wor
 }
 
 }  // namespace
+
+synth::SynthesisOptions effective_synthesis_options(const SynthRequest& r, const synth::Workspace& ws) {
+  synth::SynthesisOptions o = r.options;
+  const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
+                                                                     ws.scene.metres_per_unit);
+  o.augmentation.outdoor = scene.augmentation.outdoor;
+  o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
+  o.metres_per_unit = scene.metres_per_unit;
+  return o;
+}
 
 synth::SynthesisSummary run_synth(SynthRequest r) {
   net::distributed::Communicator& ranks = net::distributed::world();
@@ -141,11 +163,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   std::optional<SynthesisLock> lock;
   if (shards == 1 || (ranked && ranks.rank() == 0)) lock_for_writing(lock, r.workspace, r.quiet);
   synth::SynthesisOptions& o = r.options;
-  const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
-                                                                     ws.scene.metres_per_unit);
-  o.augmentation.outdoor = scene.augmentation.outdoor;
-  o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
-  o.metres_per_unit = scene.metres_per_unit;
+  o = effective_synthesis_options(r, ws);
   o.shard = shard, o.shards = shards;
   // The ranks of one mpirun make shards of one run: other settings on a rank would make a merge of two runs.
   if (ranked) {
@@ -198,7 +216,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   }
   refuse_no_views(r.workspace, views.size(), s.candidates, path);
   synth::write_synthetic_views(path, ws.map, views);
-  ws.scene.synthesis = s.json();
+  ws.scene.synthesis = synthesis_record(s, o, r.recipe);
   synth::write_scene_info(r.workspace, ws);
   // Shards of an earlier sharded run (one a killed mpirun left, say) are superseded by this store: a later
   // --merge of them would replace it with an older run's views.
@@ -210,31 +228,36 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   return s;
 }
 
-void add_synth_command(CLI::App& app) {
-  auto* r = new SynthRequest;  // lives as long as the App (the process)
-  auto& o = r->options;
-  CLI::App* cmd = app.add_subcommand("synth", "synthetic training views from the map (paper §4) into WS/synth.views");
-  cmd->add_option("workspace", r->workspace, "the workspace folder")->required();
-  cmd->add_option("--per-pose", o.augmentation.per_pose, "candidate poses per training pose")->check(CLI::Range(1, 100000));
-  cmd->add_option("--shift", r->shift_m, "shift range in metres (default: outdoor 2.5, indoor 0.25)")
-      ->check(CLI::Range(0.0, 1e6));
-  cmd->add_option("--turn", o.augmentation.turn_deg, "turn range in degrees")->check(CLI::Range(0.0, 180.0));
-  cmd->add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
-                "no occlusion rays or inside test (the paper exactly)");
-  cmd->add_flag("--no-noise", [&o](int64_t) { o.realism.descriptor_noise = o.realism.pixel_noise = false; },
-                "no descriptor or pixel noise (the paper's Net′)");
-  cmd->add_flag("--no-outliers", [&o](int64_t) { o.realism.outliers = false; },
-                "no random or homography outliers (the paper's Net′°)");
-  cmd->add_option("--fill-uncovered", o.realism.uncovered_grid,
-                  "N: each cell of an N×N grid where no map point projects gets keypoints copying training keypoints "
-                  "that are in no map point (not in the paper; 0: off)")
-      ->check(CLI::Range(0, 256));
-  cmd->add_option_function<std::string>(
+void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
+  synth::SynthesisOptions& o = r.options;
+  cmd.add_option("--per-pose", o.augmentation.per_pose, "candidate poses per training pose")->check(CLI::Range(1, 100000));
+  cmd.add_option("--seed", o.seed, "seed of every random choice");
+  const char* advanced = kAdvancedOptions;
+  cmd.add_option("--shift", r.shift_m, "shift range in metres (default: outdoor 2.5, indoor 0.25)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->group(advanced);
+  cmd.add_option("--turn", o.augmentation.turn_deg, "turn range in degrees")->check(CLI::Range(0.0, 180.0))->group(advanced);
+  cmd.add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
+               "no occlusion rays or inside test (the paper exactly)")
+      ->group(advanced);
+  cmd.add_flag("--no-noise", [&o](int64_t) { o.realism.descriptor_noise = o.realism.pixel_noise = false; },
+               "no descriptor or pixel noise (the paper's Net′)")
+      ->group(advanced);
+  cmd.add_flag("--no-outliers", [&o](int64_t) { o.realism.outliers = false; },
+               "no random or homography outliers (the paper's Net′°)")
+      ->group(advanced);
+  cmd.add_option("--fill-uncovered", o.realism.uncovered_grid,
+                 "N: each cell of an N×N grid where no map point projects gets keypoints copying training keypoints "
+                 "that are in no map point (not in the paper; 0: off)")
+      ->check(CLI::Range(0, 256))
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
          "--fill-from", [&o](const std::string& v) { o.realism.uncovered_from_source = v == "source"; },
          "what --fill-uncovered copies: source (the unmatched keypoints of the view's source image, the default) or "
          "any (of any training image)")
-      ->check(CLI::IsMember({"source", "any"}));
-  cmd->add_option_function<std::string>(
+      ->check(CLI::IsMember({"source", "any"}))
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
          "--outlier-fraction",
          [&o](const std::string& v) {
            o.realism.outlier_fraction_from_training = v == "auto";
@@ -248,20 +271,45 @@ void add_synth_command(CLI::App& app) {
          },
          "random outliers per projected point, and as many unmatched keypoints moved by a homography: a number "
          "(default 0.25, the paper's) or auto (the training images' share of keypoints in no map point, halved: "
-         "not in the paper)");
-  cmd->add_option_function<std::string>(
+         "not in the paper)")
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
          "--outlier-descriptors",
          [&o](const std::string& v) { o.realism.unmatched_outlier_descriptors = v == "unmatched"; },
          "what the random outliers copy: map (a random map point's observation, the paper's) or unmatched (a "
          "random training keypoint that no map point holds, like the features an off-path image sees)")
-      ->check(CLI::IsMember({"map", "unmatched"}));
-  cmd->add_option("--seed", o.seed, "seed of every random choice");
-  cmd->add_option("--threads", o.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
+      ->check(CLI::IsMember({"map", "unmatched"}))
+      ->group(advanced);
+}
+
+void add_synth_command(CLI::App& app) {
+  struct Args {
+    SynthRequest request;
+    std::string recipe;
+  };
+  auto* a = new Args;  // lives as long as the App (the process)
+  SynthRequest* r = &a->request;
+  CLI::App* cmd = app.add_subcommand("synth", "synthetic training views from the map (paper §4) into WS/synth.views");
+  cmd->add_option("workspace", r->workspace, "the workspace folder")->required();
+  add_recipe_option(*cmd, a->recipe);
+  bind_synth_options(*cmd, *r);
+  cmd->add_option("--threads", r->options.threads, "threads (default: every core)")->check(CLI::Range(0, 1024));
   cmd->add_option("--shard", r->shard,
                   "I/N: make only shard I of N into WS/synth-shard-I-of-N.views (then --merge); under mpirun "
                   "each rank makes its own and rank 0 merges");
   cmd->add_flag("--merge", r->merge, "merge the workspace's shard files into synth.views");
-  cmd->callback(as_bad_input<synth::FormatError>([r] { run_synth(*r); }));
+  cmd->callback(as_bad_input<synth::FormatError>([a, cmd] {
+    SynthRequest& r = a->request;
+    if (!a->recipe.empty()) {
+      Recipe recipe = load_recipe(a->recipe);
+      apply_recipe_section(recipe.synth, recipe.origin, "synth", [&](CLI::App& c) { bind_synth_options(c, r); },
+                           given_options(*cmd));
+      recipe.synth = section_as_used(recipe.synth, *cmd);
+      r.recipe = recipe.json();
+      std::printf("recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
+    }
+    run_synth(r);
+  }));
 }
 
 }  // namespace sppnet::apps

@@ -4,10 +4,12 @@
 // `--merge` makes synth.views from all N of them (then removes them); under `mpirun -np N` every rank makes its
 // shard and rank 0 merges (the workspace must be on a file system every rank sees).
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "synth/synthesis/synthesis_options.h"
 #include "synth/synthesis/synthesizer.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::apps {
 
@@ -18,10 +20,18 @@ struct SynthRequest {
   bool quiet = false;               // no progress bar or summary lines
   std::string shard;                // "I/N": make shard I of N only (empty: all, or the MPI rank's under mpirun)
   bool merge = false;               // merge the workspace's shard files into synth.views
+  nlohmann::json recipe;            // the recipe as used (apps/recipe/recipe.h), recorded in scene.json; null: none
 };
 
 // Reads the workspace, synthesises, writes WS/synth.views atomically and records the summary in scene.json.
 synth::SynthesisSummary run_synth(SynthRequest request);
+
+// The options a synthesis of `workspace` runs with: the request's, with the scene's kind, shift range and units.
+// scene.json records their synth::synthesis_settings_text as "synthesis"."settings".
+synth::SynthesisOptions effective_synthesis_options(const SynthRequest& request, const synth::Workspace& workspace);
+
+// Declares synth's recipe fields on `cmd`, bound to `r` (a recipe's "synth" section is applied through them).
+void bind_synth_options(CLI::App& cmd, SynthRequest& r);
 
 void add_synth_command(CLI::App& app);
 

@@ -14,11 +14,13 @@
 #include <vector>
 
 #include "apps/bad_input.h"
+#include "apps/cli_common.h"
 #include "apps/report/loss_curve.h"
 #include "apps/workspace/stale_files.h"
 #include "apps/evaluation/model_file.h"
 #include "apps/workspace/run_lock.h"
 #include "apps/workspace/synthetic_views.h"
+#include "apps/recipe/recipe.h"
 #include "apps/report/text_report.h"
 #include "net/checkpoint.h"
 #include "net/distributed/communicator.h"
@@ -153,6 +155,7 @@ net::TrainOptions train_options(const TrainRequest& r) {
   o.allow_changes = r.allow_changes;
   o.checkpoint_seconds = r.checkpoint_seconds;
   o.checkpoint = r.model.empty() ? default_model_path(r.workspace) : r.model;
+  if (!r.recipe.is_null()) o.recipe = r.recipe.dump();
   o.log_csv = fs::path(o.checkpoint).replace_extension(".train.csv").string();
   return o;
 }
@@ -365,55 +368,85 @@ TrainSummary run_train(const TrainRequest& request) {
   return s;
 }
 
-void add_train_command(CLI::App& app) {
-  auto* a = new TrainRequest;  // lives as long as the App (the process)
-  CLI::App* cmd = app.add_subcommand("train", "train SPP-Net on a workspace's training views");
-  cmd->add_option("workspace", a->workspace, "the workspace folder")->required();
-  cmd->add_option("--grid", a->grid, "grid size (default: the workspace's)")->check(CLI::IsMember({16, 32}));
-  cmd->add_option("--width", a->width, "the paper's \"width\": a multiplier of the parameter count (0.25, 1, 4; channels scale by its square root)")
-      ->check(CLI::Range(0.01, 16.0));
-  cmd->add_option("--pooling", a->pooling, "pyramid levels feeding fc6")
-      ->check(CLI::IsMember({"spp", "single", "multi"}));
-  cmd->add_option("--epochs", a->epochs, "total epochs, counted from the start (default 100 without --steps/--minutes)")
+void bind_train_options(CLI::App& cmd, TrainRequest& r) {
+  cmd.add_option("--steps", r.steps, "total optimizer steps, counted from the start")->check(CLI::Range(1, 1 << 30));
+  cmd.add_option("--epochs", r.epochs, "total epochs, counted from the start (default 100 without --steps/--minutes)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--steps", a->steps, "total optimizer steps, counted from the start")->check(CLI::Range(1, 1 << 30));
-  cmd->add_option("--minutes", a->minutes, "wall-clock budget of this run")->check(CLI::Range(0.001, 1e6));
-  cmd->add_option("--batch", a->batch, "views per batch")->check(CLI::Range(1, 4096));
-  cmd->add_option("--lr", a->lr, "initial learning rate, in (0, 1]");
-  CLI::Option* lr_step = cmd->add_option("--lr-step", a->lr_step_epochs, "epochs between learning-rate drops");
-  cmd->add_option("--lr-step-steps", a->lr_step_steps, "steps between learning-rate drops (instead of --lr-step)")
+  cmd.add_option("--minutes", r.minutes, "wall-clock budget of this run")->check(CLI::Range(0.001, 1e6));
+  cmd.add_flag("--synthetic", r.synthetic, "train on the real and the synthetic views (run `sppnet synth` first)");
+  cmd.add_option("--seed", r.seed, "seed of parameters, dropout, shuffling and encoding");
+  const char* advanced = kAdvancedOptions;
+  cmd.add_option("--grid", r.grid, "grid size (default: the workspace's)")->check(CLI::IsMember({16, 32}))->group(advanced);
+  cmd.add_option("--width", r.width, "the paper's \"width\": a multiplier of the parameter count (0.25, 1, 4; channels "
+                 "scale by its square root), not pixels")
+      ->check(CLI::Range(0.01, 16.0))
+      ->group(advanced);
+  cmd.add_option("--pooling", r.pooling, "pyramid levels feeding fc6")
+      ->check(CLI::IsMember({"spp", "single", "multi"}))
+      ->group(advanced);
+  cmd.add_option("--batch", r.batch, "views per batch")->check(CLI::Range(1, 4096))->group(advanced);
+  cmd.add_option("--lr", r.lr, "initial learning rate, in (0, 1]")->group(advanced);
+  CLI::Option* lr_step =
+      cmd.add_option("--lr-step", r.lr_step_epochs, "epochs between learning-rate drops")->group(advanced);
+  cmd.add_option("--lr-step-steps", r.lr_step_steps, "steps between learning-rate drops (instead of --lr-step)")
       ->check(CLI::Range(1, 1 << 30))
-      ->excludes(lr_step);
-  cmd->add_option("--lr-factor", a->lr_factor, "learning-rate factor at each drop, in (0, 1]");
-  cmd->add_option("--warmup-steps", a->warmup_steps, "steps over which the learning rate rises linearly from 0 (default 0: none)");
-  cmd->add_option("--dropout", a->dropout, "dropout probability of fc6/fc7, in [0, 1)");
-  cmd->add_option("--weight-decay", a->weight_decay, "Adam's weight decay");
-  cmd->add_option("--seed", a->seed, "seed of parameters, dropout, shuffling and encoding");
-  cmd->add_flag("--synthetic", a->synthetic, "train on the real and the synthetic views (run `sppnet synth` first)");
-  cmd->add_flag("--raw-targets", a->raw_targets,
-                "regress world coordinates as the paper does (default: a frame normalised to the training cameras)");
-  cmd->add_flag("--standardise-descriptors", a->standardise_descriptors,
-                "encode each descriptor channel as (d/255 - mean) / std over the real training keypoints, kept in the "
-                "model (not in the paper; default: d/255)");
-  cmd->add_option("--position-weight", a->position_weight,
-                  "start the position term's learned weight this many times the paper's (s_T lower by its log); a "
-                  "short run keeps it near its start")
-      ->check(CLI::Range(1e-3, 1e3));
-  cmd->add_option("--checkpoint-seconds", a->checkpoint_seconds,
-                  "write the checkpoint at most this often (and always at the end)")
-      ->check(CLI::Range(0.0, 1e9));
-  cmd->add_flag("--resume", a->resume,
+      ->excludes(lr_step)
+      ->group(advanced);
+  cmd.add_option("--lr-factor", r.lr_factor, "learning-rate factor at each drop, in (0, 1]")->group(advanced);
+  cmd.add_option("--warmup-steps", r.warmup_steps,
+                 "steps over which the learning rate rises linearly from 0 (default 0: none)")
+      ->group(advanced);
+  cmd.add_option("--dropout", r.dropout, "dropout probability of fc6/fc7, in [0, 1)")->group(advanced);
+  cmd.add_option("--weight-decay", r.weight_decay, "Adam's weight decay")->group(advanced);
+  cmd.add_flag("--raw-targets", r.raw_targets,
+               "regress world coordinates as the paper does (default: a frame normalised to the training cameras)")
+      ->group(advanced);
+  cmd.add_flag("--standardise-descriptors", r.standardise_descriptors,
+               "encode each descriptor channel as (d/255 - mean) / std over the real training keypoints, kept in the "
+               "model (not in the paper; default: d/255)")
+      ->group(advanced);
+  cmd.add_option("--position-weight", r.position_weight,
+                 "start the position term's learned weight this many times the paper's (s_T lower by its log); a "
+                 "short run keeps it near its start")
+      ->check(CLI::Range(1e-3, 1e3))
+      ->group(advanced);
+  cmd.add_option("--checkpoint-seconds", r.checkpoint_seconds,
+                 "write the checkpoint at most this often (and always at the end)")
+      ->check(CLI::Range(0.0, 1e9))
+      ->group(advanced);
+}
+
+void add_train_command(CLI::App& app) {
+  struct Args {
+    TrainRequest request;
+    std::string recipe;
+  };
+  auto* a = new Args;  // lives as long as the App (the process)
+  CLI::App* cmd = app.add_subcommand("train", "train SPP-Net on a workspace's training views");
+  cmd->add_option("workspace", a->request.workspace, "the workspace folder")->required();
+  add_recipe_option(*cmd, a->recipe);
+  bind_train_options(*cmd, a->request);
+  cmd->add_flag("--resume", a->request.resume,
                 "continue from the model file: every setting not given here is the checkpoint's (the first line "
                 "lists them)");
-  cmd->add_flag("--override", a->allow_changes, "with --resume: continue with the settings given here although "
-                "they differ from the checkpoint's");
-  cmd->add_option("-o,--output", a->model, "model file (default: WS/models/model.sppc)");
+  cmd->add_flag("--override", a->request.allow_changes, "with --resume: continue with the settings given here "
+                "although they differ from the checkpoint's")
+      ->group(kAdvancedOptions);
+  cmd->add_option("-o,--output", a->request.model, "model file (default: WS/models/model.sppc)");
   // Bad workspaces, checkpoints and a diverging run end as "error: …" with status 2.
   cmd->callback(as_bad_input<synth::FormatError, net::CheckpointError, net::DivergedError>([a, cmd] {
-    a->settings_from_checkpoint = true;
-    for (const CLI::Option* option : cmd->get_options())
-      if (option->count() > 0) a->given.insert(option->get_name());
-    run_train(*a);
+    TrainRequest& r = a->request;
+    r.settings_from_checkpoint = true;
+    r.given = given_options(*cmd);
+    if (!a->recipe.empty()) {
+      Recipe recipe = load_recipe(a->recipe);
+      apply_recipe_section(recipe.train, recipe.origin, "train", [&](CLI::App& c) { bind_train_options(c, r); },
+                           r.given);
+      recipe.train = section_as_used(recipe.train, *cmd);
+      r.recipe = recipe.json();
+      std::printf("recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
+    }
+    run_train(r);
   }));
 }
 

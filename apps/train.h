@@ -11,6 +11,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "net/trainer.h"
 
@@ -46,6 +47,7 @@ struct TrainRequest {
   bool settings_from_checkpoint = false;
   std::set<std::string> given;
   double checkpoint_seconds = 60;
+  nlohmann::json recipe;         // the recipe as used (apps/recipe/recipe.h), recorded in the checkpoint; null: none
   std::FILE* out = stdout;       // progress and summary lines; nullptr: quiet
   std::function<void(const net::TrainLog&)> on_log;  // every log line, as it is computed
 };
@@ -67,6 +69,10 @@ struct TrainSummary {
 // Trains as the request says. Bad input (workspace, options, checkpoint, a held lock, a diverging run) is
 // std::invalid_argument, synth::FormatError, net::CheckpointError or net::DivergedError, each naming what was wrong.
 TrainSummary run_train(const TrainRequest& request);
+
+// Declares train's recipe fields (every training setting) on `cmd`, bound to `r`; add_train_command adds the
+// workspace, the model file and --resume. A recipe's "train" section is applied through these declarations.
+void bind_train_options(CLI::App& cmd, TrainRequest& r);
 
 void add_train_command(CLI::App& app);
 

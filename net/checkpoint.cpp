@@ -17,13 +17,15 @@ namespace sppnet::net {
 
 namespace {
 
-constexpr synth::FileKind kCheckpointKind{"SPPC", kCheckpointVersionWithPartialLog, "an SPP-Net checkpoint", 1};
+constexpr synth::FileKind kCheckpointKind{"SPPC", kCheckpointVersionWithRecipe, "an SPP-Net checkpoint", 1};
 constexpr std::size_t kChecksumBytes = 4;
 constexpr std::size_t header_bytes(uint32_t version) { return version == 1 ? 64 : 128; }
 constexpr uint32_t kNormalisedTargets = 1;
 constexpr uint32_t kLrStepInSteps = 2;  // the lr-step word counts steps, not epochs
 constexpr uint32_t kStandardisedDescriptors = 4;  // version 3: the descriptor statistics follow the header
 constexpr uint32_t kPartialLogRow = 8;            // version 4: the partial log row follows them
+constexpr uint32_t kRecipeRecord = 16;            // version 5: the recipe record follows them
+constexpr uint32_t kMaxRecipeBytes = 1u << 20;
 constexpr std::size_t kPartialLogBytes = 8 + 4 * 8;
 constexpr std::size_t kStandardisationFloats = 2 * 128;
 
@@ -75,8 +77,11 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   check_size(path, "running_var", s.running_var.size(), layout.stat_floats);
 
   const bool partial = c.partial_log.steps > 0;
+  const bool recipe = !c.recipe.empty();
+  if (c.recipe.size() > kMaxRecipeBytes) throw CheckpointError(path, "a recipe record of at most 1 MiB", std::to_string(c.recipe.size()) + " bytes");
   synth::FileKind kind = kCheckpointKind;
-  kind.version = partial ? kCheckpointVersionWithPartialLog : kCheckpointVersion;
+  // The oldest version that holds what this checkpoint has, so that older builds still read what they can.
+  kind.version = recipe ? kCheckpointVersionWithRecipe : partial ? kCheckpointVersionWithPartialLog : kCheckpointVersion;
   synth::ByteWriter w = synth::begin_checked_file(kind);
   w.u32(static_cast<uint32_t>(c.config.grid));
   w.u32(pooling_code(c.config.pooling));
@@ -97,7 +102,8 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   w.f32(t.dropout);
   w.f32(t.weight_decay);
   w.u32((t.normalised_targets ? kNormalisedTargets : 0) | (t.lr_step_steps ? kLrStepInSteps : 0) |
-        (c.descriptors.enabled() ? kStandardisedDescriptors : 0) | (partial ? kPartialLogRow : 0));
+        (c.descriptors.enabled() ? kStandardisedDescriptors : 0) | (partial ? kPartialLogRow : 0) |
+        (recipe ? kRecipeRecord : 0));
   w.u64(t.views);
   if (w.size() != header_bytes(kind.version)) throw std::logic_error("checkpoint header size");
   require_valid_statistics(path, c.descriptors);
@@ -110,6 +116,10 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
     w.u32(p.steps);
     w.u32(0);
     for (double x : {p.loss, p.t_term, p.q_term, p.seconds}) w.f64(x);
+  }
+  if (recipe) {
+    w.u32(static_cast<uint32_t>(c.recipe.size()));
+    w.bytes(reinterpret_cast<const unsigned char*>(c.recipe.data()), c.recipe.size());
   }
   for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.f32s(*v);
   synth::finish_checked_file(w, path);
@@ -152,7 +162,13 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   for (int i = 0; version >= 2 && i < 4; ++i) header_flags |= uint32_t(d[kFlagsOffset + i]) << (8 * i);
   const bool standardised = version >= 3 && (header_flags & kStandardisedDescriptors) != 0;
   const bool partial = version >= 4 && (header_flags & kPartialLogRow) != 0;
-  const uint64_t want = header + (standardised ? kStandardisationFloats * 4 : 0) + (partial ? kPartialLogBytes : 0) +
+  const bool recipe = version >= 5 && (header_flags & kRecipeRecord) != 0;
+  const std::size_t recipe_at = header + (standardised ? kStandardisationFloats * 4 : 0) + (partial ? kPartialLogBytes : 0);
+  uint32_t recipe_bytes = 0;
+  for (int i = 0; recipe && i < 4 && recipe_at + 4 <= d.size(); ++i) recipe_bytes |= uint32_t(d[recipe_at + i]) << (8 * i);
+  if (recipe_bytes > kMaxRecipeBytes)
+    throw CheckpointError(path, "a recipe record of at most 1 MiB", std::to_string(recipe_bytes) + " bytes");
+  const uint64_t want = recipe_at + (recipe ? 4 + uint64_t(recipe_bytes) : 0) +
                         (3ull * floats + 2ull * stat_floats) * 4 + kChecksumBytes;
   if (size != want) {
     throw CheckpointError(path, std::to_string(want) + " bytes for " + describe_config(c.config),
@@ -178,7 +194,7 @@ Checkpoint read_checkpoint_file(const std::string& path) {
     const uint32_t flags = in.u32("the flags");
     t.views = in.u64("the training views");
     const uint32_t known = kNormalisedTargets | kLrStepInSteps | (version >= 3 ? kStandardisedDescriptors : 0) |
-                           (version >= 4 ? kPartialLogRow : 0);
+                           (version >= 4 ? kPartialLogRow : 0) | (version >= 5 ? kRecipeRecord : 0);
     if (flags & ~known)
       throw CheckpointError(path, "flags 0 to " + std::to_string(known), std::to_string(flags));
     t.normalised_targets = (flags & kNormalisedTargets) != 0;
@@ -208,6 +224,11 @@ Checkpoint read_checkpoint_file(const std::string& path) {
       throw CheckpointError(path, "a partial log row of 1 to " + std::to_string(c.step) + " steps",
                             std::to_string(p.steps));
     }
+  }
+  if (recipe) {
+    in.u32("the recipe record's size");
+    c.recipe.resize(recipe_bytes);
+    in.bytes(reinterpret_cast<unsigned char*>(c.recipe.data()), recipe_bytes, "the recipe record");
   }
   c.state.params = in.f32s(floats, "parameters");
   c.state.adam_m = in.f32s(floats, "first moments");

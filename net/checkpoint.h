@@ -20,6 +20,8 @@
 //        128   float32   (version 3 or 4, flag 4 set) descriptor means[128], then deviations[128]
 //          …   (version 4, flag 8 set) the partial log row: uint32 steps, uint32 0, float64 sums of loss, t term
 //              and q term over those steps, float64 seconds
+//          …   (version 5, flag 16 set) the recipe record: uint32 bytes, then that many bytes of JSON (the recipe a
+//              run was made with, apps/recipe/recipe.h; the engine keeps it, never reads it)
 //          …   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
 //   size − 4   uint32    CRC-32 (zlib) of every byte before it
 #include <cstdint>
@@ -35,10 +37,11 @@
 
 namespace sppnet::net {
 
-// Written; versions 1 to 4 are read. A checkpoint taken inside a log row's window (PartialLogRow) is written as
+// Written; versions 1 to 5 are read. A checkpoint taken inside a log row's window (PartialLogRow) is written as
 // version 4, so that builds without the partial row refuse it rather than resume with a different log.
 inline constexpr uint32_t kCheckpointVersion = 3;
 inline constexpr uint32_t kCheckpointVersionWithPartialLog = 4;
+inline constexpr uint32_t kCheckpointVersionWithRecipe = 5;  // written only when a recipe is recorded
 
 // Bad checkpoint files; the message names the file, what was expected and what was found.
 class CheckpointError : public synth::FormatError {
@@ -81,6 +84,7 @@ struct Checkpoint {
   PoseFrame frame;     // positions were regressed as (c − centre) / scale; identity for raw targets
   DescriptorStandardisation descriptors;  // off in files before version 3
   PartialLogRow partial_log;              // none in files before version 4
+  std::string recipe;                     // the recipe record (JSON text); empty: none (always before version 5)
   NetworkState state;
 };
 

@@ -273,8 +273,9 @@ TrainResult Trainer::run(const Callbacks& cb) {
     }
     const bool done = s >= total || out_of_time;
     const double line_seconds = line_carried_seconds + seconds_since(line_t0);
-    // What a checkpoint of this step carries of the row it falls inside (nothing at a row's end).
-    partial_ = s % window == 0 ? PartialLogRow{}
+    // What a checkpoint of this step carries of the row it falls inside: nothing at a row's end, nor at the run's
+    // (its last row is logged below), so that the final checkpoint holds no timing and reruns write equal files.
+    partial_ = s % window == 0 || done ? PartialLogRow{}
                                : PartialLogRow{line.steps, line.loss, line.t_term, line.q_term, line_seconds};
     if (s % window == 0 || done) {
       line.loss /= line.steps;
@@ -394,6 +395,7 @@ void Trainer::save(uint32_t steps_done) {
   c.frame = frame_;
   c.descriptors = opt_.descriptors;
   c.partial_log = partial_;
+  c.recipe = opt_.recipe;
   c.state = net_->download_state();
   // A step whose loss was finite can still leave non-finite parameters (a huge update): never write those.
   const auto finite = [](const std::vector<float>& v) {

@@ -80,6 +80,7 @@ struct TrainOptions {
   bool resume = false;             // continue from `checkpoint` (its model configuration must be `config`)
   bool allow_changes = false;      // resume even where the training settings differ from the checkpoint's
   std::string log_csv;             // one line per log window; empty: none
+  std::string recipe;              // recorded in every checkpoint as is (Checkpoint::recipe); empty: none
   uint32_t log_epochs = 0;         // epochs per log line; 0: enough whole epochs for at least 10 steps
   distributed::Communicator* ranks = nullptr;  // data-parallel ranks (null or one rank: a process of its own)
 };

@@ -78,21 +78,12 @@ target_link_libraries(sppnet_synthesis PUBLIC sppnet_io sppnet_embree PRIVATE ${
 
 # Demo places (`sppnet scene render`): procedural textures, Embree ray casting, camera paths, dataset files.
 # The presets' JSON (assets/*.json) is embedded in a generated header, so an installed binary needs no source tree.
-set(SPPNET_RENDER_PRESETS courtyard room)
-set(render_preset_entries "")
-foreach(preset IN LISTS SPPNET_RENDER_PRESETS)
-  set(preset_file ${PROJECT_SOURCE_DIR}/assets/${preset}.json)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${preset_file})
-  file(READ ${preset_file} preset_text)
-  string(APPEND render_preset_entries "    std::pair<const char*, const char*>{\"${preset}\", R\"sppnet_asset(${preset_text})sppnet_asset\"},\n")
+set(render_preset_files "")
+foreach(preset IN ITEMS courtyard room)
+  list(APPEND render_preset_files "${preset}=${PROJECT_SOURCE_DIR}/assets/${preset}.json")
 endforeach()
-list(LENGTH SPPNET_RENDER_PRESETS render_preset_count)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h.new
-  "#pragma once\n// Generated from assets/*.json by synth/CMakeLists.txt; do not edit.\n#include <array>\n#include <utility>\n\n"
-  "namespace sppnet::synth::render {\ninline constexpr std::array<std::pair<const char*, const char*>, ${render_preset_count}> kPresets = {\n"
-  "${render_preset_entries}};\n}  // namespace sppnet::synth::render\n")
-configure_file(${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h.new ${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h
-  COPYONLY)
+sppnet_embed_json(HEADER ${CMAKE_CURRENT_BINARY_DIR}/render/preset_assets.h NAMESPACE sppnet::synth::render
+  ARRAY kPresets FILES ${render_preset_files})
 add_library(sppnet_render STATIC
   render/scene_description.cpp
   render/procedural_texture.cpp

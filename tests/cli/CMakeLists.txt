@@ -108,6 +108,12 @@ sppnet_gtest(test_cli_demo test_cli_demo.cpp LIBS nlohmann_json::nlohmann_json T
 target_compile_definitions(test_cli_demo PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_demo sppnet)
 
+# Fit and recipes: a user's COLMAP model imported and fitted in two minutes, rerun from its recorded recipe.
+sppnet_gtest(test_cli_fit test_cli_fit.cpp known_pose_scene.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json TIMEOUT 1200)
+target_compile_definitions(test_cli_fit PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_fit sppnet)
+
 # Sharded synthesis: shards and a merge, and mpirun ranks (skipped without MPI), give one process's synth.views.
 sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
   LIBS sppnet_sift nlohmann_json::nlohmann_json)

@@ -183,4 +183,42 @@ KnownPoseScene::KnownPoseScene(const std::string& dir, int train, int test) : ro
   std::ofstream((fs::path(dir) / "render.json").string()) << "{\"kind\": \"indoor\", \"metres_per_unit\": 0.5}\n";
 }
 
+void write_colmap_model(const KnownPoseScene& scene, const synth::Workspace& mapped, const std::string& model_dir,
+                        const std::vector<synth::View>& views, bool with_points) {
+  synth::io::ColmapModel m;
+  synth::io::ColmapCamera cam;
+  cam.id = 1;
+  cam.model = "PINHOLE";
+  cam.width = KnownPoseScene::kWidth;
+  cam.height = KnownPoseScene::kHeight;
+  cam.params = {scene.camera.fx, scene.camera.fy, scene.camera.cx, scene.camera.cy};
+  m.cameras.push_back(cam);
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    synth::io::ColmapImage im;
+    im.id = static_cast<uint32_t>(i + 1);
+    im.q = views[i].pose.q;
+    im.t = views[i].pose.translation();
+    im.camera_id = 1;
+    im.name = views[i].name.substr(std::string("images/").size());
+    if (with_points) {
+      for (const synth::Keypoint& k : views[i].keypoints) im.points2d.push_back({k.x, k.y, -1});
+    }
+    m.images.push_back(im);
+  }
+  if (with_points) {
+    for (std::size_t j = 0; j < mapped.map.points.size(); ++j) {
+      synth::io::ColmapPoint3D p;
+      p.id = j + 1;
+      p.xyz = mapped.map.points[j].xyz;
+      for (const synth::Observation& o : mapped.map.points[j].track) {
+        m.images[o.view].points2d[o.keypoint].point3d_id = static_cast<int64_t>(j + 1);
+        p.track.push_back({o.view + 1, o.keypoint});
+      }
+      m.points.push_back(p);
+    }
+  }
+  std::filesystem::create_directories(model_dir);
+  write_colmap_text(m, model_dir);
+}
+
 }  // namespace sppnet::test

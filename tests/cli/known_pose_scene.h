@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "synth/core/scene.h"
+#include "synth/io/workspace.h"
 
 namespace sppnet::test {
 
@@ -38,5 +39,10 @@ struct KnownPoseScene {
   // Distance of X to the nearest plane.
   double distance_to_scene(const Eigen::Vector3d& X) const;
 };
+
+// A COLMAP text model in `model_dir` of `views` of `scene` (names relative to scene/images), with the points of
+// `mapped` (the scene's map, `sppnet map` of it) when `with_points`: what COLMAP would give for the scene.
+void write_colmap_model(const KnownPoseScene& scene, const synth::Workspace& mapped, const std::string& model_dir,
+                        const std::vector<synth::View>& views, bool with_points);
 
 }  // namespace sppnet::test

@@ -47,8 +47,8 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(r.output.find("trained 150 steps"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("trained 200 steps"), std::string::npos) << r.output;
   ASSERT_EQ(doc["models"].size(), 2u);
-  EXPECT_EQ(doc["models"][0]["name"], "real");
-  EXPECT_EQ(doc["models"][1]["name"], "synthetic");
+  EXPECT_EQ(doc["models"][0]["name"], "real-only");
+  EXPECT_EQ(doc["models"][1]["name"], "real+synthetic");
   for (const auto& m : doc["models"]) {
     EXPECT_TRUE(m["median_m"].is_number()) << m.dump();
     EXPECT_TRUE(m["median_deg"].is_number()) << m.dump();
@@ -63,7 +63,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
     EXPECT_TRUE(single[name]["median_m"].is_number()) << single.dump();
     EXPECT_TRUE(single[name]["median_deg"].is_number()) << single.dump();
   }
-  EXPECT_TRUE(fs::exists(out + "/reports/eval_single_synthetic.csv"));
+  EXPECT_TRUE(fs::exists(out + "/reports/eval_single_real+synthetic.csv"));
   EXPECT_NE(r.output.find("with the paper's single choice"), std::string::npos) << r.output;
   EXPECT_GT(doc["demo"]["synthetic_views"].get<int>(), 0);
   // How far the synthetic views lie from the nearest training camera (the position error of guessing that camera):
@@ -114,7 +114,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(seeds["per_seed"][1]["real"]["median_m"], seeds["per_seed"][0]["real"]["median_m"])
       << "the second pair is trained from another seed";
   EXPECT_TRUE(seeds["median_position_reduction"].is_number()) << seeds.dump();
-  for (const char* m : {"real-seed-2.sppc", "synthetic-seed-2.sppc"})
+  for (const char* m : {"real-only-seed-2.sppc", "real+synthetic-seed-2.sppc"})
     EXPECT_TRUE(fs::exists(out + "/workspace/models/" + m)) << m;
   EXPECT_NE(r.output.find("over 2 pairs of models (training seeds 1 to 2"), std::string::npos) << r.output;
   const RunResult none = sppnet("demo --tiny --training-seeds 0 -o " + dir.file("none"));
@@ -134,10 +134,10 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   const std::string untrained = ws + "/models/untrained.sppc";
   ASSERT_EQ(sppnet("train " + ws + " --grid 16 --width 0.0625 --batch 8 --steps 1 --lr 1e-12 -o " + untrained).status, 0);
   const RunResult e = sppnet("eval " + ws + " --views train --model " + untrained + " --model " + ws +
-                             "/models/real.sppc --json --csv " + dir.file("train_eval.csv"));
+                             "/models/real-only.sppc --json --csv " + dir.file("train_eval.csv"));
   ASSERT_EQ(e.status, 0) << e.output;
   const nlohmann::json u = nlohmann::json::parse(e.output.substr(e.output.find('{')));
-  ASSERT_EQ(u["models"][1]["name"], "real");
+  ASSERT_EQ(u["models"][1]["name"], "real-only");
   const double trained_m = u["models"][1]["median_m"], untrained_m = u["models"][0]["median_m"];
   const double trained_deg = u["models"][1]["median_deg"], untrained_deg = u["models"][0]["median_deg"];
   EXPECT_LT(trained_m + trained_deg / 10, untrained_m + untrained_deg / 10)
@@ -146,7 +146,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
 
   // The test poses as synthetic views: one per test frame the pruning keeps, named after it, evaluated like the
   // real test images (--views synthetic-test; its CSV is eval_synthetic-test.csv by default).
-  const RunResult st = sppnet("eval " + ws + " --views synthetic-test --model " + ws + "/models/synthetic.sppc --json");
+  const RunResult st = sppnet("eval " + ws + " --views synthetic-test --model " + ws + "/models/real+synthetic.sppc --json");
   ASSERT_EQ(st.status, 0) << st.output;
   const nlohmann::json sd = nlohmann::json::parse(st.output.substr(st.output.find('{')));
   EXPECT_EQ(sd["view_set"], "synthetic-test");
@@ -162,7 +162,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   // Only the keypoints that match a map point: fewer than all (the test images see what the map lacks), not none;
   // the index is built once for the models' filter and the baseline.
   const RunResult mm = sppnet("eval " + ws + " --keypoints map-matched --baseline pnp --model " + ws +
-                              "/models/synthetic.sppc --csv " + ws + "/reports/mm.csv");
+                              "/models/real+synthetic.sppc --csv " + ws + "/reports/mm.csv");
   ASSERT_EQ(mm.status, 0) << mm.output;
   size_t kept = 0, all = 0;
   const size_t at = mm.output.find("keypoints: the models see the ");
@@ -170,7 +170,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   ASSERT_EQ(std::sscanf(mm.output.c_str() + at, "keypoints: the models see the %zu of %zu", &kept, &all), 2);
   EXPECT_GT(kept, 0u);
   EXPECT_LT(kept, all);
-  const RunResult mj = sppnet("eval " + ws + " --keypoints map-matched --model " + ws + "/models/synthetic.sppc --json");
+  const RunResult mj = sppnet("eval " + ws + " --keypoints map-matched --model " + ws + "/models/real+synthetic.sppc --json");
   ASSERT_EQ(mj.status, 0) << mj.output;
   const nlohmann::json md = nlohmann::json::parse(mj.output.substr(mj.output.find('{')));
   EXPECT_EQ(md["keypoints"], "map-matched");

@@ -60,42 +60,8 @@ class CliImportHeldOut : public ::testing::Test {
     out << "\n0\n";
   }
 
-  // COLMAP text model of `views` (names relative to scene/images), with the map's points when `with_points`.
   void write_colmap(const std::string& model_dir, const std::vector<synth::View>& views, bool with_points) const {
-    synth::io::ColmapModel m;
-    synth::io::ColmapCamera cam;
-    cam.id = 1;
-    cam.model = "PINHOLE";
-    cam.width = KnownPoseScene::kWidth;
-    cam.height = KnownPoseScene::kHeight;
-    cam.params = {scene.camera.fx, scene.camera.fy, scene.camera.cx, scene.camera.cy};
-    m.cameras.push_back(cam);
-    for (std::size_t i = 0; i < views.size(); ++i) {
-      synth::io::ColmapImage im;
-      im.id = static_cast<uint32_t>(i + 1);
-      im.q = views[i].pose.q;
-      im.t = views[i].pose.translation();
-      im.camera_id = 1;
-      im.name = views[i].name.substr(std::string("images/").size());
-      if (with_points) {
-        for (const synth::Keypoint& k : views[i].keypoints) im.points2d.push_back({k.x, k.y, -1});
-      }
-      m.images.push_back(im);
-    }
-    if (with_points) {
-      for (std::size_t j = 0; j < mapped.map.points.size(); ++j) {
-        synth::io::ColmapPoint3D p;
-        p.id = j + 1;
-        p.xyz = mapped.map.points[j].xyz;
-        for (const synth::Observation& o : mapped.map.points[j].track) {
-          m.images[o.view].points2d[o.keypoint].point3d_id = static_cast<int64_t>(j + 1);
-          p.track.push_back({o.view + 1, o.keypoint});
-        }
-        m.points.push_back(p);
-      }
-    }
-    fs::create_directories(model_dir);
-    write_colmap_text(m, model_dir);
+    write_colmap_model(scene, mapped, model_dir, views, with_points);
   }
 
   // The test views as the dataset gives them: names and poses of the list, the scene camera, SIFT keypoints.
