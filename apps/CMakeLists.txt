@@ -30,6 +30,7 @@ add_library(sppnet_evaluation STATIC
   evaluation/query_images.cpp
   evaluation/error_series.cpp
   evaluation/localization_runs.cpp
+  evaluation/realism_report.cpp
 )
 target_link_libraries(sppnet_evaluation PUBLIC sppnet_net sppnet_synthesis sppnet_sift CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -94,6 +94,17 @@ void check_every_option_value(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_every_option_value(*sub);
 }
 
+void add_renamed_option(CLI::App& cmd, const std::string& old_name, const std::string& new_name,
+                        const std::string& why) {
+  cmd.add_option_function<std::string>(
+         old_name,
+         [old_name, new_name, why](const std::string&) {
+           throw CLI::ValidationError(old_name, "renamed " + new_name + " (" + why + ")");
+         },
+         "")
+      ->group("");
+}
+
 int run_cli(CLI::App& app, int argc, char** argv) {
   check_every_option_value(app);
   const int status = parse_and_run(app, argc, argv);

@@ -2,6 +2,7 @@
 // What every sppnet binary shares: the global options and the error → exit-status policy.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace sppnet::apps {
 
@@ -19,6 +20,10 @@ int run_cli(CLI::App& app, int argc, char** argv);
 // The --help heading of the options a user seldom needs: the research knobs, each a field of a recipe
 // (apps/recipe/recipe.h). What a user needs stands above it.
 inline constexpr const char* kAdvancedOptions = "Advanced (recipe fields: sppnet recipe show cpu)";
+
+// `old_name` as a refused spelling of the option now called `new_name` (hidden from --help): a script that still
+// uses it gets one error saying the new name and `why` it changed, rather than "not an option".
+void add_renamed_option(CLI::App& cmd, const std::string& old_name, const std::string& new_name, const std::string& why);
 
 // Verbs set this to their exit status.
 extern int verb_status;

@@ -138,6 +138,7 @@ int run_demo(const DemoOptions& o) {
                  {"median_rotation_reduction", fit["median_rotation_reduction"]},
                  {"single_encoding", fit["single_encoding"]},
                  {"diagnosis", fit["diagnosis"]},
+                 {"realism", fit["realism"]},
                  {"training_seeds", fit["training_seeds"]},
                  {"fit", (reports / "fit.json").string()},
                  {"seconds", {{"render", rendered.seconds},

@@ -16,11 +16,13 @@
 #include "apps/bad_input.h"
 #include "apps/cli_common.h"
 #include "apps/recipe/recipe.h"
+#include "apps/synth.h"
 #include "apps/evaluation/error_series.h"
 #include "apps/evaluation/localization_runs.h"
 #include "apps/evaluation/map_matched_keypoints.h"
 #include "apps/evaluation/model_file.h"
 #include "apps/evaluation/pnp_baseline.h"
+#include "apps/evaluation/realism_report.h"
 #include "apps/evaluation/query_images.h"
 #include "apps/report/eval_frames_csv.h"
 #include "apps/report/eval_table.h"
@@ -48,6 +50,7 @@ struct ModelInput {
 struct ReportPaths {
   std::vector<std::string> model_csv;  // per model, in order
   std::string baseline_csv, svg;
+  std::string realism_json, realism_csv;  // --views synthetic-test only
 };
 
 // See "Report paths" in eval.h.
@@ -62,6 +65,8 @@ ReportPaths report_paths(const EvalRequest& r, const std::vector<ModelInput>& mo
   for (const ModelInput& m : models) p.model_csv.push_back(models.size() == 1 ? base.string() : beside(m.name + ".csv"));
   p.baseline_csv = beside(std::string(kBaselinePnp) + ".csv");
   p.svg = beside("cdf.svg");
+  p.realism_json = beside("realism.json");
+  p.realism_csv = beside("realism.csv");
   return p;
 }
 
@@ -167,11 +172,16 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const std::string& csv : paths.model_csv) check_output_file(csv);
   if (!r.baseline.empty()) check_output_file(paths.baseline_csv);
   check_output_file(paths.svg);
+  if (r.views == kViewsSyntheticTest) {
+    check_output_file(paths.realism_json);
+    check_output_file(paths.realism_csv);
+  }
   // Reports of a killed evaluation (NAME.tmp-PID whose process is gone) would otherwise stay for ever. Only the
   // leftovers of these reports' own names: --csv may point into a folder that other programs write in too.
   std::vector<std::string> reports = paths.model_csv;
   reports.push_back(paths.baseline_csv);
   reports.push_back(paths.svg);
+  if (r.views == kViewsSyntheticTest) reports.insert(reports.end(), {paths.realism_json, paths.realism_csv});
   for (const std::string& report : reports) {
     const fs::path p(report);
     const std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();
@@ -179,10 +189,15 @@ nlohmann::json run_eval(const EvalRequest& r) {
       if (r.notes) std::fprintf(r.notes, "removed a killed run's leftover: %s\n", stale.c_str());
   }
 
-  const std::vector<synth::View> synthesised = r.views == kViewsSyntheticTest
-                                                   ? synthetic_test_views(ws, r.workspace, r.seed, r.notes)
-                                                   : std::vector<synth::View>{};
-  const std::vector<synth::View>& views = train ? ws.map.views : r.views == "test" ? ws.test : synthesised;
+  // The synthetic views at the test poses are made as the workspace's synthetic views were (scene.json).
+  std::optional<synth::ViewsAtPoses> synthesised;
+  std::string made_with;
+  if (r.views == kViewsSyntheticTest) {
+    synth::SynthesisOptions o = recorded_synthesis_options(ws, &made_with);
+    o.seed = r.seed;
+    synthesised = synthetic_test_views(ws, r.workspace, o, r.notes);
+  }
+  const std::vector<synth::View>& views = train ? ws.map.views : r.views == "test" ? ws.test : synthesised->views;
 
   rt::Context ctx;
   if (r.notes) {
@@ -227,6 +242,20 @@ nlohmann::json run_eval(const EvalRequest& r) {
   for (const ModelOutcome& o : outcomes) doc["models"].push_back(o.json);
   if (baseline) doc["baseline"] = baseline->json;
   if (r.print_table) print_eval_table(rows, doc);
+  if (synthesised) {
+    // How much the views at the test poses look like the real images there, on the models' grid.
+    RealismReport realism = measure_realism(ws.test, *synthesised, uint32_t(models.front().checkpoint.config.grid));
+    realism.options = made_with;
+    write_text_atomically(paths.realism_json, realism.json().dump(2) + "\n");
+    write_text_atomically(paths.realism_csv, realism.csv());
+    doc["realism"] = realism.json();
+    doc["realism"]["json"] = paths.realism_json;
+    doc["realism"]["csv"] = paths.realism_csv;
+    if (r.print_table) {
+      for (const std::string& line : realism_summary_lines(doc["realism"])) std::printf("%s\n", line.c_str());
+      std::printf("realism per view: %s\n", paths.realism_csv.c_str());
+    }
+  }
   return doc;
 }
 
@@ -275,12 +304,7 @@ void add_eval_command(CLI::App& app) {
     EvalRequest r = a->request;
     r.notes = a->json ? stderr : stdout;  // --json keeps stdout one JSON document
     r.print_table = !a->json;
-    if (!a->recipe.empty()) {
-      const Recipe recipe = load_recipe(a->recipe);
-      apply_recipe_section(recipe.eval, recipe.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, r); },
-                           given_options(*cmd));
-      std::fprintf(r.notes, "recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
-    }
+    apply_verb_recipe(a->recipe, "eval", *cmd, [&](CLI::App& c) { bind_eval_options(c, r); }, r.notes);
     const nlohmann::json doc = run_eval(r);
     if (a->json) std::printf("%s\n", doc.dump(2).c_str());
   }));

@@ -7,7 +7,9 @@
 //
 // Report paths: the CSV of a lone model is `csv` (default WS/reports/eval.csv, eval_train.csv for the training
 // views); with several models, each one's is named after it beside that path (eval_<name>.csv); the baseline's is
-// eval_pnp.csv and the plot eval_cdf.svg, likewise. A model is named by its file's stem, so two models of one stem
+// eval_pnp.csv and the plot eval_cdf.svg, likewise; with --views synthetic-test the realism report (how much the
+// synthetic views look like the real test images, apps/evaluation/realism_report.h) is eval_synthetic-test_realism.json
+// and .csv. A model is named by its file's stem, so two models of one stem
 // are refused. Everything is read and checked before anything is predicted or written.
 #include <cstdint>
 #include <cstdio>

@@ -11,6 +11,7 @@
 #include "apps/bad_input.h"
 #include "apps/comparison/real_vs_synthetic.h"
 #include "apps/eval.h"
+#include "apps/evaluation/realism_report.h"
 #include "apps/recipe/recipe.h"
 #include "apps/report/text_report.h"
 #include "apps/synth.h"
@@ -168,6 +169,7 @@ json run_fit(const FitRequest& f) {
   sr.workspace = f.workspace;
   apply_recipe_section(recipe.synth, recipe.origin, "synth", [&](CLI::App& c) { bind_synth_options(c, sr); });
   sr.recipe = recipe.json();
+  sr.options_used = recipe.synth;
   const bool synthesise = !synthesis_current(f.workspace, ws, sr);
   synth::SynthesisSummary synthesised;
   if (synthesise) {
@@ -306,13 +308,18 @@ json run_fit(const FitRequest& f) {
           },
           e.encodings, reports, doc["evaluation"]);
       doc["training_seeds"] = seeds.json();
+      doc["realism"] = doc["diagnosis"]["realism"];
       print_diagnosis(doc["diagnosis"]);
       std::printf("\nreal+synthetic against real-only on the test views: median position error %+.0f %%, median "
                   "rotation error %+.0f %% (each pose averaged over %u keypoint choices per cell; with the paper's "
                   "single choice: %+.0f %%, %+.0f %%)\n",
                   -100 * dm, -100 * dd, e.encodings, -100 * dm1, -100 * dd1);  // reduction() is finite or NaN
       if (training_seeds.size() > 1) print_seed_comparison(seeds);
+    } else {
+      doc["realism"] = quiet_eval(e, kViewsSyntheticTest, e.encodings, reports / "eval_synthetic-test.csv")["realism"];
     }
+    std::printf("\n");
+    for (const std::string& line : realism_summary_lines(doc["realism"])) std::printf("%s\n", line.c_str());
   }
   doc["seconds"] = {{"synth", synthesise ? synthesised.seconds : 0.0},
                     {"train_real", train_seconds[0]},

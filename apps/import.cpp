@@ -65,7 +65,8 @@ CLI::App* add_import_verb(CLI::App* import, const char* name, const char* help, 
   cmd->add_flag("--allow-outside-names", a.allow_outside_names,
                 "read image names that leave the dataset's folder (absolute, or with a '..' component); refused "
                 "by default, so that a dataset's files cannot make an import open files elsewhere");
-  cmd->add_option("--kind", a.options.kind, "indoor (grid 16) or outdoor (grid 32)")
+  cmd->add_option("--kind", a.options.kind, "indoor or outdoor: sets the encoder's grid (16 or 32 cells a side) and the synthesis ranges (±0.25 m about any "
+                   "axis, or ±2.5 m along the ground plane and ±30° about its normal)")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, a.options.sift, "SIFT features kept per image (0: all)");
   cmd->add_option("--metres-per-unit", a.options.metres_per_unit,

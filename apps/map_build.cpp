@@ -369,7 +369,8 @@ void add_map_command(CLI::App& app) {
   cmd->add_flag("--colmap", options->colmap,
                 "build the map with COLMAP (on PATH): its SIFT, matching and point_triangulator with the known poses");
   cmd->add_flag("--force", options->force, "replace the workspace even if it holds models/, reports/ or synth.views");
-  cmd->add_option("--kind", options->kind, "indoor (grid 16) or outdoor (grid 32); default: render.json's, else outdoor")
+  cmd->add_option("--kind", options->kind, "indoor or outdoor: sets the encoder's grid (16 or 32 cells a side) and the synthesis ranges (±0.25 m "
+                  "about any axis, or ±2.5 m along the ground plane); default: render.json's, else outdoor")
       ->check(CLI::IsMember({"indoor", "outdoor"}));
   add_sift_options(cmd, options->sift, "SIFT features kept per image (0: all)");
   cmd->add_option("--neighbours", options->neighbours, "each training image is matched with its N nearest")

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "apps/bad_input.h"
+#include "apps/cli_common.h"
 #include "apps/workspace/stale_files.h"
 #include "synth/core/format_error.h"
 #include "synth/render/presets.h"
@@ -127,8 +128,11 @@ void add_scene_command(CLI::App& app) {
                   "metres the test path lies inside the training path (default: the place's); with --test-turn, "
                   "a validation route to choose settings on, apart from the test path");
   cmd->add_option("--test-turn", o->test_turn_deg, "degrees the test path's cameras turn in yaw (default: the place's)");
-  cmd->add_option("--width", o->width, "image width")->capture_default_str()->check(CLI::Range(8, 8192));
-  cmd->add_option("--height", o->height, "image height")->capture_default_str()->check(CLI::Range(8, 8192));
+  cmd->add_option("--image-width", o->width, "image width in pixels")->capture_default_str()->check(CLI::Range(8, 8192));
+  cmd->add_option("--image-height", o->height, "image height in pixels")->capture_default_str()->check(CLI::Range(8, 8192));
+  // Before 2026-12-23 these were --width and --height, which train's --width (a parameter multiplier) shares.
+  add_renamed_option(*cmd, "--width", "--image-width", "pixels; train's --width is the network's parameter multiplier");
+  add_renamed_option(*cmd, "--height", "--image-height", "pixels");
   cmd->add_option("--seed", o->seed, "textures and path jitter")->capture_default_str();
   cmd->add_option("--threads", o->threads, "threads (0: every core)")->capture_default_str()->check(CLI::NonNegativeNumber);
   cmd->callback(as_bad_input<synth::FormatError>([o] { render_scene(*o); }));

@@ -107,11 +107,12 @@ synth::SynthesisSummary merge_shards(const std::string& workspace, synth::Worksp
   return s;
 }
 
-// What scene.json records as "synthesis": the summary, the settings (so that `fit` can tell whether the store
-// is the one a recipe asks for) and the recipe as used.
+// What scene.json records as "synthesis": the summary, the options as used and their settings text (so that `fit`
+// can tell whether the store is the one a recipe asks for), and the recipe as used.
 std::string synthesis_record(const synth::SynthesisSummary& s, const synth::SynthesisOptions& o,
-                             const nlohmann::json& recipe) {
+                             const nlohmann::json& recipe, const nlohmann::json& options_used) {
   nlohmann::json j = nlohmann::json::parse(s.json());
+  j["options"] = options_used;
   j["settings"] = synth::synthesis_settings_text(o);  // neither shards nor threads change the views
   if (!recipe.is_null()) j["recipe"] = recipe;
   return j.dump();
@@ -135,6 +136,20 @@ synth::SynthesisOptions effective_synthesis_options(const SynthRequest& r, const
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
   o.metres_per_unit = scene.metres_per_unit;
   return o;
+}
+
+synth::SynthesisOptions recorded_synthesis_options(const synth::Workspace& ws, std::string* how) {
+  SynthRequest r;
+  const nlohmann::json record = ws.scene.synthesis.empty() ? nlohmann::json::object()
+                                                            : nlohmann::json::parse(ws.scene.synthesis);
+  if (record.contains("options") && record["options"].is_object()) {
+    apply_recipe_section(record["options"], "scene.json's synthesis record", "synth",
+                         [&](CLI::App& c) { bind_synth_options(c, r); });
+    if (how) *how = "the options synth.views was made with";
+  } else if (how) {
+    *how = "synth's defaults: scene.json records no options";
+  }
+  return effective_synthesis_options(r, ws);
 }
 
 synth::SynthesisSummary run_synth(SynthRequest r) {
@@ -216,7 +231,7 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   }
   refuse_no_views(r.workspace, views.size(), s.candidates, path);
   synth::write_synthetic_views(path, ws.map, views);
-  ws.scene.synthesis = synthesis_record(s, o, r.recipe);
+  ws.scene.synthesis = synthesis_record(s, o, r.recipe, r.options_used);
   synth::write_scene_info(r.workspace, ws);
   // Shards of an earlier sharded run (one a killed mpirun left, say) are superseded by this store: a later
   // --merge of them would replace it with an older run's views.
@@ -300,14 +315,8 @@ void add_synth_command(CLI::App& app) {
   cmd->add_flag("--merge", r->merge, "merge the workspace's shard files into synth.views");
   cmd->callback(as_bad_input<synth::FormatError>([a, cmd] {
     SynthRequest& r = a->request;
-    if (!a->recipe.empty()) {
-      Recipe recipe = load_recipe(a->recipe);
-      apply_recipe_section(recipe.synth, recipe.origin, "synth", [&](CLI::App& c) { bind_synth_options(c, r); },
-                           given_options(*cmd));
-      recipe.synth = section_as_used(recipe.synth, *cmd);
-      r.recipe = recipe.json();
-      std::printf("recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
-    }
+    r.recipe = apply_verb_recipe(a->recipe, "synth", *cmd, [&](CLI::App& c) { bind_synth_options(c, r); }, stdout);
+    r.options_used = r.recipe.is_null() ? section_as_used(nlohmann::json::object(), *cmd) : r.recipe["synth"];
     run_synth(r);
   }));
 }

@@ -21,6 +21,9 @@ struct SynthRequest {
   std::string shard;                // "I/N": make shard I of N only (empty: all, or the MPI rank's under mpirun)
   bool merge = false;               // merge the workspace's shard files into synth.views
   nlohmann::json recipe;            // the recipe as used (apps/recipe/recipe.h), recorded in scene.json; null: none
+  // The synth options as used, by their long names (a recipe's "synth" section, or the flags given): scene.json
+  // records them, so that views made later at other poses (eval --views synthetic-test) are made alike.
+  nlohmann::json options_used = nlohmann::json::object();
 };
 
 // Reads the workspace, synthesises, writes WS/synth.views atomically and records the summary in scene.json.
@@ -29,6 +32,10 @@ synth::SynthesisSummary run_synth(SynthRequest request);
 // The options a synthesis of `workspace` runs with: the request's, with the scene's kind, shift range and units.
 // scene.json records their synth::synthesis_settings_text as "synthesis"."settings".
 synth::SynthesisOptions effective_synthesis_options(const SynthRequest& request, const synth::Workspace& workspace);
+
+// The options the workspace's synthetic views were made with, as scene.json records them (options_used), for
+// views made at other poses; synth's defaults for the scene when it records none. `how` says which, in words.
+synth::SynthesisOptions recorded_synthesis_options(const synth::Workspace& workspace, std::string* how);
 
 // Declares synth's recipe fields on `cmd`, bound to `r` (a recipe's "synth" section is applied through them).
 void bind_synth_options(CLI::App& cmd, SynthRequest& r);

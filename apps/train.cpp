@@ -280,6 +280,10 @@ TrainSummary run_train(const TrainRequest& request) {
   print(out, "parameters: %s (%s)\n", with_commas(net::parameter_count(o.config)).c_str(),
         net::describe_config(o.config).c_str());
   rt::Context ctx;
+  if (ctx.info().is_cpu() && r.recipe.is_null() && !r.resume && o.config.parameter_multiplier >= 1) {
+    print(out, "note: %s is a CPU device, where the paper's width takes hours; `--recipe cpu` (or `sppnet fit`) "
+               "trains the demo's setting in minutes\n", ctx.info().name.c_str());
+  }
   net::Trainer trainer(ctx, o, *views);
   const net::PoseFrame& frame = trainer.frame();
   s.batches_per_epoch = trainer.batches_per_epoch();
@@ -438,14 +442,7 @@ void add_train_command(CLI::App& app) {
     TrainRequest& r = a->request;
     r.settings_from_checkpoint = true;
     r.given = given_options(*cmd);
-    if (!a->recipe.empty()) {
-      Recipe recipe = load_recipe(a->recipe);
-      apply_recipe_section(recipe.train, recipe.origin, "train", [&](CLI::App& c) { bind_train_options(c, r); },
-                           r.given);
-      recipe.train = section_as_used(recipe.train, *cmd);
-      r.recipe = recipe.json();
-      std::printf("recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
-    }
+    r.recipe = apply_verb_recipe(a->recipe, "train", *cmd, [&](CLI::App& c) { bind_train_options(c, r); }, stdout);
     run_train(r);
   }));
 }

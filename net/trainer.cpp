@@ -273,9 +273,8 @@ TrainResult Trainer::run(const Callbacks& cb) {
     }
     const bool done = s >= total || out_of_time;
     const double line_seconds = line_carried_seconds + seconds_since(line_t0);
-    // What a checkpoint of this step carries of the row it falls inside: nothing at a row's end, nor at the run's
-    // (its last row is logged below), so that the final checkpoint holds no timing and reruns write equal files.
-    partial_ = s % window == 0 || done ? PartialLogRow{}
+    // What a checkpoint of this step carries of the row it falls inside (nothing at a row's end).
+    partial_ = s % window == 0 ? PartialLogRow{}
                                : PartialLogRow{line.steps, line.loss, line.t_term, line.q_term, line_seconds};
     if (s % window == 0 || done) {
       line.loss /= line.steps;

@@ -61,10 +61,11 @@ nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32
 
 nlohmann::json diagnose(const EvalRequest& e, uint32_t encodings, const fs::path& reports,
                         const nlohmann::json& test_doc) {
+  const nlohmann::json at_test_poses = quiet_eval(e, kViewsSyntheticTest, encodings, reports / "eval_synthetic-test.csv");
   return {{"train", pair_medians(quiet_eval(e, "train", encodings, reports / "eval_train.csv"))},
-          {"synthetic_test",
-           pair_medians(quiet_eval(e, kViewsSyntheticTest, encodings, reports / "eval_synthetic-test.csv"))},
-          {"test", pair_medians(test_doc)}};
+          {"synthetic_test", pair_medians(at_test_poses)},
+          {"test", pair_medians(test_doc)},
+          {"realism", at_test_poses.value("realism", nlohmann::json())}};
 }
 
 void print_diagnosis(const nlohmann::json& diagnosis) {

@@ -34,7 +34,9 @@ nlohmann::json quiet_eval(const EvalRequest& request, const std::string& views, 
                           const std::filesystem::path& csv);
 
 // Where the error comes from: {"train", "synthetic_test", "test"}, each pair_medians of the pair in
-// `request.models` (real-only first) on those views; `test_doc` is the pair's evaluation on the test views.
+// `request.models` (real-only first) on those views, and "realism": how much the synthetic views at the test poses
+// look like the real images there (apps/evaluation/realism_report.h); `test_doc` is the pair's evaluation on the
+// test views.
 nlohmann::json diagnose(const EvalRequest& request, uint32_t encodings, const std::filesystem::path& reports,
                         const nlohmann::json& test_doc);
 void print_diagnosis(const nlohmann::json& diagnosis);

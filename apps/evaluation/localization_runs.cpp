@@ -54,14 +54,11 @@ TimedLocalizations localize_with_pnp(const IndexedMap& indexed, const synth::Map
   return out;
 }
 
-std::vector<synth::View> synthetic_test_views(const synth::Workspace& ws, const std::string& workspace, uint64_t seed,
-                                              std::FILE* notes) {
-  synth::SynthesisOptions o =
-      synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor, ws.scene.metres_per_unit);
-  o.seed = seed;
+synth::ViewsAtPoses synthetic_test_views(const synth::Workspace& ws, const std::string& workspace,
+                                         const synth::SynthesisOptions& options, std::FILE* notes) {
   synth::ViewsAtPoses at;
   try {
-    at = synth::synthesize_at_poses(ws.map, ws.test, o);
+    at = synth::synthesize_at_poses(ws.map, ws.test, options);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(workspace + ": " + e.what());
   }
@@ -73,7 +70,7 @@ std::vector<synth::View> synthetic_test_views(const synth::Workspace& ws, const 
     std::fprintf(notes, "note: %zu of %zu test poses gave no synthetic view (pruned) and are left out\n",
                  at.rejected.size(), ws.test.size());
   }
-  return std::move(at.views);
+  return at;
 }
 
 }  // namespace sppnet::apps

@@ -15,6 +15,7 @@
 #include "runtime/context.h"
 #include "synth/core/scene.h"
 #include "synth/io/workspace.h"
+#include "synth/synthesis/views_at_poses.h"
 
 namespace sppnet::apps {
 
@@ -44,10 +45,10 @@ struct TimedLocalizations {
 TimedLocalizations localize_with_pnp(const IndexedMap& indexed, const synth::Map& map,
                                      const std::vector<synth::View>& views, const PnpOptions& options);
 
-// The test poses as synthetic views (synth's pipeline at each pose, realism included, `synth`'s default settings
-// for the workspace's kind of scene, seeded `seed`); a pose the pruning rejects is left out and said on `notes`.
+// The test poses as synthetic views (synth's pipeline at each pose, realism included, with `options`: those the
+// workspace's synthetic views were made with); a pose the pruning rejects is left out and said on `notes`.
 // std::invalid_argument naming `workspace` when no pose gives a view.
-std::vector<synth::View> synthetic_test_views(const synth::Workspace& ws, const std::string& workspace, uint64_t seed,
-                                              std::FILE* notes);
+synth::ViewsAtPoses synthetic_test_views(const synth::Workspace& ws, const std::string& workspace,
+                                         const synth::SynthesisOptions& options, std::FILE* notes);
 
 }  // namespace sppnet::apps

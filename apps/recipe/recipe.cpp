@@ -201,6 +201,16 @@ json section_as_used(const json& section, const CLI::App& cmd) {
   return used;
 }
 
+nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section, const CLI::App& cmd,
+                                 const OptionBinder& bind, std::FILE* out) {
+  if (name_or_file.empty()) return nullptr;
+  Recipe recipe = load_recipe(name_or_file);
+  apply_recipe_section(recipe.section(section), recipe.origin, section, bind, given_options(cmd));
+  recipe.section(section) = section_as_used(recipe.section(section), cmd);
+  if (out) std::fprintf(out, "recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());
+  return recipe.json();
+}
+
 CLI::Option* add_recipe_option(CLI::App& cmd, std::string& recipe) {
   std::string names;
   for (const std::string& n : builtin_recipe_names()) names += (names.empty() ? "" : ", ") + n;

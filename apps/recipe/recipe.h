@@ -13,6 +13,7 @@
 // (bind_*_options), and a recipe is applied through those declarations, so a recipe's value is checked exactly as
 // the same value on the command line. Options that name files or runs (the workspace, -o, --resume, --shard, …)
 // are not recipe fields. A flag given on the command line overrides the recipe's field.
+#include <cstdio>
 #include <functional>
 #include <set>
 #include <string>
@@ -72,6 +73,12 @@ std::set<std::string> given_options(const CLI::App& cmd);
 
 // Whether a long option name is a recipe field (not a file or run option such as --resume or -o).
 bool is_recipe_field(const std::string& long_name);
+
+// What a verb's callback does with its --recipe: applies the recipe `name_or_file` to the options `cmd` was not
+// given (through `bind`), prints "recipe: NAME (ORIGIN)" to `out`, and returns the recipe with `section` as used
+// (section_as_used), to be recorded; null when `name_or_file` is empty.
+nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section, const CLI::App& cmd,
+                                 const OptionBinder& bind, std::FILE* out);
 
 // `--recipe NAME|FILE` on a verb, with the built-in names in its help.
 CLI::Option* add_recipe_option(CLI::App& cmd, std::string& recipe);

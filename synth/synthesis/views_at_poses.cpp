@@ -44,6 +44,7 @@ ViewsAtPoses synthesize_at_poses(const Map& map, const std::vector<View>& at, co
     v.train = at[i].train;
     v.synthetic = true;
     out.views.push_back(std::move(v));
+    out.kind_counts.push_back({r.projected, r.outliers, r.homography, r.uncovered});
   }
   return out;
 }

@@ -12,3 +12,6 @@ sppnet_gtest(test_stale_files test_stale_files.cpp LIBS sppnet_workspace)
 
 # The training log's loss curve (read back from the CSV, drawn as SVG; no Vulkan).
 sppnet_gtest(test_loss_curve test_loss_curve.cpp LIBS sppnet_report)
+
+# The realism report (synthetic views at the test poses against the real images), on views built by hand.
+sppnet_gtest(test_realism_report test_realism_report.cpp LIBS sppnet_evaluation)

@@ -110,9 +110,14 @@ add_dependencies(test_cli_demo sppnet)
 
 # Fit and recipes: a user's COLMAP model imported and fitted in two minutes, rerun from its recorded recipe.
 sppnet_gtest(test_cli_fit test_cli_fit.cpp known_pose_scene.cpp ../support/colmap_writer.cpp
-  LIBS sppnet_sift nlohmann_json::nlohmann_json TIMEOUT 1200)
+  LIBS sppnet_sift sppnet_net nlohmann_json::nlohmann_json TIMEOUT 1200)
 target_compile_definitions(test_cli_fit PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_fit sppnet)
+
+# docs/CLI.md and the README against the binary's --help.
+sppnet_gtest(test_cli_docs test_cli_docs.cpp)
+target_compile_definitions(test_cli_docs PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>" SPPNET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_cli_docs sppnet)
 
 # Sharded synthesis: shards and a merge, and mpirun ranks (skipped without MPI), give one process's synth.views.
 sppnet_gtest(test_cli_shards test_cli_shards.cpp tiny_dataset.cpp ../support/colmap_writer.cpp

@@ -86,6 +86,19 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_LT(diagnosis["train"]["real"]["median_m"].get<double>(), diagnosis["test"]["real"]["median_m"].get<double>());
   EXPECT_NE(r.output.find("where the error comes from"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("real training images (the fit)"), std::string::npos) << r.output;
+  // How much the synthetic views at the test poses look like the real images there, made with the training's
+  // synthesis options (scene.json records them: the fill included).
+  const nlohmann::json& realism = doc["demo"]["realism"];
+  EXPECT_GT(realism["views"].get<int>(), 0) << realism.dump();
+  EXPECT_EQ(realism["options"], "the options synth.views was made with") << realism.dump();
+  for (const char* key : {"projected_near_2px", "projected_near_4px", "synthetic_near_4px", "real_near_4px", "cell_jaccard"}) {
+    EXPECT_GE(realism["median"][key].get<double>(), 0.0) << key;
+    EXPECT_LE(realism["median"][key].get<double>(), 1.0) << key;
+  }
+  EXPECT_GT(realism["median"]["kinds"]["fill"]["per_view"].get<double>(), 0.0) << realism.dump();
+  EXPECT_GT(realism["median"]["projected_near_4px"].get<double>(), 0.2) << "projected map points land on real keypoints";
+  EXPECT_NE(r.output.find("realism of the synthetic views at the"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/reports/eval_synthetic-test_realism.csv"));
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
   // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.
   EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 16);

@@ -1,7 +1,7 @@
 // `sppnet fit` as a user runs it on their own place: a COLMAP model of a scene's training images (with its map
 // points) and the scene's test poses imported, then `fit --recipe cpu --minutes 2 --compare`. It writes
 // reports/fit.json with both models, the baseline and the recipe as used; a rerun from that file on a fresh copy
-// of the workspace gives the same model files byte for byte, and a rerun on the same workspace keeps the views and
+// of the workspace gives the same models (every array of the checkpoints bit for bit), and a rerun on the same workspace keeps the views and
 // finds the models done. Also `recipe` and `--recipe` on the verbs.
 #include <gtest/gtest.h>
 
@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "known_pose_scene.h"
+#include "net/checkpoint.h"
 #include "run_sppnet.h"
 #include "synth/io/workspace.h"
 #include "tests/support/temp_dir.h"
@@ -85,13 +86,23 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   EXPECT_EQ(synthesis["recipe"]["name"], "cpu");
   EXPECT_FALSE(synthesis["settings"].get<std::string>().empty());
 
-  // The same recipe on a fresh copy of the workspace: the same models, byte for byte.
+  // The same recipe on a fresh copy of the workspace: the same models, byte for byte (every parameter, moment and
+  // statistic, the step, the settings and the recipe record; a checkpoint's partial log row holds wall-clock
+  // seconds, which no rerun repeats).
   const RunResult again = sppnet("fit " + q("ws2") + " --recipe " + q("ws/reports/fit.json") + " --compare");
   ASSERT_EQ(again.status, 0) << again.output;
   for (const char* m : {"real-only.sppc", "real+synthetic.sppc"}) {
-    const std::string a = bytes_of(dir.file("ws/models/") + m), b = bytes_of(dir.file("ws2/models/") + m);
-    EXPECT_FALSE(a.empty()) << m;
-    EXPECT_TRUE(a == b) << m << " differs between the run and its rerun from the recorded recipe";
+    const net::Checkpoint a = net::read_checkpoint(dir.file("ws/models/") + m);
+    const net::Checkpoint b = net::read_checkpoint(dir.file("ws2/models/") + m);
+    EXPECT_GT(a.step, 0u) << m;
+    EXPECT_EQ(a.step, b.step) << m;
+    EXPECT_EQ(a.training, b.training) << m;
+    EXPECT_EQ(a.recipe, b.recipe) << m;
+    EXPECT_TRUE(a.state.params == b.state.params && a.state.adam_m == b.state.adam_m &&
+                a.state.adam_v == b.state.adam_v && a.state.running_mean == b.state.running_mean &&
+                a.state.running_var == b.state.running_var)
+        << m << " differs between the run and its rerun from the recorded recipe";
+    EXPECT_EQ(a.partial_log.steps, b.partial_log.steps) << m;
   }
 
   // On the same workspace: the views are kept, and each model resumes and finds its budget done.

@@ -31,7 +31,7 @@ class CliSceneRender : public ::testing::Test {
   }
 };
 
-constexpr const char* kTiny = " --train 4 --test 2 --width 160 --height 120 --threads 2";
+constexpr const char* kTiny = " --train 4 --test 2 --image-width 160 --image-height 120 --threads 2";
 
 TEST_F(CliSceneRender, WritesTheLayoutTheMapBuilderReads) {
   // What a killed render leaves behind (its process long gone) is cleared.
@@ -128,7 +128,12 @@ TEST_F(CliSceneRender, BadInputIsOneErrorLine) {
                    dir.file("missing.json"));
   // CLI11 refuses these itself (status 2 too).
   EXPECT_EQ(sppnet("scene render --preset room").status, 2);
-  EXPECT_EQ(sppnet("scene render --preset room -o " + q("out") + " --width 2").status, 2);
+  EXPECT_EQ(sppnet("scene render --preset room -o " + q("out") + " --image-width 2").status, 2);
+  // The old spelling, which train's --width (a parameter multiplier) shares, is refused with its new name.
+  const RunResult renamed = sppnet("scene render --preset room -o " + q("out") + " --width 160");
+  EXPECT_EQ(renamed.status, 2) << renamed.output;
+  EXPECT_NE(renamed.output.find("--width: renamed --image-width (pixels"), std::string::npos) << renamed.output;
+  EXPECT_FALSE(fs::exists(dir.file("out")));
   expect_only({"file", "mine", "scene.json"});
 }
 
