@@ -111,12 +111,18 @@ void mark_split(synth::Map& map, const std::string& test_list) {
   synth::io::apply_test_list(map, synth::io::read_image_list(test_list), test_list);
 }
 
+// Why a split by --test-list leaves no test view (a name the model lacks is an error, so only an empty list does).
+std::string why_no_test_views(const std::string& test_list) {
+  return test_list.empty() ? "no --test-list given, so every image trains" : test_list + " names no image";
+}
+
 void import_nvm(const SourceArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("import nvm: --images DIR is required");
   synth::Map map = read_nvm_reporting(a.source, sizes_from_images(a.images), a);
   mark_split(map, a.test_list);
-  import_map(std::move(map), {scene_name(a.source), "nvm " + a.source, synth::SceneKind::outdoor, images_in(a.images)},
-             a.options);
+  ImportSource source{scene_name(a.source), "nvm " + a.source, synth::SceneKind::outdoor, images_in(a.images)};
+  source.no_test_views_why = why_no_test_views(a.test_list);
+  import_map(std::move(map), source, a.options);
 }
 
 // A list names images relative to --images, or (Cambridge-style, e.g. `images/test/frame-00000.png`) relative to
@@ -149,6 +155,23 @@ void keypoints_from_database(std::vector<synth::View>& views,
   }
 }
 
+using DatabaseFeatures = std::unordered_map<std::string, std::vector<synth::Keypoint>>;
+
+// --database: the model's views take its keypoints and descriptors (no SIFT runs, every observation stays); the
+// features are kept for the test images the model lacks. Nothing without a database.
+DatabaseFeatures features_from_database(synth::Map& map, const std::string& database) {
+  if (database.empty()) return {};
+  DatabaseFeatures features = synth::io::read_colmap_database(database);
+  synth::io::apply_colmap_database(map, features, database);
+  return features;
+}
+
+void add_database_option(CLI::App* cmd, SourceArgs& a) {
+  cmd->add_option("--database", a.database,
+                  "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction; test images "
+                  "the model lacks must be in it too)");
+}
+
 void import_colmap(const SourceArgs& a) {
   if (a.images.empty()) throw std::invalid_argument("import colmap: --images DIR is required");
   if (!a.test_list.empty() && !a.test_poses.empty()) {
@@ -156,15 +179,13 @@ void import_colmap(const SourceArgs& a) {
   }
   synth::Map map = synth::io::read_colmap(a.source);
   // With the database the model's own keypoints gain descriptors; without it SIFT runs and is associated.
-  std::unordered_map<std::string, std::vector<synth::Keypoint>> features;
-  if (!a.database.empty()) {
-    features = synth::io::read_colmap_database(a.database);
-    synth::io::apply_colmap_database(map, features, a.database);
-  }
+  const DatabaseFeatures features = features_from_database(map, a.database);
   ImportSource source{scene_name(a.source), "colmap " + a.source, synth::SceneKind::outdoor, images_in(a.images),
                       !a.database.empty()};
   if (a.test_poses.empty()) {
     mark_split(map, a.test_list);
+    source.no_test_views_why = a.test_list.empty() ? "neither --test-list nor --test-poses given, so every image trains"
+                                                   : why_no_test_views(a.test_list);
   } else {
     // Test images with poses of their own: those the model holds become its test views, the others join them.
     std::vector<TestPose> poses = read_test_poses(a.test_poses);
@@ -172,6 +193,7 @@ void import_colmap(const SourceArgs& a) {
     const std::vector<TestPose> outside = split_by_test_poses(map, poses, a.test_poses);
     source.held_out_test = held_out_views(outside, scene_camera(map, source.description));
     source.held_out_from = a.test_poses;
+    source.no_test_views_why = a.test_poses + " holds no test pose";
     if (!a.database.empty()) keypoints_from_database(source.held_out_test, features, a.database);
   }
   import_map(std::move(map), source, a.options);
@@ -192,6 +214,7 @@ void import_cambridge(const SourceArgs& a) {
                  report.missing_train.size());
   }
   ImportSource source{scene_name(a.source), "cambridge " + a.source, synth::SceneKind::outdoor, images_in(a.source)};
+  source.no_test_views_why = test_list + " lists no image";
   if (!report.missing_test.empty()) {
     // Test frames outside the reconstruction (a map built from the training images only) are tested all the
     // same: with the list's pose and the scene camera.
@@ -206,18 +229,52 @@ void import_cambridge(const SourceArgs& a) {
   import_map(std::move(map), source, a.options);
 }
 
+// Why a 7-Scenes import has no test views.
+std::string why_no_test_views(const synth::io::SevenScenesReport& report, const std::string& scene_dir) {
+  const std::string test_split = (fs::path(scene_dir) / "TestSplit.txt").string();
+  if (report.test_sequences == 0) return test_split + " lists no sequence";
+  if (report.test_folders_missing.empty()) {
+    return "the model holds none of " + test_split + "'s frames and their folders hold no pose files";
+  }
+  std::string folders;
+  for (const std::string& f : report.test_folders_missing) folders += (folders.empty() ? "" : ", ") + f;
+  return "the model holds none of " + test_split + "'s frames and no pose files were found (no folder " + folders +
+         " under " + scene_dir + ")";
+}
+
 // 7-Scenes: SCENE/TrainSplit.txt, TestSplit.txt, seq-XX/frame-XXXXXX.{color.png,pose.txt}; the map and the
-// intrinsics from a COLMAP model (--model) whose image names are seq-XX/frame-XXXXXX.color.png.
+// intrinsics from a COLMAP model (--model) whose image names are seq-XX/frame-XXXXXX.color.png. Test frames the
+// model lacks (a map of the training frames only) are tested with their pose files' poses and the scene camera.
 void import_seven_scenes(const SourceArgs& a) {
   if (a.model.empty()) throw std::invalid_argument("import 7scenes: --model DIR is required");
   synth::Map map = synth::io::read_colmap(a.model);
+  const DatabaseFeatures features = features_from_database(map, a.database);
   const synth::io::SevenScenesReport report = synth::io::apply_seven_scenes(map, a.source, a.model);
+  if (report.train + report.test > 0) {
+    std::printf("model against the pose files: median gaps %.3f m and %.2f° over %zu frames\n",
+                report.median_position_gap, report.median_rotation_gap_deg, report.train + report.test);
+  }
   if (report.unused > 0) {
     std::fprintf(stderr, "note: %zu images of the model are in sequences of neither split\n", report.unused);
   }
-  import_map(std::move(map),
-             {scene_name(a.source), "7scenes " + a.source, synth::SceneKind::indoor, images_in(a.source)},
-             a.options);
+  if (report.training_frames_outside > 0) {
+    // Training frames the model did not register constrain no point: they cannot be used, say how many.
+    std::fprintf(stderr, "note: %zu training frames with pose files are not in the model\n",
+                 report.training_frames_outside);
+  }
+  ImportSource source{scene_name(a.source), "7scenes " + a.source, synth::SceneKind::indoor, images_in(a.source),
+                      !a.database.empty()};
+  if (!report.held_out_test.empty()) {
+    std::vector<TestPose> outside;
+    for (const synth::io::SevenScenesFrame& f : report.held_out_test) {
+      outside.push_back({f.name, f.pose, std::nullopt, f.pose_file});
+    }
+    source.held_out_test = held_out_views(outside, scene_camera(map, source.description));
+    source.held_out_from = "the pose files of " + (fs::path(a.source) / "TestSplit.txt").string() + "'s sequences";
+    if (!a.database.empty()) keypoints_from_database(source.held_out_test, features, a.database);
+  }
+  source.no_test_views_why = why_no_test_views(report, a.source);
+  import_map(std::move(map), source, a.options);
 }
 
 }  // namespace
@@ -242,7 +299,7 @@ void add_import_commands(CLI::App& app) {
   c->add_option("--test-poses", colmap->test_poses,
                 "test images with their poses: a Cambridge-style list or a COLMAP model folder; those the model "
                 "lacks are tested with these poses (default: none)");
-  c->add_option("--database", colmap->database, "COLMAP database.db: the model's own SIFT keypoints and descriptors (no extraction)");
+  add_database_option(c, *colmap);
   c->callback(checked_import(colmap, import_colmap));
 
   auto* cambridge = new SourceArgs;
@@ -256,7 +313,10 @@ void add_import_commands(CLI::App& app) {
   CLI::App* s = add_import_verb(import, "7scenes",
                                 "a 7-Scenes scene: TrainSplit/TestSplit.txt, seq-XX/ frames and pose files, a COLMAP model",
                                 *seven, "the scene folder");
-  s->add_option("--model", seven->model, "COLMAP model folder (text or binary): the map and the intrinsics")->required();
+  s->add_option("--model", seven->model,
+                "COLMAP model folder (text or binary) in the pose files' frame: the map and the intrinsics")
+      ->required();
+  add_database_option(s, *seven);
   s->callback(checked_import(seven, import_seven_scenes));
 }
 

@@ -99,6 +99,11 @@ void import_map(synth::Map map, const ImportSource& source, const ImportOptions&
   if (!held_out.empty()) {
     std::printf("test views not in the map (poses from %s): %zu\n", source.held_out_from.c_str(), held_out.size());
   }
+  if (ws.test.empty()) {
+    const std::string why =
+        source.no_test_views_why.empty() ? "the source marks no image as a test image" : source.no_test_views_why;
+    std::fprintf(stderr, "note: no test views: %s\n", why.c_str());
+  }
 }
 
 }  // namespace sppnet::apps

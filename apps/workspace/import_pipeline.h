@@ -30,6 +30,8 @@ struct ImportSource {
   // the map's views (with has_descriptors they must carry their keypoints already) and they join the test views.
   std::vector<synth::View> held_out_test;
   std::string held_out_from;      // where their poses came from, for the summary
+  // Why the import has no test views, should it end with none: the note says so rather than leave it silent.
+  std::string no_test_views_why;
 };
 
 // Runs the shared steps on `map` and prints the summary to stdout; FormatError / std::invalid_argument on bad

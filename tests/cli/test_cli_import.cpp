@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/colmap_db_writer.h"
+#include "tests/support/colmap_writer.h"
 #include "tests/support/temp_dir.h"
 #include "synth/io/workspace.h"
 #include "run_sppnet.h"
@@ -26,11 +27,33 @@ void expect_bad_input_at(const RunResult& r, const std::string& where) {
   EXPECT_NE(r.output.find("error: " + where), std::string::npos) << r.output;
 }
 
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 // Nothing named after the workspace exists beside it: no workspace, no temporary folder.
 void expect_no_workspace(const TempDir& dir) {
   for (const auto& e : fs::directory_iterator(dir.path())) {
     EXPECT_EQ(e.path().filename().string().rfind("ws", 0), std::string::npos) << e.path().filename();
   }
+}
+
+// A COLMAP database of the tiny dataset's frames under `names` (frame i as names[i]): each frame's keypoints are
+// the model's measurements, with their SIFT descriptors.
+std::vector<DbImage> database_of(const TinyDataset& data, const std::vector<std::string>& names) {
+  std::vector<DbImage> db;
+  for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+    DbImage im{i + 1, names[i], 4, {}, {}};
+    for (int j = 0; j < TinyDataset::kPoints; ++j) {
+      const synth::Keypoint& k = data.measurement(i, j);
+      for (double v : {k.x, k.y, k.scale, k.orientation}) im.keypoints.push_back(static_cast<float>(v));
+      im.descriptors.insert(im.descriptors.end(), k.descriptor.begin(), k.descriptor.end());
+    }
+    db.push_back(im);
+  }
+  return db;
 }
 
 class CliImport : public ::testing::Test {
@@ -97,16 +120,7 @@ TEST_F(CliImport, ColmapWithTestList) {
 
 TEST_F(CliImport, ColmapWithDatabaseNeedsNoExtraction) {
   data.write_colmap_text(dir.file("model"));
-  std::vector<DbImage> db;
-  for (int i = 0; i < TinyDataset::kImages; ++i) {
-    DbImage im{i + 1, data.names[i], 4, {}, {}};
-    for (int j = 0; j < TinyDataset::kPoints; ++j) {
-      const synth::Keypoint& k = data.measurement(i, j);
-      for (double v : {k.x, k.y, k.scale, k.orientation}) im.keypoints.push_back(static_cast<float>(v));
-      im.descriptors.insert(im.descriptors.end(), k.descriptor.begin(), k.descriptor.end());
-    }
-    db.push_back(im);
-  }
+  const std::vector<DbImage> db = database_of(data, data.names);
   write_colmap_database(dir.file("database.db"), db);
   fs::remove_all(dir.file("seq1"));  // the images are not read
   const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " --database " +
@@ -115,6 +129,8 @@ TEST_F(CliImport, ColmapWithDatabaseNeedsNoExtraction) {
   EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: all (keypoints from the model's database)"))
       << r.output;
   EXPECT_TRUE(has_line(r.output, "observations: 36")) << r.output;
+  EXPECT_NE(r.output.find("note: no test views: neither --test-list nor --test-poses given"), std::string::npos)
+      << r.output;
   const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
   EXPECT_EQ(ws.map.views[1].keypoints[2].descriptor, data.measurement(1, 2).descriptor);
 
@@ -130,6 +146,7 @@ TEST_F(CliImport, NvmWithoutTestListTrainsOnEverything) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(has_line(r.output, "train views: 3")) << r.output;
   EXPECT_TRUE(has_line(r.output, "test views: 0")) << r.output;
+  EXPECT_EQ(count_of(r.output, "note: no test views: no --test-list given, so every image trains\n"), 1u) << r.output;
   EXPECT_TRUE(has_line(r.output, "grid: 16")) << r.output;
   EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: 36 of 36 (within 2 px)")) << r.output;
   // Importing again replaces the workspace.
@@ -175,6 +192,89 @@ TEST_F(CliImport, SevenScenesScene) {
   EXPECT_EQ(ws.test[0].name, "seq-02/frame-000000.color.png");
   EXPECT_LT(synth::position_error(ws.test[0].pose, data.poses[2]), 1e-9);
   EXPECT_LT(synth::rotation_error_deg(ws.test[0].pose, data.poses[2]), 1e-6);
+  EXPECT_TRUE(has_line(r.output, "model against the pose files: median gaps 0.000 m and 0.00° over 3 frames")) << r.output;
+  EXPECT_EQ(r.output.find("note:"), std::string::npos) << r.output;
+}
+
+// The honest map holds the training frames only: the test frame comes from its pose file, with the scene camera,
+// and its SIFT keypoints are extracted like the map's.
+TEST_F(CliImport, SevenScenesTrainingOnlyModelTakesTestFramesFromThePoseFiles) {
+  data.write_seven_scenes(dir.file("model"), /*training_frames_only=*/true);
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws") + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "train views: 2")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 1")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views not in the map (poses from the pose files of " + dir.file("TestSplit.txt") +
+                                     "'s sequences): 1"))
+      << r.output;
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  ASSERT_EQ(ws.test.size(), 1u);
+  EXPECT_EQ(ws.test[0].name, TinyDataset::seven_scenes_name(2));
+  EXPECT_LT(synth::position_error(ws.test[0].pose, data.poses[2]), 1e-9);
+  EXPECT_LT(synth::rotation_error_deg(ws.test[0].pose, data.poses[2]), 1e-6);
+  EXPECT_EQ(ws.test[0].intrinsics, ws.map.views[0].intrinsics);
+  EXPECT_EQ(ws.test[0].keypoints, data.keypoints[2]);
+}
+
+// With --database the model's own keypoints are kept, so is every observation and point of the model; the test
+// frame the model lacks takes its keypoints from the database too, and no image is read.
+TEST_F(CliImport, SevenScenesTrainingOnlyModelWithDatabaseKeepsEveryObservation) {
+  data.write_seven_scenes(dir.file("model"), /*training_frames_only=*/true);
+  const std::vector<std::string> names{TinyDataset::seven_scenes_name(0), TinyDataset::seven_scenes_name(1),
+                                       TinyDataset::seven_scenes_name(2)};
+  const std::vector<DbImage> db = database_of(data, names);
+  write_colmap_database(dir.file("database.db"), db);
+  for (const std::string& name : names) fs::remove(dir.file(name));
+  const std::string base = "import 7scenes " + q("") + " --model " + q("model") + " --database ";
+  const RunResult r = sppnet(base + q("database.db") + " -o " + q("ws"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations matched to a keypoint: all (keypoints from the model's database)"))
+      << r.output;
+  EXPECT_TRUE(has_line(r.output, "points: 12")) << r.output;
+  EXPECT_TRUE(has_line(r.output, "observations: 24")) << r.output;  // 12 points in each of the 2 training frames
+  EXPECT_TRUE(has_line(r.output, "points removed (seen in fewer than 2 training views): 0")) << r.output;
+  const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+  ASSERT_EQ(ws.test.size(), 1u);
+  ASSERT_EQ(ws.test[0].keypoints.size(), std::size_t(TinyDataset::kPoints));
+  EXPECT_EQ(ws.test[0].keypoints[5].descriptor, data.measurement(2, 5).descriptor);
+  EXPECT_EQ(ws.scene.features, synth::kFeaturesColmapDatabase);
+
+  // A database without the test frame: refused, naming the database and the frame, and nothing is written.
+  write_colmap_database(dir.file("training.db"), {db[0], db[1]});
+  expect_bad_input_at(sppnet(base + q("training.db") + " -o " + q("ws2")), dir.file("training.db") + ": ");
+  EXPECT_FALSE(fs::exists(dir.file("ws2")));
+}
+
+// No test frame anywhere: the import says so, and why, in one line.
+TEST_F(CliImport, SevenScenesWithoutTestFramesSaysWhy) {
+  data.write_seven_scenes(dir.file("model"), /*training_frames_only=*/true);
+  fs::remove_all(dir.file("seq-02"));
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws") + " --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(has_line(r.output, "test views: 0")) << r.output;
+  EXPECT_EQ(count_of(r.output, "note: no test views: "), 1u) << r.output;
+  EXPECT_NE(r.output.find("note: no test views: the model holds none of " + dir.file("TestSplit.txt") +
+                          "'s frames and no pose files were found (no folder seq-02 under "),
+            std::string::npos)
+      << r.output;
+}
+
+// A model in a frame of its own (COLMAP's mapper chooses one) is refused, naming the model.
+TEST_F(CliImport, SevenScenesModelInAnotherFrameIsRefused) {
+  data.write_seven_scenes(dir.file("model"));
+  for (int i = 0; i < TinyDataset::kImages; ++i) {  // every pose file 3 m along x of the model's camera
+    Eigen::Matrix4d T = data.poses[i].camera_to_world();
+    T(0, 3) += 3;
+    std::string text;
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) text += exact_text(T(row, col)) + (col < 3 ? " " : "\n");
+    }
+    dir.write(TinyDataset::seven_scenes_name(i).substr(0, 19) + ".pose.txt", text);
+  }
+  const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + q("ws"));
+  expect_bad_input_at(r, dir.file("model") + ": expected poses in the pose files' frame");
+  EXPECT_NE(r.output.find("median gaps of 3 m"), std::string::npos) << r.output;
+  expect_no_workspace(dir);
 }
 
 TEST_F(CliImport, SevenScenesBadPoseFile) {

@@ -30,15 +30,17 @@ TinyDataset::TinyDataset(const std::string& dir) : root(dir) {
 }
 
 namespace {
+// A COLMAP text model of the first names.size() frames (all of them see every point).
 void write_colmap_model(const TinyDataset& d, const std::vector<std::string>& names, const std::string& model_dir) {
-  constexpr int kWidth = TinyDataset::kWidth, kHeight = TinyDataset::kHeight, kImages = TinyDataset::kImages;
+  constexpr int kWidth = TinyDataset::kWidth, kHeight = TinyDataset::kHeight;
+  const int images = static_cast<int>(names.size());
   constexpr int kPoints = TinyDataset::kPoints;
   const auto& poses = d.poses;
   auto measurement = [&](int i, int j) { return d.measurement(i, j); };
   std::filesystem::create_directories(model_dir);
   synth::io::ColmapModel m;
   m.cameras.push_back({1, "PINHOLE", kWidth, kHeight, {kFocal, kFocal, kWidth / 2.0, kHeight / 2.0}, ""});
-  for (int i = 0; i < kImages; ++i) {
+  for (int i = 0; i < images; ++i) {
     synth::io::ColmapImage im;
     im.id = static_cast<uint32_t>(i + 1);
     im.q = poses[i].q;
@@ -52,7 +54,7 @@ void write_colmap_model(const TinyDataset& d, const std::vector<std::string>& na
     synth::io::ColmapPoint3D p;
     p.id = static_cast<uint64_t>(j + 1);
     p.xyz = Eigen::Vector3d(0.1 * j, -0.05 * j, 5);
-    for (int i = 0; i < kImages; ++i) p.track.push_back({static_cast<uint32_t>(i + 1), static_cast<uint32_t>(j)});
+    for (int i = 0; i < images; ++i) p.track.push_back({static_cast<uint32_t>(i + 1), static_cast<uint32_t>(j)});
     m.points.push_back(p);
   }
   test::write_colmap_text(m, model_dir);
@@ -65,7 +67,7 @@ std::string TinyDataset::seven_scenes_name(int image) {
   return image < 2 ? "seq-01/frame-00000" + std::to_string(image) + ".color.png" : "seq-02/frame-000000.color.png";
 }
 
-void TinyDataset::write_seven_scenes(const std::string& model_dir) const {
+void TinyDataset::write_seven_scenes(const std::string& model_dir, bool training_frames_only) const {
   namespace fs = std::filesystem;
   const fs::path dir(root);
   std::ofstream(dir / "TrainSplit.txt") << "sequence1\n";
@@ -81,6 +83,7 @@ void TinyDataset::write_seven_scenes(const std::string& model_dir) const {
     const Eigen::Matrix4d T = poses[i].camera_to_world();
     for (int r = 0; r < 4; ++r) out << fmt(T(r, 0)) << "\t" << fmt(T(r, 1)) << "\t" << fmt(T(r, 2)) << "\t" << fmt(T(r, 3)) << "\t\n";
   }
+  if (training_frames_only) seven.pop_back();
   write_colmap_model(*this, seven, model_dir);
 }
 

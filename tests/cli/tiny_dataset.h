@@ -26,8 +26,8 @@ struct TinyDataset {
   void write_cambridge(const std::string& scene_dir) const;
   // A 7-Scenes scene in the dataset folder: TrainSplit.txt (sequence1), TestSplit.txt (sequence2),
   // seq-01/frame-00000{0,1} (frames 1, 2) and seq-02/frame-000000 (frame 3) as .color.png and .pose.txt, and a
-  // COLMAP text model of them in `model_dir`.
-  void write_seven_scenes(const std::string& model_dir) const;
+  // COLMAP text model of them in `model_dir` (of frames 1 and 2 only when `training_frames_only`: the honest map).
+  void write_seven_scenes(const std::string& model_dir, bool training_frames_only = false) const;
   // The 7-Scenes name of frame i: "seq-01/frame-000000.color.png" …
   static std::string seven_scenes_name(int image);
 

@@ -1,5 +1,6 @@
 // 7-Scenes: split files, pose files and the import of a tiny scene (2 sequences of 3 frames, a COLMAP text
-// model), and every bad pose or split file ending in a FormatError that names the file and line.
+// model), test frames the model lacks, a model in a frame of its own, and every bad pose or split file ending in a
+// FormatError that names the file and line.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -43,13 +44,19 @@ std::string pose_text(const Eigen::Matrix4d& T) {
   return s;
 }
 
+void expect_at(const synth::FormatError& e, const std::string& file, const std::string& line) {
+  EXPECT_EQ(e.file(), file);
+  EXPECT_EQ(e.location(), line) << e.what();
+}
+
 class SevenScenes : public ::testing::Test {
  protected:
   TempDir dir;
 
   // TrainSplit: sequence1; TestSplit: sequence2; frames 0..2 of each, pose files, a COLMAP text model under
-  // model/ whose poses are all identity (the pose files must win).
-  void write_scene() {
+  // model/ of every frame (of sequence 1 only unless `with_test_frames`) whose poses are the pose files' moved by
+  // 1 cm and turned by 0.5° (the pose files must win), or all identity when `own_frame` (a frame of its own).
+  void write_scene(bool with_test_frames = true, bool own_frame = false) {
     dir.write("TrainSplit.txt", "sequence1\n");
     dir.write("TestSplit.txt", "sequence2\n");
     synth::io::ColmapModel m;
@@ -59,9 +66,18 @@ class SevenScenes : public ::testing::Test {
       fs::create_directories(dir.file(frame(seq, 0, "").substr(0, 6)));
       for (int i = 0; i < 3; ++i) {
         dir.write(frame(seq, i, "pose.txt"), pose_text(true_pose(seq, i).camera_to_world()));
+        if (seq == 2 && !with_test_frames) continue;
         synth::io::ColmapImage im;
         im.id = id++;
         im.camera_id = 1;
+        if (!own_frame) {
+          const synth::Pose p = true_pose(seq, i);
+          const synth::Pose moved = synth::Pose::from_qc(
+              p.q * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * EIGEN_PI / 180, Eigen::Vector3d::UnitX())),
+              p.c + Eigen::Vector3d(0.01, 0, 0));
+          im.q = moved.q;
+          im.t = moved.translation();
+        }
         im.name = frame(seq, i, "color.png");
         im.points2d = {{100, 100, 1}, {200, 150, 2}};
         m.images.push_back(im);
@@ -71,7 +87,7 @@ class SevenScenes : public ::testing::Test {
       synth::io::ColmapPoint3D pt;
       pt.id = p;
       pt.xyz = Eigen::Vector3d(0.1 * p, 0, 3);
-      for (uint32_t i = 1; i <= 6; ++i) pt.track.push_back({i, static_cast<uint32_t>(p - 1)});
+      for (uint32_t i = 1; i < id; ++i) pt.track.push_back({i, static_cast<uint32_t>(p - 1)});
       m.points.push_back(pt);
     }
     fs::create_directories(dir.file("model"));
@@ -101,6 +117,64 @@ TEST_F(SevenScenes, ImportsSplitAndPoses) {
   EXPECT_LT(synth::rotation_error_deg(v.pose, true_pose(2, 1)), 1e-6);
 }
 
+TEST_F(SevenScenes, ReportsHowFarTheModelIsFromThePoseFiles) {
+  write_scene();
+  synth::Map map = synth::io::read_colmap(dir.file("model"));
+  const synth::io::SevenScenesReport report = synth::io::apply_seven_scenes(map, dir.path(), dir.file("model"));
+  EXPECT_NEAR(report.median_position_gap, 0.01, 1e-9);
+  EXPECT_NEAR(report.median_rotation_gap_deg, 0.5, 1e-6);
+  EXPECT_TRUE(report.held_out_test.empty());
+  EXPECT_EQ(report.training_frames_outside, 0u);
+}
+
+// A map of the training frames only: the test sequence's frames come from their pose files, in name order.
+TEST_F(SevenScenes, TestFramesTheModelLacksComeFromThePoseFiles) {
+  write_scene(/*with_test_frames=*/false);
+  synth::Map map = synth::io::read_colmap(dir.file("model"));
+  const synth::io::SevenScenesReport report = synth::io::apply_seven_scenes(map, dir.path(), dir.file("model"));
+  EXPECT_EQ(report.train, 3u);
+  EXPECT_EQ(report.test, 0u);
+  ASSERT_EQ(report.held_out_test.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    const synth::io::SevenScenesFrame& f = report.held_out_test[i];
+    EXPECT_EQ(f.name, frame(2, i, "color.png"));
+    EXPECT_EQ(f.pose_file, dir.file(frame(2, i, "pose.txt")));
+    EXPECT_LT(synth::position_error(f.pose, true_pose(2, i)), 1e-8);
+    EXPECT_LT(synth::rotation_error_deg(f.pose, true_pose(2, i)), 1e-6);
+  }
+  EXPECT_TRUE(report.test_folders_missing.empty());
+
+  // A training frame the model lacks is counted; a test sequence without its folder is reported, not an error.
+  dir.write(frame(1, 7, "pose.txt"), pose_text(true_pose(1, 7).camera_to_world()));
+  fs::remove_all(dir.file("seq-02"));
+  synth::Map again = synth::io::read_colmap(dir.file("model"));
+  const synth::io::SevenScenesReport r2 = synth::io::apply_seven_scenes(again, dir.path(), dir.file("model"));
+  EXPECT_EQ(r2.training_frames_outside, 1u);
+  EXPECT_TRUE(r2.held_out_test.empty());
+  EXPECT_EQ(r2.test_folders_missing, std::vector<std::string>{"seq-02"});
+  EXPECT_EQ(r2.test_sequences, 1u);
+}
+
+// A model in its own frame (here every camera at the origin) would put its points where the pose files' cameras
+// do not look: refused, naming the model and the gaps.
+TEST_F(SevenScenes, ModelInAFrameOfItsOwnIsRefused) {
+  write_scene(/*with_test_frames=*/true, /*own_frame=*/true);
+  synth::Map map = synth::io::read_colmap(dir.file("model"));
+  const auto e = expect_format_error([&] { synth::io::apply_seven_scenes(map, dir.path(), dir.file("model")); });
+  EXPECT_EQ(e.file(), dir.file("model"));
+  EXPECT_NE(std::string(e.what()).find("median gaps of"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("over 6 frames"), std::string::npos) << e.what();
+}
+
+// A bad pose file of a test frame the model lacks names that file and line.
+TEST_F(SevenScenes, BadPoseFileOfAHeldOutTestFrame) {
+  write_scene(/*with_test_frames=*/false);
+  dir.write(frame(2, 1, "pose.txt"), "1 0 0 0\n0 1 0 0\n0 0 1 zero\n0 0 0 1\n");
+  synth::Map map = synth::io::read_colmap(dir.file("model"));
+  const auto e = expect_format_error([&] { synth::io::apply_seven_scenes(map, dir.path(), dir.file("model")); });
+  expect_at(e, dir.file(frame(2, 1, "pose.txt")), "3");
+}
+
 TEST_F(SevenScenes, PoseFileIsCameraToWorld) {
   // A camera at (1, 2, 3) looking along world +x: its optical axis (camera +z) is world +x.
   const std::string path = pose_file("0 0 1 1\n0 1 0 2\n-1 0 0 3\n0 0 0 1\n");
@@ -117,11 +191,6 @@ TEST_F(SevenScenes, SplitNamesSequenceFolders) {
   EXPECT_EQ(list[1].line, 3u);
   EXPECT_EQ(synth::io::seven_scenes_pose_file("seq-01/frame-000007.color.png"), "seq-01/frame-000007.pose.txt");
   EXPECT_EQ(synth::io::seven_scenes_pose_file("frame-000007.color.png"), "");
-}
-
-void expect_at(const synth::FormatError& e, const std::string& file, const std::string& line) {
-  EXPECT_EQ(e.file(), file);
-  EXPECT_EQ(e.location(), line) << e.what();
 }
 
 TEST_F(SevenScenes, BadPoseFiles) {
