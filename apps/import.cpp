@@ -149,7 +149,9 @@ void keypoints_from_database(std::vector<synth::View>& views,
     const auto it = features.find(v.name);
     if (it == features.end()) {
       throw synth::FormatError::whole_file(database, "keypoints of every test image",
-                                           "none of " + synth::quote_found(v.name));
+                                           "none of " + synth::quote_found(v.name) +
+                                               " (extract the test images' features into it too, or import "
+                                               "without --database)");
     }
     v.keypoints = it->second;
   }
