@@ -176,6 +176,15 @@ TEST_F(CliImport, CambridgeScene) {
   const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
   EXPECT_EQ(ws.scene.features, synth::kFeaturesSift);
   EXPECT_EQ(ws.scene.max_features, 500);
+  EXPECT_EQ(r.output.find("no test views"), std::string::npos) << r.output;
+
+  // A test list of no image: the import says why it has no test views.
+  dir.write("dataset_test.txt", "Visual Landmark Dataset V1\nImageFile, Camera Position [X Y Z W P Q R]\n\n");
+  const RunResult none = sppnet("import cambridge " + q("") + " -o " + q("ws2"));
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("note: no test views: " + dir.file("dataset_test.txt") + " lists no image\n"),
+            std::string::npos)
+      << none.output;
 }
 
 TEST_F(CliImport, SevenScenesScene) {
