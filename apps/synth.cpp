@@ -22,6 +22,7 @@
 #include "net/distributed/rank_agreement.h"
 #include "synth/core/format_error.h"
 #include "synth/synthesis/realism.h"
+#include "synth/synthesis/scale_window.h"
 #include "synth/synthesis/synthesis_shard.h"
 #include "synth/synthesis/synthetic_store.h"
 #include "synth/io/workspace.h"
@@ -113,7 +114,8 @@ std::string synthesis_record(const synth::SynthesisSummary& s, const synth::Synt
                              const nlohmann::json& recipe, const nlohmann::json& options_used) {
   nlohmann::json j = nlohmann::json::parse(s.json());
   j["options"] = options_used;
-  j["settings"] = synth::synthesis_settings_text(o);  // neither shards nor threads change the views
+  j["settings"] = synth::synthesis_settings_text(o);
+  j["scale_window_px"] = {o.selection.min_scale_px, o.selection.max_scale_px};  // neither shards nor threads change the views
   if (!recipe.is_null()) j["recipe"] = recipe;
   return j.dump();
 }
@@ -135,6 +137,15 @@ synth::SynthesisOptions effective_synthesis_options(const SynthRequest& r, const
   o.augmentation.outdoor = scene.augmentation.outdoor;
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
   o.metres_per_unit = scene.metres_per_unit;
+  if (r.scale_window == "detector") {
+    const auto window = synth::detector_scale_window(ws.map);
+    if (!window) {
+      throw std::invalid_argument(r.workspace + ": expected training keypoints with SIFT scales for --scale-window "
+                                  "detector, found none (an import without SIFT; use --scale-window paper)");
+    }
+    o.selection.min_scale_px = window->first;
+    o.selection.max_scale_px = window->second;
+  }
   return o;
 }
 
@@ -198,6 +209,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
                 o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", outlier_fraction,
                 o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
+    std::printf("scale window: [%.3g, %.3g] px (%s)\n", o.selection.min_scale_px, o.selection.max_scale_px,
+                r.scale_window == "detector" ? "the training keypoints' 0.5th to 99.5th percentile of scale"
+                                             : "the paper's, set for VisualSFM's SIFT");
     if (o.realism.outliers && o.realism.outlier_fraction_from_training)
       std::printf("outlier fraction from the training images: %.1f %% of their keypoints are in no map point\n",
                   100.0 * 2 * outlier_fraction / (1 + 2 * outlier_fraction));
@@ -252,6 +266,11 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
       ->check(CLI::Range(0.0, 1e6))
       ->group(advanced);
   cmd.add_option("--turn", o.augmentation.turn_deg, "turn range in degrees")->check(CLI::Range(0.0, 180.0))->group(advanced);
+  cmd.add_option("--scale-window", r.scale_window,
+                 "which projected points a view keeps by their scale: paper ([1.25, 120] px, VisualSFM's SIFT) or "
+                 "detector (the 0.5th to 99.5th percentile of the training keypoints' own scales; not in the paper)")
+      ->check(CLI::IsMember({"paper", "detector"}))
+      ->group(advanced);
   cmd.add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
                "no occlusion rays or inside test (the paper exactly)")
       ->group(advanced);

@@ -17,6 +17,7 @@ struct SynthRequest {
   std::string workspace;
   synth::SynthesisOptions options;  // augmentation.outdoor and metres_per_unit are taken from scene.json
   double shift_m = -1;              // < 0: the scene kind's default (outdoor 2.5 m, indoor 0.25 m)
+  std::string scale_window = "paper";  // "paper" ([1.25, 120] px) or "detector" (synth/synthesis/scale_window.h)
   bool quiet = false;               // no progress bar or summary lines
   std::string shard;                // "I/N": make shard I of N only (empty: all, or the MPI rank's under mpirun)
   bool merge = false;               // merge the workspace's shard files into synth.views

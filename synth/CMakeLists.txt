@@ -66,6 +66,7 @@ add_library(sppnet_synthesis STATIC
   synthesis/random.cpp
   synthesis/map_visibility.cpp
   synthesis/realism.cpp
+  synthesis/scale_window.cpp
   synthesis/duplicate_filter.cpp
   synthesis/synthesizer.cpp
   synthesis/synthetic_store.cpp

@@ -38,6 +38,11 @@ TEST(SynthesisAtPoses, EachKeptViewHasThePoseAndNameAskedForAndPrunedOnesAreList
     EXPECT_TRUE(v.pose.c.isApprox(want.pose.c));
     EXPECT_NEAR(v.pose.q.angularDistance(want.pose.q), 0.0, 1e-12);
     EXPECT_GT(v.keypoints.size(), 50u);
+    // Each keypoint is labelled with its kind: the counts add up, projected map points first.
+    ASSERT_EQ(got.kind_counts.size(), got.views.size());
+    const auto& kinds = got.kind_counts[k];
+    EXPECT_EQ(std::size_t(kinds[0]) + kinds[1] + kinds[2] + kinds[3], v.keypoints.size());
+    EXPECT_GT(kinds[0], 0u);
     for (const Keypoint& kp : v.keypoints) {  // realism on: pixel noise, outliers, copied descriptors and scales
       EXPECT_GE(kp.x, 0);
       EXPECT_LE(kp.x, v.intrinsics.width);
