@@ -43,6 +43,7 @@ add_library(sppnet_report STATIC
   report/eval_frames_csv.cpp
   report/eval_table.cpp
   report/contribution_plot.cpp
+  report/realism_overlay.cpp
   report/progress_bar.cpp
 )
 target_link_libraries(sppnet_report PUBLIC sppnet_evaluation)

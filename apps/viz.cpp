@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,7 +14,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/bad_input.h"
+#include "apps/evaluation/realism_report.h"
 #include "apps/report/contribution_plot.h"
+#include "apps/report/realism_overlay.h"
+#include "apps/synth.h"
 #include "apps/evaluation/model_file.h"
 #include "apps/evaluation/query_images.h"
 #include "apps/sift_options.h"
@@ -24,7 +28,9 @@
 #include "synth/sfm/image_file.h"
 #include "runtime/context.h"
 #include "synth/core/format_error.h"
+#include "synth/io/view_lookup.h"
 #include "synth/io/workspace.h"
+#include "synth/synthesis/views_at_poses.h"
 
 namespace sppnet::apps {
 
@@ -37,6 +43,7 @@ constexpr std::size_t kTop = 10;
 struct VizArgs : QueryVerbArgs {
   std::string image, out;
   bool grid_lines = false;
+  bool synthetic = false;
 };
 
 // -o is checked before any work: given, with an extension OpenCV has an encoder for, and a file that can be written.
@@ -91,7 +98,54 @@ nlohmann::json keypoint_json(const synth::Keypoint& k, std::size_t index, int32_
   return {{"index", index}, {"x", k.x}, {"y", k.y}, {"scale", k.scale}, {"units", units}};
 }
 
+// --synthetic: the synthetic view at the pose of the workspace view IMAGE is, made as the workspace's synthetic
+// views were (scene.json), drawn over the image with the view's own keypoints; no model is read.
+void viz_synthetic(const VizArgs& a) {
+  check_output(a.out);
+  const synth::Workspace ws = synth::read_workspace(a.workspace);
+  const std::optional<std::string> name = synth::ViewLookup(ws).find(a.image);
+  const synth::View* real = nullptr;
+  for (const std::vector<synth::View>* set : {&ws.test, &ws.map.views})
+    for (const synth::View& v : *set)
+      if (name && v.name == *name && !real) real = &v;
+  if (!real) {
+    throw synth::FormatError::whole_file(a.image, "one of " + a.workspace + "'s views (--synthetic draws the synthetic "
+                                         "view at a view's pose)", "none of them");
+  }
+  std::string made_with;
+  synth::SynthesisOptions o = recorded_synthesis_options(ws, &made_with);
+  o.seed = a.seed;
+  const synth::ViewsAtPoses at = synth::synthesize_at_poses(ws.map, {*real}, o);
+  if (at.views.empty()) {
+    throw std::invalid_argument(a.image + ": its pose gives no synthetic view (pruned: inside or near the map's "
+                                "points, or too few projected points)");
+  }
+  RealismReport report = measure_realism({*real}, at, uint32_t(ws.scene.grid));
+  report.options = made_with;
+  const ViewRealism& r = report.views.at(0);
+  char title[256];
+  std::snprintf(title, sizeof title, "%s: %zu real, %zu synthetic keypoints; projected within 4 px: %.0f%%",
+                real->name.c_str(), r.real, r.synthetic, 100 * r.projected_near_4px);
+  const cv::Mat image = read_for_drawing(a.image);
+  const cv::Mat plot = plot_realism_overlay({&image, &real->keypoints, &at.views[0], at.kind_counts[0], title});
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(fs::path(a.out).extension().string(), plot, bytes))
+    throw synth::FormatError::whole_file(a.out, "an image OpenCV can encode", "its encoder failing");
+  write_bytes_atomically(a.out, bytes);
+  nlohmann::json j = report.json();
+  j["image"] = a.image;
+  j["output"] = a.out;
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("image: %s (%s)\nsynthetic view made with %s\n", a.image.c_str(), real->name.c_str(), made_with.c_str());
+  for (const std::string& line : realism_summary_lines(j)) std::printf("%s\n", line.c_str());
+  std::printf("overlay: %s (%dx%d)\n", a.out.c_str(), plot.cols, plot.rows);
+}
+
 void viz(VizArgs& a) {
+  if (a.synthetic) return viz_synthetic(a);
   check_output(a.out);
   const auto [ws, model, notes] = open_query_verb(a);
 
@@ -171,6 +225,9 @@ void add_viz_command(CLI::App& app) {
   cmd->add_option("image", a->image, "the query image, taken with the workspace's camera")->required();
   cmd->add_option("-o,--output", a->out, "the map to write (.png, .jpg, … as OpenCV writes them)");
   cmd->add_flag("--grid-lines", a->grid_lines, "draw the model's grid faintly");
+  cmd->add_flag("--synthetic", a->synthetic,
+                "instead: the synthetic view at the pose of the workspace view IMAGE is, over the image (real "
+                "keypoints, synthetic ones by kind) and its realism; no model is read");
 }
 
 }  // namespace sppnet::apps

@@ -172,6 +172,17 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   ASSERT_EQ(lines.size(), sd["views"].get<size_t>() + 1) << "header + one row per view";
   EXPECT_EQ(lines[1].rfind("images/test/", 0), 0u) << lines[1];
 
+  // A synthetic view over the real image at its pose: the overlay is written and that view's realism printed.
+  const std::string frame = out + "/scene/images/test/frame-00000.png";
+  const RunResult overlay = sppnet("viz " + ws + " " + frame + " --synthetic -o " + dir.file("overlay.png"));
+  ASSERT_EQ(overlay.status, 0) << overlay.output;
+  EXPECT_NE(overlay.output.find("realism of the synthetic views at the 1 test poses"), std::string::npos)
+      << overlay.output;
+  EXPECT_TRUE(fs::exists(dir.file("overlay.png")));
+  const RunResult stranger = sppnet("viz " + ws + " " + dir.file("overlay.png") + " --synthetic -o " + dir.file("o2.png"));
+  EXPECT_EQ(stranger.status, 2) << stranger.output;
+  EXPECT_NE(stranger.output.find("expected one of " + ws + "'s views"), std::string::npos) << stranger.output;
+
   // Only the keypoints that match a map point: fewer than all (the test images see what the map lacks), not none;
   // the index is built once for the models' filter and the baseline.
   const RunResult mm = sppnet("eval " + ws + " --keypoints map-matched --baseline pnp --model " + ws +
