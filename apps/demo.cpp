@@ -104,24 +104,21 @@ int run_demo(const DemoOptions& o) {
   // demo.json: the evaluation's document with what the demo adds, as before `fit` existed.
   nlohmann::json doc = fit["evaluation"];
   const nlohmann::json& recipe = fit["recipe"];
-  const nlohmann::json real = recipe["train"].is_object() ? [&] {
-    nlohmann::json t = recipe["train"];
-    t.update(recipe["real-only"]);
-    return t;
-  }() : nlohmann::json::object();
   const nlohmann::json& train = recipe["train"];
+  const nlohmann::json& real = fit["models"]["real-only"];
+  const nlohmann::json& both = fit["models"]["real+synthetic"];
   doc["demo"] = {{"setting", p.setting},
                  {"recipe", p.recipe},
                  {"preset", o.preset},
                  {"grid", train.value("grid", 0)},
                  {"width", train.value("width", 1.0)},
                  {"batch", train.value("batch", 300)},
-                 {"steps", real.value("steps", 0)},
-                 {"warmup_steps", real.value("warmup-steps", 0)},
-                 {"lr_step_steps", real.value("lr-step-steps", 0)},
-                 {"synthetic_steps", train.value("steps", 0)},
-                 {"synthetic_warmup_steps", train.value("warmup-steps", 0)},
-                 {"synthetic_lr_step_steps", train.value("lr-step-steps", 0)},
+                 {"steps", real["steps"]},
+                 {"warmup_steps", real["warmup_steps"]},
+                 {"lr_step_steps", real["lr_step_steps"]},
+                 {"synthetic_steps", both["steps"]},
+                 {"synthetic_warmup_steps", both["warmup_steps"]},
+                 {"synthetic_lr_step_steps", both["lr_step_steps"]},
                  {"lr", train.value("lr", 1e-3)},
                  {"dropout", train.value("dropout", 0.5)},
                  {"per_pose", recipe["synth"].value("per-pose", 50)},
@@ -133,7 +130,7 @@ int run_demo(const DemoOptions& o) {
                  {"test_frames", rendered.test},
                  {"map_points", mapped.points},
                  {"synthetic_views", fit["counts"]["synthetic_views"]},
-                 {"synthetic_nearest_camera_m", fit["models"]["real+synthetic"]["synthetic_nearest_camera_m"]},
+                 {"synthetic_nearest_camera_m", both["synthetic_nearest_camera_m"]},
                  {"median_position_reduction", fit["median_position_reduction"]},
                  {"median_rotation_reduction", fit["median_rotation_reduction"]},
                  {"single_encoding", fit["single_encoding"]},

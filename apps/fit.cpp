@@ -63,10 +63,20 @@ void epochs_to_steps(json& train, uint64_t batches) {
   }
 }
 
-// The train section of one model: the recipe's, with the real-only changes for that model.
+// The train section of one model: the recipe's, with the real-only changes for that model. A real-only budget of
+// its own without a schedule of its own takes the train section's schedule scaled to it (the drop at the same
+// share of the steps, the warm-up too).
 json model_section(const Recipe& r, bool synthetic) {
   json t = r.train;
-  if (!synthetic) t.update(r.real_only);
+  if (synthetic) return t;
+  json real = r.real_only;
+  if (real.contains("steps") && t.contains("steps")) {
+    json scaled_train = t;
+    set_steps(scaled_train, real["steps"].get<uint64_t>());
+    for (const char* key : {"lr-step-steps", "warmup-steps"})
+      if (!real.contains(key) && scaled_train.contains(key)) real[key] = scaled_train[key];
+  }
+  t.update(real);
   return t;
 }
 
@@ -135,6 +145,40 @@ double time_steps(const Recipe& r, const std::string& ws, uint64_t seed) {
   return s.seconds / double(std::max(1u, s.last_step - s.first_step));
 }
 
+// Sets the recipe's step budgets so that both models' whole schedules fit `f.minutes` less what has run
+// (`elapsed` seconds) and a fifth kept for the evaluation, at the step time a few timed steps give here. A budget
+// in epochs becomes one in steps first; the real-only model keeps its share of the other's steps.
+void fit_budget_to_minutes(Recipe& recipe, const FitRequest& f, uint64_t real_views, uint64_t synthetic_views,
+                           uint64_t seed, double elapsed) {
+  const auto batches = [&](bool synthetic) {
+    const json t = model_section(recipe, synthetic);
+    const uint64_t views = std::max<uint64_t>(1, real_views + (synthetic ? synthetic_views : 0));
+    return std::max<uint64_t>(1, views / std::clamp<uint64_t>(t.value("batch", uint64_t(300)), 1, views));
+  };
+  epochs_to_steps(recipe.train, batches(true));
+  json real = model_section(recipe, false);
+  epochs_to_steps(real, batches(false));
+  const double per_step = time_steps(recipe, f.workspace, seed);
+  const double ratio =
+      f.compare ? double(steps_of(real)) / double(std::max<uint64_t>(1, steps_of(recipe.train))) : 0.0;
+  const double left = 0.8 * f.minutes * 60 - elapsed;
+  const uint64_t steps = uint64_t(std::max(0.0, left / (per_step * f.training_seeds * (1 + ratio))));
+  if (steps < 10) {
+    char b[160];
+    std::snprintf(b, sizeof b, "fit: %g minutes leave time for %llu steps of %.1f ms here; give more --minutes",
+                  f.minutes, (unsigned long long)steps, 1e3 * per_step);
+    throw std::invalid_argument(b);
+  }
+  set_steps(recipe.train, steps);
+  if (f.compare) {
+    set_steps(real, std::max<uint64_t>(1, uint64_t(std::llround(ratio * double(steps)))));
+    recipe.real_only = real;  // whole: the real-only model's section now says everything it changes
+  }
+  std::printf("budget: %g minutes; a step takes %.1f ms here, so %llu steps of the real+synthetic model%s\n", f.minutes,
+              1e3 * per_step, (unsigned long long)steps,
+              f.compare ? (" and " + std::to_string(steps_of(real)) + " of the real-only one").c_str() : "");
+}
+
 }  // namespace
 
 json run_fit(const FitRequest& f) {
@@ -184,40 +228,7 @@ json run_fit(const FitRequest& f) {
 
   // The step budgets: the recipe's, or fitted to the minutes left (a few steps timed first).
   const uint64_t real_views = ws.map.views.size();
-  const auto batches = [&](bool synthetic) {
-    const json t = model_section(recipe, synthetic);
-    const uint64_t batch = std::max<uint64_t>(1, t.value("batch", uint64_t(300)));
-    const uint64_t views = real_views + (synthetic ? synthetic_views : 0);
-    return std::max<uint64_t>(1, views / std::min(batch, std::max<uint64_t>(1, views)));
-  };
-  if (f.minutes > 0) {
-    epochs_to_steps(recipe.train, batches(true));
-    if (f.compare) {
-      json real = model_section(recipe, false);
-      epochs_to_steps(real, batches(false));
-      recipe.real_only = real;  // whole: the real-only model's section now says everything it changes
-    }
-    const double per_step = time_steps(recipe, f.workspace, first_seed);
-    const uint64_t synth_steps = std::max<uint64_t>(1, steps_of(recipe.train));
-    const double ratio = f.compare ? double(steps_of(model_section(recipe, false))) / double(synth_steps) : 0.0;
-    // A fifth of the time is kept for the evaluation and the reports.
-    const double left = 0.8 * f.minutes * 60 - seconds_since(t0);
-    const uint64_t steps = uint64_t(std::max(0.0, left / (per_step * f.training_seeds * (1 + ratio))));
-    if (steps < 10) {
-      throw std::invalid_argument("fit: " + std::to_string(f.minutes) + " minutes leave time for " +
-                                  std::to_string(steps) + " steps of " + std::to_string(1e3 * per_step).substr(0, 6) +
-                                  " ms here; give more --minutes");
-    }
-    json real = model_section(recipe, false);
-    set_steps(recipe.train, steps);
-    if (f.compare) {
-      set_steps(real, std::max<uint64_t>(1, uint64_t(std::llround(ratio * double(steps)))));
-      recipe.real_only = real;
-    }
-    std::printf("budget: %g minutes; a step takes %.1f ms here, so %llu steps of the real+synthetic model%s\n",
-                f.minutes, 1e3 * per_step, (unsigned long long)steps,
-                f.compare ? (" and " + std::to_string(steps_of(real)) + " of the real-only one").c_str() : "");
-  }
+  if (f.minutes > 0) fit_budget_to_minutes(recipe, f, real_views, synthetic_views, first_seed, seconds_since(t0));
   if (f.compare) {
     std::printf("budget: %s of the real-only model and %s of the real+synthetic one\n",
                 steps_of(model_section(recipe, false))
@@ -245,8 +256,14 @@ json run_fit(const FitRequest& f) {
       train_seconds[synthetic] += s.seconds;
       if (seed == first_seed) {
         firsts[synthetic] = s;
-        models[name] = {{"path", path},       {"steps", s.last_step},  {"epochs", s.epochs},
-                        {"seconds", s.seconds}, {"loss", s.loss},        {"views", s.real_views + s.synthetic_views},
+        models[name] = {{"path", path},
+                        {"steps", s.last_step},
+                        {"epochs", s.epochs},
+                        {"lr_step_steps", t.lr_step_steps},
+                        {"warmup_steps", t.warmup_steps},
+                        {"seconds", s.seconds},
+                        {"loss", s.loss},
+                        {"views", s.real_views + s.synthetic_views},
                         {"resumed", t.resume}};
         if (synthetic) models[name]["synthetic_nearest_camera_m"] = s.synthetic_nearest_m;
       }

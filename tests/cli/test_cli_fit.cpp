@@ -69,6 +69,12 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   EXPECT_NEAR(double(doc["recipe"]["train"]["lr-step-steps"].get<uint64_t>()), 2.0 * double(steps) / 3, 1.0);
   EXPECT_EQ(doc["models"]["real+synthetic"]["steps"], steps);
   EXPECT_EQ(doc["models"]["real-only"]["steps"], doc["recipe"]["real-only"]["steps"]);
+  // Each model's schedule runs whole in its own budget: its drop at two thirds of its steps, its warm-up a tenth.
+  for (const char* m : {"real-only", "real+synthetic"}) {
+    const double model_steps = doc["models"][m]["steps"];
+    EXPECT_NEAR(doc["models"][m]["lr_step_steps"].get<double>(), 2 * model_steps / 3, 1.0) << m;
+    EXPECT_NEAR(doc["models"][m]["warmup_steps"].get<double>(), model_steps / 10, 1.0) << m;
+  }
   EXPECT_GT(doc["counts"]["synthetic_views"].get<int>(), 0);
   EXPECT_EQ(doc["counts"]["test_views"], 4);
   const nlohmann::json& e = doc["evaluation"];
