@@ -13,6 +13,7 @@
 #include "apps/eval.h"
 #include "apps/evaluation/realism_report.h"
 #include "apps/recipe/recipe.h"
+#include "apps/report/eval_table.h"
 #include "apps/report/text_report.h"
 #include "apps/synth.h"
 #include "apps/train.h"
@@ -303,6 +304,7 @@ json run_fit(const FitRequest& f) {
                 f.workspace.c_str());
   } else {
     doc["evaluation"] = run_eval(e);
+    write_text_atomically((reports / "table.md").string(), eval_table_markdown(doc["evaluation"]));
     if (f.compare) {
       const json& er = doc["evaluation"]["models"][0];
       const json& es = doc["evaluation"]["models"][1];

@@ -2,8 +2,8 @@
 // `sppnet fit WS [--recipe R] [--minutes M] [--compare]`: the whole job on a workspace a user imported, from one
 // recipe (apps/recipe/recipe.h) — synthesise the views (unless WS/synth.views was made with the recipe's settings),
 // train the real+synthetic model (with --compare, the real-only one too), evaluate on the workspace's test views
-// beside PnP (when it has any), and write WS/reports/: the table's CSVs, the CDF plot, the loss curves and
-// fit.json (the recipe as used, counts, timings, the evaluation). `--minutes M` times a few steps first and sets
+// beside PnP (when it has any), and write WS/reports/: the table (table.md) and its CSVs, the CDF plot, the
+// realism report, the loss curves and fit.json (the recipe as used, counts, timings, the evaluation). `--minutes M` times a few steps first and sets
 // the step budgets so that the whole schedule (warm-up, drop) runs inside M minutes. A second `fit` continues
 // what a killed one left: a model whose file records the same recipe resumes, any other is trained anew.
 // `sppnet demo` runs exactly this after rendering the place and building its map.

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "apps/bad_input.h"
 #include "apps/recipe/recipe.h"
 #include "synth/core/format_error.h"
@@ -23,7 +25,13 @@ void add_recipe_command(CLI::App& app) {
   CLI::App* show = cmd->add_subcommand("show", "one recipe as JSON (a file that --recipe FILE takes)");
   show->add_option("recipe", *name, "a built-in recipe's name or a recipe file")->required();
   show->callback(as_bad_input<synth::FormatError>([name] {
-    std::printf("%s\n", load_recipe(*name).json().dump(2).c_str());
+    // In the order a reader wants: what it is, when to use it, then the verbs' sections in the order they run.
+    const Recipe r = load_recipe(*name);
+    nlohmann::ordered_json doc;
+    doc["name"] = r.name;
+    doc["when"] = r.when;
+    for (const char* section : kRecipeSections) doc[section] = nlohmann::ordered_json::parse(r.section(section).dump());
+    std::printf("%s\n", doc.dump(2).c_str());
   }));
 }
 

@@ -147,4 +147,28 @@ void print_eval_table(const std::vector<TableRow>& rows, const nlohmann::json& d
   std::printf("CDF plot: %s\n", doc["svg"].get<std::string>().c_str());
 }
 
+std::string eval_table_markdown(const nlohmann::json& doc) {
+  const auto number = [](const nlohmann::json& v, const char* format) {
+    if (!v.is_number()) return std::string("∞");
+    char b[32];
+    std::snprintf(b, sizeof b, format, v.get<double>());
+    return std::string(b);
+  };
+  std::string out = "| " + doc.value("view_set", std::string("test")) + " views (" +
+                    std::to_string(doc.value("views", 0)) + ") | median position (m) | median rotation (°) | "
+                    "mean position (m) | mean rotation (°) | within 0.25 m, 2° | within 0.5 m, 5° | within 5 m, 10° |\n"
+                    "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  std::vector<nlohmann::json> rows(doc["models"].begin(), doc["models"].end());
+  if (doc.contains("baseline")) rows.push_back(doc["baseline"]);
+  for (const nlohmann::json& r : rows) {
+    out += "| " + r.value("name", std::string()) + " | " + number(r["median_m"], "%.3f") + " | " +
+           number(r["median_deg"], "%.2f") + " | " + number(r["mean_m"], "%.3f") + " | " +
+           number(r["mean_deg"], "%.2f");
+    for (const char* key : {"0.25m_2deg", "0.5m_5deg", "5m_10deg"})
+      out += " | " + number(nlohmann::json(100 * r["acc"].value(key, 0.0)), "%.1f %%");
+    out += " |\n";
+  }
+  return out;
+}
+
 }  // namespace sppnet::apps

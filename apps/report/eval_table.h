@@ -2,6 +2,7 @@
 // How `sppnet eval` reports a row (a model or the PnP baseline): its JSON record and the table printed on stdout.
 // The record's fields are listed in apps/eval.h (run_eval).
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,5 +29,9 @@ struct TableRow {
 // The table of every row, then the models' files, the baseline's summary and the plot's path (from `doc`, the
 // document run_eval returns).
 void print_eval_table(const std::vector<TableRow>& rows, const nlohmann::json& doc);
+
+// The same table as Markdown, from the document run_eval returns (models, then the baseline): what `fit` writes
+// to WS/reports/table.md. A median or mean that is null (a baseline that localized too few views) reads "∞".
+std::string eval_table_markdown(const nlohmann::json& doc);
 
 }  // namespace sppnet::apps

@@ -84,7 +84,8 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   EXPECT_EQ(e["models"][1]["encodings"], 16);
   EXPECT_EQ(e["baseline"]["name"], "pnp");
   EXPECT_TRUE(doc["diagnosis"]["train"]["real"]["median_m"].is_number()) << doc["diagnosis"].dump();
-  for (const char* f : {"eval_real-only.csv", "eval_real+synthetic.csv", "eval_pnp.csv", "eval_cdf.svg"})
+  for (const char* f : {"eval_real-only.csv", "eval_real+synthetic.csv", "eval_pnp.csv", "eval_cdf.svg", "table.md",
+                        "eval_synthetic-test_realism.json"})
     EXPECT_TRUE(fs::exists(dir.file("ws/reports/") + f)) << f;
   // scene.json records the synthesis's settings and recipe.
   const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
