@@ -98,20 +98,28 @@ TrainRequest train_request(const Recipe& r, const std::string& ws, const std::st
   return t;
 }
 
-// What a fit's model file records: the recipe and which of its models the file is. A file of another record (an
-// earlier recipe, a killed run of another fit) is trained anew; one of the same record resumes.
+// What a fit's model file records: the recipe (whole, so that the file says how it was made), which of its models
+// the file is, and the training seed.
 json model_record(const Recipe& r, bool synthetic, uint64_t seed) {
   return {{"recipe", r.json()}, {"model", synthetic ? kRealSynthetic : kRealOnly}, {"training_seed", seed}};
 }
 
-bool resumable(const std::string& model, const json& record) {
+// Whether the model file at `model` continues as `record` asks: the same model and seed, trained on views made
+// alike (the synth section) with the same settings (this model's train section; the other model's may differ).
+// A file of another record (an earlier recipe, a killed run of another fit) is trained anew.
+bool resumable(const std::string& model, const json& record, bool synthetic) {
   std::error_code ec;
   if (!fs::exists(model, ec)) return false;
   try {
     const net::Checkpoint c = net::read_checkpoint(model);
-    return !c.recipe.empty() && json::parse(c.recipe) == record;
+    if (c.recipe.empty()) return false;
+    const json stored = json::parse(c.recipe);
+    const Recipe was = parse_recipe(stored.at("recipe"), model);
+    const Recipe now = parse_recipe(record.at("recipe"), model);
+    return stored.at("model") == record.at("model") && stored.at("training_seed") == record.at("training_seed") &&
+           was.synth == now.synth && model_section(was, synthetic) == model_section(now, synthetic);
   } catch (const std::exception&) {
-    return false;  // damaged or of an older format: trained anew
+    return false;  // damaged, of an older format or of another verb's record: trained anew
   }
 }
 
@@ -251,8 +259,8 @@ json run_fit(const FitRequest& f) {
       const std::string path = model_path(f.workspace, name, seed, first_seed);
       TrainRequest t = train_request(recipe, f.workspace, path, synthetic, seed);
       t.recipe = model_record(recipe, synthetic, seed);
-      t.resume = !synthesise && resumable(path, t.recipe);
-      if (t.resume) std::printf("resuming %s (it records this recipe)\n", path.c_str());
+      t.resume = !synthesise && resumable(path, t.recipe, synthetic);
+      if (t.resume) std::printf("resuming %s (it was trained with these settings)\n", path.c_str());
       const TrainSummary s = run_train(t);
       train_seconds[synthetic] += s.seconds;
       if (seed == first_seed) {

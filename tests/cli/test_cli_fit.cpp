@@ -118,9 +118,22 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("scene.json records it was made with these settings"), std::string::npos)
       << resumed.output;
-  EXPECT_NE(resumed.output.find("resuming " + dir.file("ws/models/real+synthetic.sppc")), std::string::npos)
+  EXPECT_NE(resumed.output.find("resuming " + dir.file("ws/models/real+synthetic.sppc") + " (it was trained"), std::string::npos)
       << resumed.output;
   EXPECT_NE(resumed.output.find("nothing to do"), std::string::npos) << resumed.output;
+  EXPECT_TRUE(before == bytes_of(dir.file("ws/models/real+synthetic.sppc")));
+
+  // A recipe that changes only the real-only model's budget: that model is trained anew, the other one is kept.
+  nlohmann::json changed = doc["recipe"];
+  changed["real-only"]["steps"] = 20;
+  changed["real-only"].erase("lr-step-steps");
+  changed["real-only"].erase("warmup-steps");
+  std::ofstream(dir.file("changed.json")) << changed.dump(2);
+  const RunResult one = sppnet("fit " + q("ws") + " --recipe " + q("changed.json") + " --compare");
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_NE(one.output.find("trained 20 steps (20 in all"), std::string::npos) << one.output;
+  EXPECT_EQ(one.output.find("resuming " + dir.file("ws/models/real-only.sppc")), std::string::npos) << one.output;
+  EXPECT_NE(one.output.find("resuming " + dir.file("ws/models/real+synthetic.sppc")), std::string::npos) << one.output;
   EXPECT_TRUE(before == bytes_of(dir.file("ws/models/real+synthetic.sppc")));
 }
 
