@@ -246,6 +246,14 @@ json run_fit(const FitRequest& f) {
                 steps_of(recipe.train) ? std::to_string(steps_of(recipe.train)).c_str() : "the recipe's epochs");
   }
 
+  // The recipe as this run uses it, before any model trains: a killed run (whose budget --minutes chose) resumes
+  // with --recipe on this file.
+  fs::create_directories(reports);
+  const std::string recipe_path = (reports / "fit-recipe.json").string();
+  write_text_atomically(recipe_path, recipe.json().dump(2) + "\n");
+  std::printf("recipe as used: %s (if this run is killed, `sppnet fit %s --recipe %s%s` resumes it)\n",
+              recipe_path.c_str(), f.workspace.c_str(), recipe_path.c_str(), f.compare ? " --compare" : "");
+
   // 2. The models: the real-only ones (with --compare), then the real+synthetic ones.
   std::vector<uint64_t> training_seeds;
   for (uint32_t k = 0; k < f.training_seeds; ++k) training_seeds.push_back(first_seed + k);
@@ -300,7 +308,6 @@ json run_fit(const FitRequest& f) {
               {"models", models},
               {"evaluation", nullptr}};
   doc["synthesis"]["ran"] = synthesise;
-  fs::create_directories(reports);
   EvalRequest e;
   apply_recipe_section(recipe.eval, recipe.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, e); });
   e.workspace = f.workspace;

@@ -93,7 +93,11 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   EXPECT_EQ(synthesis["recipe"]["name"], "cpu");
   EXPECT_FALSE(synthesis["settings"].get<std::string>().empty());
 
-  // The same recipe on a fresh copy of the workspace: the same models, byte for byte (every parameter, moment and
+  // The recipe as used is written before training, for a killed run to resume from: the one fit.json holds.
+  std::ifstream early(dir.file("ws/reports/fit-recipe.json"));
+  EXPECT_EQ(nlohmann::json::parse(early), doc["recipe"]);
+
+  // The same recipe on a fresh copy of the workspace: the same models, bit for bit (every parameter, moment and
   // statistic, the step, the settings and the recipe record; a checkpoint's partial log row holds wall-clock
   // seconds, which no rerun repeats).
   const RunResult again = sppnet("fit " + q("ws2") + " --recipe " + q("ws/reports/fit.json") + " --compare");
