@@ -317,11 +317,7 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
 }
 
 void add_synth_command(CLI::App& app) {
-  struct Args {
-    SynthRequest request;
-    std::string recipe;
-  };
-  auto* a = new Args;  // lives as long as the App (the process)
+  auto* a = new RequestWithRecipe<SynthRequest>;  // lives as long as the App (the process)
   SynthRequest* r = &a->request;
   CLI::App* cmd = app.add_subcommand("synth", "synthetic training views from the map (paper §4) into WS/synth.views");
   cmd->add_option("workspace", r->workspace, "the workspace folder")->required();

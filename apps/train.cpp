@@ -421,11 +421,7 @@ void bind_train_options(CLI::App& cmd, TrainRequest& r) {
 }
 
 void add_train_command(CLI::App& app) {
-  struct Args {
-    TrainRequest request;
-    std::string recipe;
-  };
-  auto* a = new Args;  // lives as long as the App (the process)
+  auto* a = new RequestWithRecipe<TrainRequest>;  // lives as long as the App (the process)
   CLI::App* cmd = app.add_subcommand("train", "train SPP-Net on a workspace's training views");
   cmd->add_option("workspace", a->request.workspace, "the workspace folder")->required();
   add_recipe_option(*cmd, a->recipe);

@@ -80,6 +80,13 @@ bool is_recipe_field(const std::string& long_name);
 nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section, const CLI::App& cmd,
                                  const OptionBinder& bind, std::FILE* out);
 
+// What a verb's command line fills: its request and the --recipe it names.
+template <typename Request>
+struct RequestWithRecipe {
+  Request request;
+  std::string recipe;
+};
+
 // `--recipe NAME|FILE` on a verb, with the built-in names in its help.
 CLI::Option* add_recipe_option(CLI::App& cmd, std::string& recipe);
 
