@@ -217,8 +217,10 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                   100.0 * 2 * outlier_fraction / (1 + 2 * outlier_fraction));
     if (o.realism.uncovered_grid)
       std::printf("uncovered cells: each cell of a %ux%u grid where no map point projects gets keypoints of %s "
-                  "that are in no map point\n", o.realism.uncovered_grid, o.realism.uncovered_grid,
-                  o.realism.uncovered_from_source ? "the view's source image" : "any training image");
+                  "that are in no map point, %s\n", o.realism.uncovered_grid, o.realism.uncovered_grid,
+                  o.realism.uncovered_from_source ? "the view's source image" : "any training image",
+                  o.realism.uncovered_at_source_keypoints ? "where that image has them in the cell"
+                                                          : "at random in the cell");
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     // The synthesizer falls back to the paper's outliers when no training keypoint is left out of the map: say so.
     if (((o.realism.outliers && o.realism.unmatched_outlier_descriptors) || o.realism.uncovered_grid) &&
@@ -290,6 +292,14 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
          "what --fill-uncovered copies: source (the unmatched keypoints of the view's source image, the default) or "
          "any (of any training image)")
       ->check(CLI::IsMember({"source", "any"}))
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
+         "--fill-at",
+         [&o](const std::string& v) { o.realism.uncovered_at_source_keypoints = v == "source-keypoints"; },
+         "where --fill-uncovered puts keypoints: random (anywhere in each uncovered cell, the default) or "
+         "source-keypoints (only in the cells where the copied image has unmatched keypoints, at their positions, "
+         "so that blank surfaces stay blank)")
+      ->check(CLI::IsMember({"random", "source-keypoints"}))
       ->group(advanced);
   cmd.add_option_function<std::string>(
          "--outlier-fraction",

@@ -96,19 +96,42 @@ void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const 
 
 uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
                                  uint32_t grid, const Intrinsics& K, const Map& map, SynthRandom& rng,
-                                 std::span<const KeypointRef> pool) {
+                                 std::span<const KeypointRef> pool, bool at_pool_keypoints) {
   if (map.points.empty() || grid == 0 || projected.empty()) return 0;
   const std::vector<uint32_t> count = points_per_cell(projected, K, grid);
   const auto covered = uint32_t(std::count_if(count.begin(), count.end(), [](uint32_t n) { return n > 0; }));
   const uint32_t per_cell = std::max<uint32_t>(1, uint32_t(std::lround(double(projected.size()) / covered)));
   const double w = double(K.width) / grid, h = double(K.height) / grid;
+  // With at_pool_keypoints, the pool's keypoints by the cell they lie in, in their own image (scaled to K's size).
+  std::vector<std::vector<KeypointRef>> in_cell;
+  if (at_pool_keypoints) {
+    in_cell.resize(count.size());
+    for (const KeypointRef& r : pool) {
+      const View& v = map.views[r.view];
+      const Keypoint& k = v.keypoints[r.keypoint];
+      const double x = k.x * K.width / v.intrinsics.width, y = k.y * K.height / v.intrinsics.height;
+      if (!(x >= 0 && x < K.width && y >= 0 && y < K.height)) continue;
+      in_cell[std::min(grid - 1, uint32_t(y / h)) * grid + std::min(grid - 1, uint32_t(x / w))].push_back(r);
+    }
+  }
   uint32_t added = 0;
   for (uint32_t c = 0; c < count.size(); ++c) {
     if (count[c]) continue;
     const double x0 = (c % grid) * w, y0 = (c / grid) * h;
-    for (uint32_t i = 0; i < per_cell; ++i) {
-      kps.push_back(outlier_in(map, random_keypoint(map, pool, rng), x0, x0 + w, y0, y0 + h, K, rng));
-      ++added;
+    if (!at_pool_keypoints) {
+      for (uint32_t i = 0; i < per_cell; ++i, ++added)
+        kps.push_back(outlier_in(map, random_keypoint(map, pool, rng), x0, x0 + w, y0, y0 + h, K, rng));
+      continue;
+    }
+    // Where the copied image found features in this cell, as many as it found (up to the covered cells' mean),
+    // each at its own position: a blank surface stays blank.
+    const std::vector<KeypointRef>& here = in_cell[c];
+    for (uint32_t i = 0; i < std::min<std::size_t>(per_cell, here.size()); ++i, ++added) {
+      const KeypointRef r = here[rng.below(uint32_t(here.size()))];
+      const View& v = map.views[r.view];
+      const Keypoint& k = v.keypoints[r.keypoint];
+      const double x = k.x * K.width / v.intrinsics.width, y = k.y * K.height / v.intrinsics.height;
+      kps.push_back(outlier_in(map, r, x, x, y, y, K, rng));
     }
   }
   return added;

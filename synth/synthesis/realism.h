@@ -44,11 +44,13 @@ void add_random_outliers(std::vector<SynthKeypoint>& kps, uint32_t count, const 
 // training image saw (from further back: the upper façades and the near ground), and a real image is textured
 // there, while a synthetic view is empty. For every cell of a `grid`×`grid` division of the image that holds no
 // projected point, as many keypoints as the covered cells hold on average, at uniformly random pixels of the cell,
-// each copying a uniformly random keypoint of `pool` (a map point's observation when the pool is empty).
+// each copying a uniformly random keypoint of `pool` (a map point's observation when the pool is empty). With
+// `at_pool_keypoints`, only the uncovered cells where pool keypoints lie (in their own image, the same cell) get
+// any: up to that many, each at its copied keypoint's own position (nothing with an empty pool).
 // Returns how many were added.
 uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
                                  uint32_t grid, const Intrinsics& K, const Map& map, SynthRandom& rng,
-                                 std::span<const KeypointRef> pool);
+                                 std::span<const KeypointRef> pool, bool at_pool_keypoints = false);
 
 // Fits a homography (OpenCV, RANSAC, 3 px) from the source view's pixels of the projected points it observes to
 // their pixels in the new view; with at least `min_inliers` such shared points, moves `count` of the source's

@@ -50,6 +50,10 @@ struct RealismOptions {
   // lacks), or, false, of any training image: those tie the view to places it is not (`synth --fill-from any`).
   // A source image with none falls back to any.
   bool uncovered_from_source = true;
+  // Where the fill goes: false, at random in each uncovered cell; true, only in the uncovered cells where the
+  // copied image holds unmatched keypoints in the same cell, at their positions, so that blank surfaces stay blank
+  // (`synth --fill-at source-keypoints`; not in the paper).
+  bool uncovered_at_source_keypoints = false;
 };
 
 struct OcclusionOptions {

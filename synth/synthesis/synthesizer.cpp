@@ -199,7 +199,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
   }
   if (o.realism.uncovered_grid)
     m.uncovered = add_uncovered_keypoints(v.keypoints, visible, o.realism.uncovered_grid, K, map, rng,
-                                          p.fill_pool(c.source, o.realism));
+                                          p.fill_pool(c.source, o.realism), o.realism.uncovered_at_source_keypoints);
   return m;
 }
 

@@ -327,6 +327,32 @@ TEST(SynthesisRealism, CellsNoMapPointCoversAreFilledWithUnmatchedKeypointsAtThe
   }
   for (int c = 0; c < 16; ++c) EXPECT_EQ(per_cell[c], c % 4 >= 2 ? 2 : 0) << "cell " << c;
 
+  // At the pool's keypoints: only the uncovered cells where the copied image has unmatched keypoints get any, each
+  // at its copied keypoint's own position, and no more than that cell holds.
+  std::vector<SynthKeypoint> at;
+  std::vector<int> pool_in_cell(16, 0);
+  for (const KeypointRef& r : pool) {
+    const Keypoint& k = b.map.views[r.view].keypoints[r.keypoint];
+    ++pool_in_cell[std::size_t(k.y * 4 / K.height) * 4 + std::size_t(k.x * 4 / K.width)];
+  }
+  const uint32_t n = add_uncovered_keypoints(at, projected, 4, K, b.map, rng, pool, true);
+  EXPECT_EQ(n, at.size());
+  std::vector<int> at_cell(16, 0);
+  for (const SynthKeypoint& k : at) {
+    const Keypoint& copied = b.map.views[k.copied().view].keypoints[k.copied().keypoint];
+    EXPECT_FLOAT_EQ(k.x, float(copied.x));
+    EXPECT_FLOAT_EQ(k.y, float(copied.y));
+    ++at_cell[std::size_t(k.y * 4 / K.height) * 4 + std::size_t(k.x * 4 / K.width)];
+  }
+  int expected = 0;
+  for (int c = 0; c < 16; ++c) {
+    const int want = c % 4 >= 2 ? std::min(2, pool_in_cell[c]) : 0;
+    EXPECT_EQ(at_cell[c], want) << "cell " << c;
+    expected += want;
+  }
+  EXPECT_EQ(int(n), expected);
+  EXPECT_GT(n, 0u) << "the wall's unmatched keypoints lie in some uncovered cell";
+
   // Through the synthesizer: off by default (the paper's), counted apart from the outliers when on.
   SynthesisOptions o = exact_options();
   o.occlusion.enabled = false;
