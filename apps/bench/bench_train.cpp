@@ -15,6 +15,8 @@
 #include <random>
 #include <thread>
 
+#include <sys/resource.h>
+
 #include "net/distributed/communicator.h"
 #include "net/network.h"
 
@@ -118,9 +120,18 @@ struct Timed {
   std::vector<uint32_t> plan;
   float loss = 0;
   double exchange_seconds = 0;  // data-parallel ranks: median per replay of the time in exchanges
+  double cpu_seconds = 0;       // mean CPU time of the process per replay (every thread, lavapipe's included)
   size_t cuts = 0;
   size_t dispatches = 0;        // in one step's recordings
 };
+
+// CPU time of this process so far, every thread. On lavapipe the device is this process's threads, so a step's
+// CPU time is its work, which other programs on a shared machine stretch far less than its wall-clock time.
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 // Median time of one training step over the random batch (its recording made before the clock starts). Under
 // mpirun every rank trains on its share of the batch (data parallel, the step of the whole global batch).
@@ -143,7 +154,10 @@ Timed time_training(rt::Context& ctx, const BenchTrainOptions& o, const RandomBa
     exchanges.push_back(net.take_exchange_seconds());
   };
   Timed t;
-  t.seconds = median_seconds(o.steps, run);  // after a warm-up step: compilation, first touch of memory
+  run();  // a warm-up step: compilation, first touch of memory
+  const double cpu0 = process_cpu_seconds();
+  t.seconds = median_seconds(o.steps, run, /*warmup=*/0);
+  t.cpu_seconds = (process_cpu_seconds() - cpu0) / o.steps;
   std::sort(exchanges.begin() + 1, exchanges.end());  // the warm-up's first
   t.exchange_seconds = exchanges[1 + (exchanges.size() - 1) / 2];
   t.cuts = rec.cuts();
@@ -226,6 +240,7 @@ int bench_train(const BenchTrainOptions& o) {
   r["width"] = o.width;
   r["params"] = net::parameter_count(network_options(o, 1, true).config);
   r["step_ms"] = skip.seconds * 1e3;
+  r["step_cpu_ms"] = skip.cpu_seconds * 1e3;
   r["samples_per_s"] = sps;
   r["rows_computed"] = total_rows(skip.plan);
   r["cells"] = uint64_t(o.batch) * o.grid * o.grid;
@@ -271,7 +286,8 @@ int bench_train(const BenchTrainOptions& o) {
   std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s (%llu of %llu cell rows computed)\n",
               skip.seconds * 1e3, sps, (unsigned long long)r["rows_computed"].get<uint64_t>(),
               (unsigned long long)r["cells"].get<uint64_t>());
-  std::printf("%zu dispatches in %zu submit(s) per step\n", skip.dispatches, skip.cuts + 1);
+  std::printf("%zu dispatches in %zu submit(s) per step; %.1f ms of CPU time per step, every thread\n",
+              skip.dispatches, skip.cuts + 1, skip.cpu_seconds * 1e3);
   if (r.contains("gflops"))
     std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
                 "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
