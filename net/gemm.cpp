@@ -34,14 +34,20 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
     uint64_t cols = uint64_t(t.lx) * 4 * t.tn4, rows = uint64_t(t.ly) * t.tm;
     return ((d.n + cols - 1) / cols) * ((d.m + rows - 1) / rows);
   };
-  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, 4)};
+  // OP_TN (the weight gradients: a few rows and columns, a reduction over every cell of the batch) keeps its tile
+  // tall: on lavapipe each vec4 fetch costs a call and a lane-by-lane gather, so a 16×8 tile (24 fetches per 512
+  // FMAs) beats the 4×12 that splitting it into eight workgroups gave (16 per 192), even with only two
+  // workgroups for two cores (BENCHMARKS.md).
+  const bool tn = op == GemmOp::TN;
+  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, tn ? 2 : 4)};
   // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
   // FMAs); OP_TN loads A four rows at a time.
-  const uint32_t min_tm = op == GemmOp::TN ? 4 : 1;
+  const uint32_t min_tm = tn ? 4 : 1;
   while (t.tm / 2 >= std::max(d.m, min_tm)) t.tm /= 2;
   // Enough workgroups to keep every core busy: fewer rows first, then fewer columns per invocation.
-  while (groups(t) < 8 && t.tm > 4) t.tm /= 2;
-  while (groups(t) < 8 && t.tn4 > 1) t.tn4 /= 2;
+  const uint64_t min_groups = tn ? 2 : 8;
+  while (groups(t) < min_groups && t.tm > 4) t.tm /= 2;
+  while (groups(t) < min_groups && t.tn4 > 1) t.tn4 /= 2;
   // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): a workgroup no wider than the
   // product, the invocations that would idle past its last column stacked along the rows instead. Not for OP_TN,
   // whose few rows (a weight's) leave nothing to stack: its work is the long reduction.
