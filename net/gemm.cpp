@@ -39,7 +39,9 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // FMAs) beats the 4×12 that splitting it into eight workgroups gave (16 per 192), even with only two
   // workgroups for two cores (BENCHMARKS.md).
   const bool tn = op == GemmOp::TN;
-  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, tn ? 2 : 4)};
+  // Eight columns per invocation from 33 columns on (not four): 24 fetches per 512 FMAs instead of 20 per 256,
+  // with the eight lanes of a vector still all on columns of the product.
+  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, d.n > 32 ? 2 : 1, tn ? 2 : 4)};
   // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
   // FMAs); OP_TN loads A four rows at a time.
   const uint32_t min_tm = tn ? 4 : 1;
