@@ -60,9 +60,9 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   return t;
 }
 
-const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
+const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t, bool whole_vec4) {
   std::string key = std::string(gemm_op_name(op)) + (e.bias ? "b" : "") + (e.accumulate ? "a" : "") +
-                    (e.relu ? "r" : "") + (e.affine ? "f" : "") + t.str();
+                    (e.relu ? "r" : "") + (e.affine ? "f" : "") + (whole_vec4 ? "v" : "") + t.str();
   auto& slot = kernels_[key];
   if (!slot) {
     rt::KernelDesc desc;
@@ -70,7 +70,8 @@ const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
     desc.buffers = 5;
     desc.texel_bindings = 0b0011;  // A, B
     desc.push_bytes = sizeof(GemmPush);
-    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine}};
+    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine},
+                 {9, whole_vec4}};
     slot = std::make_unique<rt::Kernel>(ctx_, desc);
   }
   return *slot;
@@ -107,7 +108,8 @@ void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt:
   uint32_t cols = tile.lx * 4 * tile.tn4, rows = tile.ly * tile.tm;
   std::array<uint32_t, 3> groups{(d.n + cols - 1) / cols, (d.m + rows - 1) / rows, 1};
   // Bindings must exist even when unused: A stands in (read by nothing).
-  rec.dispatch(kernel(op, epilogue, tile), {&a, &b, &c, bias ? bias : &a, affine ? affine : &a}, push, groups,
+  const bool whole_vec4 = d.n % 4 == 0 && d.ldc % 4 == 0 && d.c_off % 4 == 0;
+  rec.dispatch(kernel(op, epilogue, tile, whole_vec4), {&a, &b, &c, bias ? bias : &a, affine ? affine : &a}, push, groups,
                label.empty() ? std::string("gemm_") + gemm_op_name(op) : std::move(label));
 }
 

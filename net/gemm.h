@@ -38,7 +38,7 @@ class Gemm {
               std::string label = {}, const rt::Buffer* affine = nullptr);
 
  private:
-  const rt::Kernel& kernel(GemmOp op, GemmEpilogue e, const GemmTile& tile);
+  const rt::Kernel& kernel(GemmOp op, GemmEpilogue e, const GemmTile& tile, bool whole_vec4);
   rt::Context& ctx_;
   std::map<std::string, std::unique_ptr<rt::Kernel>> kernels_;
 };

@@ -23,6 +23,7 @@ layout(constant_id = 5) const bool ACCUMULATE = false;  // C += previous C (β =
 layout(constant_id = 6) const bool RELU = false;        // C = max(C, 0) after bias/accumulate
 layout(constant_id = 7) const uint FIXED_K = 0;         // >0: K known at pipeline creation (loop fully unrolled)
 layout(constant_id = 8) const bool AFFINE = false;      // C = C·scale[n] + shift[n] last (batch norm at inference)
+layout(constant_id = 9) const bool WHOLE_VEC4 = false;  // n, ldc and c_off multiples of 4: C stored as whole vec4
 
 // A and B are read as uniform texel buffers of vec4: llvmpipe turns texel fetches into plain vector gathers, while
 // every storage-buffer load becomes a branchy loop over the lanes (BENCHMARKS.md).
@@ -30,7 +31,7 @@ layout(binding = 0) uniform samplerBuffer texA;
 layout(binding = 1) uniform samplerBuffer texB;
 #define a4(i) texelFetch(texA, int(i))
 #define b4(i) texelFetch(texB, int(i))
-layout(std430, binding = 2) buffer BufC { float c[]; };
+layout(std430, binding = 2) buffer BufC { vec4 c4[]; };  // C (a float at c4[i / 4][i % 4])
 layout(std430, binding = 3) readonly buffer BufBias { float bias[]; };
 layout(std430, binding = 4) readonly buffer BufAffine { float affine[]; };  // scale at scale_off, shift at shift_off
 
@@ -107,26 +108,43 @@ void main() {
       }
   }
 
-  float scale[TNC], shift[TNC];  // per column, loaded once per tile (storage loads are lane loops on lavapipe)
-  if (AFFINE)
-    [[unroll]] for (uint j = 0; j < TNC; ++j) {
-      uint col = min(col0 + j, p.n - 1);
+  // Per-column vectors, loaded once per tile: storage-buffer loads are lane loops on lavapipe.
+  float bias_col[TNC], scale[TNC], shift[TNC];
+  [[unroll]] for (uint j = 0; j < TNC; ++j) {
+    const uint col = min(col0 + j, p.n - 1);
+    if (BIAS) bias_col[j] = bias[p.bias_off + col];
+    if (AFFINE) {
       scale[j] = affine[p.scale_off + col];
       shift[j] = affine[p.shift_off + col];
     }
+  }
+  // C four columns at a time: with WHOLE_VEC4 every group of four is inside the product and one store writes it
+  // (a storage-buffer store is a lane loop on lavapipe, whatever its width).
   [[unroll]] for (uint i = 0; i < TM; ++i) {
-    uint row = row0 + i;
+    const uint row = row0 + i;
     if (row >= p.m) break;
-    [[unroll]] for (uint j = 0; j < TNC; ++j) {
-      uint col = col0 + j;
+    [[unroll]] for (uint j = 0; j < TN4; ++j) {
+      const uint col = col0 + 4 * j, at = p.c_off + row * p.ldc + col;
       if (col >= p.n) break;
-      uint at = p.c_off + row * p.ldc + col;
-      float v = acc[i][j];
-      if (BIAS) v += bias[p.bias_off + col];
-      if (ACCUMULATE) v += c[at];
-      if (RELU) v = max(v, 0.0);
-      if (AFFINE) v = v * scale[j] + shift[j];
-      c[at] = v;
+      vec4 v = vec4(acc[i][4 * j], acc[i][4 * j + 1], acc[i][4 * j + 2], acc[i][4 * j + 3]);
+      if (BIAS) v += vec4(bias_col[4 * j], bias_col[4 * j + 1], bias_col[4 * j + 2], bias_col[4 * j + 3]);
+      if (WHOLE_VEC4) {
+        if (ACCUMULATE) v += c4[at / 4];
+      } else if (ACCUMULATE) {
+        [[unroll]] for (uint jj = 0; jj < 4; ++jj)
+          if (col + jj < p.n) v[jj] += c4[(at + jj) / 4][(at + jj) % 4];
+      }
+      if (RELU) v = max(v, vec4(0.0));
+      if (AFFINE) {
+        v = v * vec4(scale[4 * j], scale[4 * j + 1], scale[4 * j + 2], scale[4 * j + 3]) +
+            vec4(shift[4 * j], shift[4 * j + 1], shift[4 * j + 2], shift[4 * j + 3]);
+      }
+      if (WHOLE_VEC4) {
+        c4[at / 4] = v;
+      } else {
+        [[unroll]] for (uint jj = 0; jj < 4; ++jj)
+          if (col + jj < p.n) c4[(at + jj) / 4][(at + jj) % 4] = v[jj];
+      }
     }
   }
 }
