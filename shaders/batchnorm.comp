@@ -3,7 +3,7 @@
 // deterministic two-level reductions (row chunks, then chunks) — no float atomics, so a seed reproduces a run.
 // With WEIGHTED, row r stands for weight[r] identical rows (an empty grid cell computed once). CPU twin:
 // net/reference/batchnorm.h. Variants (one -D each):
-//   BN_STATS_PARTIAL   per (chunk, 4 channels): W = Σw, chunk mean, M2 = Σ w (x − mean)²   (two passes over the chunk)
+//   BN_STATS_PARTIAL   per (chunk, 4 channels): W = Σw, chunk mean, M2 = Σ w (x − mean)²   (one pass: Welford's)
 //   BN_STATS_FINAL     per channel: Chan's combination of the chunks → mean, invstd; running stats (momentum)
 //   BN_STATS_LOCAL     per channel: the same combination → (W, mean, M2) of these rows as one chunk of the
 //                      partial layout in `out`, for a data-parallel rank to exchange (then BN_STATS_FINAL over the
@@ -59,7 +59,9 @@ layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
 #define part_b(i) part[p.total_chunks * (p.ld / 4) + (i)]
 #define part_c(i) part[2 * p.total_chunks * (p.ld / 4) + (i)]
 
-float row_weight(uint r) { return WEIGHTED ? texelFetch(weight4, int(r / 4))[r % 4] : 1.0; }
+// The weights of rows r .. r + 3 (r a multiple of 4): one texel fetch for four rows (a fetch is a call gathering
+// lane by lane on lavapipe, dearer than the arithmetic it feeds).
+vec4 row_weights(uint r) { return WEIGHTED ? texelFetch(weight4, int(r / 4)) : vec4(1.0); }
 vec4 load4(uint r, uint g) { return texelFetch(x4, int(r * (p.ld / 4) + g)); }
 vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch: unused lanes of the vec4)
   vec4 v;
@@ -87,18 +89,19 @@ void main() {
   if (local >= p.chunks) return;
   const uint r0 = local * CHUNK, r1 = min(p.rows, r0 + CHUNK);
 #if defined(BN_STATS_PARTIAL)
+  // One pass (West's weighted update of Welford's): each row fetched once. Rows of weight 0 change nothing.
   float w = 0.0;
-  vec4 sum = vec4(0.0);
-  for (uint r = r0; r < r1; ++r) {
-    float wr = row_weight(r);
-    w += wr;
-    sum += wr * load4(r, g);
-  }
-  vec4 m = w > 0.0 ? sum / w : vec4(0.0);
-  vec4 m2 = vec4(0.0);
-  for (uint r = r0; r < r1; ++r) {
-    vec4 d = load4(r, g) - m;
-    m2 += row_weight(r) * d * d;
+  vec4 m = vec4(0.0), m2 = vec4(0.0);
+  for (uint r4 = r0; r4 < r1; r4 += 4) {
+    const vec4 wr = row_weights(r4);
+    [[unroll]] for (uint q = 0; q < 4; ++q) {
+      if (r4 + q < r1 && wr[q] > 0.0) {
+        const vec4 x = load4(r4 + q, g), d = x - m;
+        w += wr[q];
+        m += d * (wr[q] / w);
+        m2 += wr[q] * d * (x - m);
+      }
+    }
   }
   part_a(chunk * groups + g) = vec4(w);
   part_b(chunk * groups + g) = m;
@@ -175,12 +178,17 @@ void main() {
     dg[k] = dgamma[p.dgamma_off + c];
   }
   const vec4 coef = gam * is / p.total;
-  for (uint r = r0; r < r1; ++r) {
-    float w = row_weight(r);
-    vec4 x = load4(r, g), dy = texelFetch(dy4, int(r * groups + g));
-    vec4 dx = coef * (p.total * dy - w * db - w * (x - m) * is * dg);
-    if (RELU_MASK) dx = mix(vec4(0.0), dx, greaterThan(x, vec4(0.0)));
-    out4[r * groups + g] = dx;
+  for (uint r4 = r0; r4 < r1; r4 += 4) {
+    const vec4 wr = row_weights(r4);
+    [[unroll]] for (uint q = 0; q < 4; ++q) {
+      const uint r = r4 + q;
+      if (r < r1) {
+        vec4 x = load4(r, g), dy = texelFetch(dy4, int(r * groups + g));
+        vec4 dx = coef * (p.total * dy - wr[q] * db - wr[q] * (x - m) * is * dg);
+        if (RELU_MASK) dx = mix(vec4(0.0), dx, greaterThan(x, vec4(0.0)));
+        out4[r * groups + g] = dx;
+      }
+    }
   }
 #endif
 #endif
