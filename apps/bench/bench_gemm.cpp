@@ -103,6 +103,22 @@ class DeviceProduct {
   std::vector<Piece> pieces_;
 };
 
+// Eigen's time for one product: the median over `reps`, with Eigen's threads and with one thread, whichever is
+// less. On a machine shared with other work, Eigen's threads wait at every synchronisation for a thread the
+// scheduler has parked, and a product with a long reduction (the weight gradients) can then run hundreds of times
+// slower than on one thread; the reference is the rate Eigen reaches on this CPU, not that stall.
+template <class F>
+double eigen_seconds(int reps, F&& product) {
+  const int threads = Eigen::nbThreads();
+  double s = median_seconds(reps, product);
+  if (threads > 1) {
+    Eigen::setNbThreads(1);
+    s = std::min(s, median_seconds(reps, product));
+    Eigen::setNbThreads(threads);
+  }
+  return s;
+}
+
 }  // namespace
 
 StepGemmReference eigen_step_gemms(int grid, int batch, double width, int reps) {
@@ -112,7 +128,7 @@ StepGemmReference eigen_step_gemms(int grid, int batch, double width, int reps) 
     const net::GemmDims& d = g.dims;
     const std::vector<float> a = random_floats(d.a_extent(g.op), seed++), b = random_floats(d.b_extent(g.op), seed++);
     std::vector<float> c(d.c_extent());
-    const double s = median_seconds(reps, [&] { net::reference::gemm<float>(g.op, d, a.data(), b.data(), c.data(), nullptr, {}); });
+    const double s = eigen_seconds(reps, [&] { net::reference::gemm<float>(g.op, d, a.data(), b.data(), c.data(), nullptr, {}); });
     r.flops += d.flops() * g.count;
     r.eigen_seconds += s * g.count;
   }
@@ -135,7 +151,7 @@ int bench_gemm(const BenchGemmOptions& o) {
   report["width"] = o.width;
   report["eigen_threads"] = Eigen::nbThreads();
   if (!o.json)
-    std::printf("device: %s (%s)\nEigen threads: %d, grid %d, width %g, batch %d, median of %d\n\n%-22s %3s %6s %5s %6s %9s %9s %7s %9s\n",
+    std::printf("device: %s (%s)\nEigen threads: %d (or one, where faster), grid %d, width %g, batch %d, median of %d\n\n%-22s %3s %6s %5s %6s %9s %9s %7s %9s\n",
                 ctx.info().name.c_str(), ctx.info().driver.c_str(), Eigen::nbThreads(), o.grid, o.width, o.batch, o.reps,
                 "layer", "op", "m", "n", "k", "vk GF/s", "eigen GF/s", "ratio", "rel.err");
 
@@ -150,7 +166,7 @@ int bench_gemm(const BenchGemmOptions& o) {
 
     DeviceProduct dev(ctx, gemm, g, a, b, tile);
     double vk_s = median_seconds(o.reps, [&] { dev.run(); });
-    double eigen_s = median_seconds(o.reps, [&] {
+    double eigen_s = eigen_seconds(o.reps, [&] {
       net::reference::gemm<float>(g.op, d, a.data(), b.data(), c.data(), nullptr, {});
     });
     double err = net::gemm_relative_error(dev.result(g).data(), c.data(), d);

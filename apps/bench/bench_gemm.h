@@ -20,8 +20,9 @@ struct BenchGemmOptions {
 int bench_gemm(const BenchGemmOptions& options);
 
 // Every GEMM of one dense training step at this size (net/spp_shapes.h, repeats counted): their FLOPs, and the time
-// Eigen takes for them on this CPU, measured now (median of `reps` per shape). The reference against which a step's
-// GEMM rate is reported by `bench train`: the floor of a step at Eigen's rate.
+// Eigen takes for them on this CPU, measured now (median of `reps` per shape, with Eigen's threads or one thread,
+// whichever is faster). The reference against which a step's GEMM rate is reported by `bench train`: the floor of
+// a step at Eigen's rate.
 struct StepGemmReference {
   double flops = 0;
   double eigen_seconds = 0;
