@@ -25,7 +25,7 @@ class Adam {
             const rt::Buffer& v, const rt::Buffer& state, const AdamSettings& s);
 
  private:
-  rt::Kernel kernel_;
+  rt::Kernel kernel_, kernel4_;  // single elements, whole vec4
 };
 
 }  // namespace sppnet::net
