@@ -17,7 +17,7 @@ const char* shader_name(int v) {
 }
 
 uint32_t chunks_of(uint32_t rows) { return (rows + kChunk - 1) / kChunk; }
-constexpr uint32_t kRowsPerInvocation = 32;  // ROWS_PER_INVOCATION of the apply variants
+constexpr uint32_t kRowsPerInvocation = 128;  // ROWS_PER_INVOCATION of the apply variants
 uint64_t row_blocks(uint32_t rows) { return (rows + kRowsPerInvocation - 1) / kRowsPerInvocation; }
 
 void require(const rt::Buffer* b, uint64_t floats, const char* what) {

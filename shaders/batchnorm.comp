@@ -8,10 +8,10 @@
 //   BN_STATS_LOCAL     per channel: the same combination → (W, mean, M2) of these rows as one chunk of the
 //                      partial layout in `out`, for a data-parallel rank to exchange (then BN_STATS_FINAL over the
 //                      one chunk of the combined moments)
-//   BN_APPLY           per (32 rows, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
+//   BN_APPLY           per (128 rows, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
-//   BN_GRAD_APPLY      per (32 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
+//   BN_GRAD_APPLY      per (128 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
 //   BN_INFER_AFFINE    per statistics entry i < rows, of every layer at once (entry i's γ and β are
 //                      params[table[i]]): the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
 //                      written to out[i] and out[shift_base + i] (shift_base in chunk_base), for the GEMM epilogue
@@ -22,7 +22,7 @@ layout(constant_id = 0) const bool WEIGHTED = false;
 layout(constant_id = 1) const bool INFER = false;
 layout(constant_id = 2) const uint CHUNK = 256;  // rows per partial reduction
 layout(constant_id = 3) const bool RELU_MASK = false;  // GRAD_APPLY: x is a ReLU output; dx = 0 where x = 0
-const uint ROWS_PER_INVOCATION = 32;  // APPLY variants: per-channel values are loaded once for this many rows
+const uint ROWS_PER_INVOCATION = 128;  // APPLY variants: per-channel values are loaded once for this many rows
 
 // A map too large for one buffer is split into parts (sub-batches of whole views); each part's partial sums go to
 // chunks [chunk_base, chunk_base + chunks) of the partial arrays, and the FINAL variants combine all total_chunks.
