@@ -23,7 +23,8 @@ void require_fits(uint64_t elems, const rt::Buffer& buf, const char* operand) {
 }  // namespace
 
 std::string GemmTile::str() const {
-  return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4);
+  return std::to_string(lx) + "x" + std::to_string(ly) + (lane_cols ? "c" + std::to_string(lane_cols) : "") + "/" +
+         std::to_string(tm) + "x" + std::to_string(4 * tn4);
 }
 
 GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDims& d) {
@@ -31,7 +32,7 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // lavapipe: 16 invocations (two 8-lane subgroups) of 16×16 register tiles won the sweep in BENCHMARKS.md; larger
   // tiles gain little and cost seconds of LLVM compile time per pipeline. Narrow products get narrower tiles.
   auto groups = [&](const GemmTile& t) {
-    uint64_t cols = uint64_t(t.lx) * 4 * t.tn4, rows = uint64_t(t.ly) * t.tm;
+    uint64_t cols = uint64_t(t.cols_per_row()) * 4 * t.tn4, rows = uint64_t(t.ly) * (t.lx / t.cols_per_row()) * t.tm;
     return ((d.n + cols - 1) / cols) * ((d.m + rows - 1) / rows);
   };
   // OP_TN (the weight gradients: a few rows and columns, a reduction over every cell of the batch) keeps its tile
@@ -39,9 +40,8 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // FMAs) beats the 4×12 that splitting it into eight workgroups gave (16 per 192), even with only two
   // workgroups for two cores (BENCHMARKS.md).
   const bool tn = op == GemmOp::TN;
-  // Eight columns per invocation from 33 columns on (not four): 24 fetches per 512 FMAs instead of 20 per 256,
-  // with the eight lanes of a vector still all on columns of the product.
-  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, d.n > 32 ? 2 : 1, tn ? 2 : 4)};
+  // Eight columns per invocation from 5 columns on (not four): 24 fetches per 512 FMAs instead of 20 per 256.
+  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, d.n > 4 ? 2 : 1, tn ? 2 : 4)};
   // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
   // FMAs); OP_TN loads A four rows at a time.
   const uint32_t min_tm = tn ? 4 : 1;
@@ -50,12 +50,18 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   const uint64_t min_groups = tn ? 2 : 8;
   while (groups(t) < min_groups && t.tm > 4) t.tm /= 2;
   while (groups(t) < min_groups && t.tn4 > 1) t.tn4 /= 2;
-  // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): a workgroup no wider than the
-  // product, the invocations that would idle past its last column stacked along the rows instead. Not for OP_TN,
-  // whose few rows (a weight's) leave nothing to stack: its work is the long reduction.
+  // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): no more invocations side by side
+  // on columns than the product has columns for, the others stacked on rows. The vector of 8 consecutive x stays
+  // whole: below 8 columns' worth, x splits into lanes on columns and lanes on rows. Not for OP_TN, whose few rows
+  // (a weight's) leave nothing to stack: its work is the long reduction.
   while (op != GemmOp::TN && t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
     t.lx /= 2;
     t.ly *= 2;
+  }
+  if (t.lx < 8 && t.ly % (8 / t.lx) == 0) {
+    t.lane_cols = t.lx;
+    t.ly /= 8 / t.lx;
+    t.lx = 8;
   }
   return t;
 }
@@ -71,7 +77,7 @@ const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t, boo
     desc.texel_bindings = 0b0011;  // A, B
     desc.push_bytes = sizeof(GemmPush);
     desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine},
-                 {9, whole_vec4}};
+                 {9, whole_vec4}, {10, t.lane_cols}};
     slot = std::make_unique<rt::Kernel>(ctx_, desc);
   }
   return *slot;
@@ -105,7 +111,9 @@ void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt:
   if (affine) require_fits(uint64_t(std::max(d.scale_off, d.shift_off)) + d.n, *affine, "affine");
 
   GemmPush push{d.m, d.n, d.k, d.lda, d.ldb, d.ldc, d.a_off, d.b_off, d.c_off, d.bias_off, d.scale_off, d.shift_off};
-  uint32_t cols = tile.lx * 4 * tile.tn4, rows = tile.ly * tile.tm;
+  if (tile.lane_cols && tile.lx % tile.lane_cols)
+    throw std::invalid_argument("gemm: tile " + tile.str() + ": lanes on columns must divide the workgroup's x");
+  uint32_t cols = tile.cols_per_row() * 4 * tile.tn4, rows = tile.ly * (tile.lx / tile.cols_per_row()) * tile.tm;
   std::array<uint32_t, 3> groups{(d.n + cols - 1) / cols, (d.m + rows - 1) / rows, 1};
   // Bindings must exist even when unused: A stands in (read by nothing).
   const bool whole_vec4 = d.n % 4 == 0 && d.ldc % 4 == 0 && d.c_off % 4 == 0;

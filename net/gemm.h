@@ -16,7 +16,12 @@ namespace sppnet::net {
 struct GemmTile {
   uint32_t lx = 8, ly = 1;  // workgroup size
   uint32_t tm = 4, tn4 = 2; // register tile per invocation: tm rows × 4·tn4 columns
-  std::string str() const;
+  // 0: the lx invocations along x sit side by side on columns. Otherwise a divisor of lx: that many side by side
+  // on columns, the rest of x stacked on rows (lavapipe runs 8 consecutive x as one vector: a product narrower
+  // than 8 invocations' columns keeps every lane busy so).
+  uint32_t lane_cols = 0;
+  uint32_t cols_per_row() const { return lane_cols ? lane_cols : lx; }  // invocations side by side on columns
+  std::string str() const;  // "LXxLY/TMxTN", or "LXxLYcC/TMxTN" with lane_cols C
 };
 
 // The tile a device of this kind runs best (measured: BENCHMARKS.md).

@@ -24,6 +24,10 @@ layout(constant_id = 6) const bool RELU = false;        // C = max(C, 0) after b
 layout(constant_id = 7) const uint FIXED_K = 0;         // >0: K known at pipeline creation (loop fully unrolled)
 layout(constant_id = 8) const bool AFFINE = false;      // C = C·scale[n] + shift[n] last (batch norm at inference)
 layout(constant_id = 9) const bool WHOLE_VEC4 = false;  // n, ldc and c_off multiples of 4: C stored as whole vec4
+// >0: only this many invocations along x sit side by side on columns (a divisor of the workgroup's x); the rest of
+// x is stacked on rows. lavapipe runs 8 consecutive x as the lanes of one vector, so a product narrower than eight
+// invocations' columns keeps every lane busy this way.
+layout(constant_id = 10) const uint LANE_COLS = 0;
 
 // A and B are read as uniform texel buffers of vec4: llvmpipe turns texel fetches into plain vector gathers, while
 // every storage-buffer load becomes a branchy loop over the lanes (BENCHMARKS.md).
@@ -47,8 +51,11 @@ const uint TNC = 4 * TN4;
 
 void main() {
   const uint K = FIXED_K > 0 ? FIXED_K : p.k;
-  const uint row0 = (gl_WorkGroupID.y * gl_WorkGroupSize.y + gl_LocalInvocationID.y) * TM;
-  const uint col0 = (gl_WorkGroupID.x * gl_WorkGroupSize.x + gl_LocalInvocationID.x) * TNC;
+  const uint xc = LANE_COLS > 0 ? LANE_COLS : gl_WorkGroupSize.x;  // invocations side by side on columns
+  const uint x_rows = gl_WorkGroupSize.x / xc;                        // and stacked on rows, per y
+  const uint row0 = ((gl_WorkGroupID.y * gl_WorkGroupSize.y + gl_LocalInvocationID.y) * x_rows +
+                     gl_LocalInvocationID.x / xc) * TM;
+  const uint col0 = (gl_WorkGroupID.x * xc + gl_LocalInvocationID.x % xc) * TNC;
   if (row0 >= p.m || col0 >= p.n) return;
 
   float acc[TM][TNC];

@@ -32,9 +32,12 @@ net::GemmTile parse_tile(const std::string& s) {
   net::GemmTile t;
   unsigned tn = 0;
   char extra = 0;
-  if (std::sscanf(s.c_str(), "%ux%u/%ux%u%c", &t.lx, &t.ly, &t.tm, &tn, &extra) != 4 || tn % 4 || !tn || !t.tm ||
-      !t.lx || !t.ly)
-    throw std::invalid_argument("--tile '" + s + "': expected LXxLY/TMxTN with TN a multiple of 4, e.g. 16x1/16x16");
+  const bool split = s.find('c') != std::string::npos;  // LXxLYcC/TMxTN: C of the LX invocations on columns
+  const int fields = split ? std::sscanf(s.c_str(), "%ux%uc%u/%ux%u%c", &t.lx, &t.ly, &t.lane_cols, &t.tm, &tn, &extra)
+                           : std::sscanf(s.c_str(), "%ux%u/%ux%u%c", &t.lx, &t.ly, &t.tm, &tn, &extra);
+  if (fields != (split ? 5 : 4) || tn % 4 || !tn || !t.tm || !t.lx || !t.ly || (split && (!t.lane_cols || t.lx % t.lane_cols)))
+    throw std::invalid_argument("--tile '" + s + "': expected LXxLY/TMxTN or LXxLYcC/TMxTN with TN a multiple of 4 and C "
+                                "dividing LX, e.g. 16x1/16x16 or 8x2c4/16x8");
   t.tn4 = tn / 4;
   return t;
 }

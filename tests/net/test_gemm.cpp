@@ -139,7 +139,7 @@ using GemmTiles = VulkanTest;
 TEST_F(GemmTiles, EveryTileGivesTheSameProduct) {
   // The tiles a GPU or a tuning sweep may choose, on shapes that leave ragged edges for each.
   for (GemmTile t : {GemmTile{8, 1, 4, 1}, GemmTile{8, 1, 8, 2}, GemmTile{4, 2, 4, 4}, GemmTile{16, 16, 4, 1},
-                     GemmTile{8, 8, 8, 1}})
+                     GemmTile{8, 8, 8, 1}, GemmTile{8, 2, 4, 2, 4}, GemmTile{8, 1, 4, 1, 1}, GemmTile{8, 2, 16, 2, 2}})
     for (GemmOp op : {GemmOp::NN, GemmOp::NT, GemmOp::TN})
       EXPECT_LE(run_case(ctx, {op, 45, 71, 38}, {true, true, true}, t, 5), 1e-5) << t.str() << " " << net::gemm_op_name(op);
 }
