@@ -52,17 +52,18 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   while (groups(t) < min_groups && t.tn4 > 1) t.tn4 /= 2;
   // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): no more invocations side by side
   // on columns than the product has columns for, the others stacked on rows. The vector of 8 consecutive x stays
-  // whole: below 8 columns' worth, x splits into lanes on columns and lanes on rows. Not for OP_TN, whose few rows
-  // (a weight's) leave nothing to stack: its work is the long reduction.
-  while (op != GemmOp::TN && t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
+  // whole: below 8 columns' worth, x splits into lanes on columns and lanes on rows. OP_TN, whose few rows (a
+  // weight's) leave little to stack, keeps one row of invocations per workgroup and only fills its vector so.
+  while (t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
     t.lx /= 2;
-    t.ly *= 2;
+    if (!tn) t.ly *= 2;
   }
-  if (t.lx < 8 && t.ly % (8 / t.lx) == 0) {
+  if (t.lx < 8 && (tn || t.ly % (8 / t.lx) == 0)) {
     t.lane_cols = t.lx;
-    t.ly /= 8 / t.lx;
+    if (!tn) t.ly /= 8 / t.lx;
     t.lx = 8;
   }
+  while (tn && groups(t) < min_groups && t.tm > 4) t.tm /= 2;  // the rows the lanes now stack
   return t;
 }
 
