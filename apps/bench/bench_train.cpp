@@ -126,7 +126,8 @@ struct Timed {
 };
 
 // CPU time of this process so far, every thread. On lavapipe the device is this process's threads, so a step's
-// CPU time is its work, which other programs on a shared machine stretch far less than its wall-clock time.
+// CPU time is its work, stretched only by what shares the cores' execution units: on the shared 2-vCPU machine of
+// BENCHMARKS.md ~1.2× between a quiet and a busy machine, where the wall-clock step stretched up to 2×.
 double process_cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
