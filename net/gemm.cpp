@@ -23,7 +23,8 @@ void require_fits(uint64_t elems, const rt::Buffer& buf, const char* operand) {
 }  // namespace
 
 std::string GemmTile::str() const {
-  return std::to_string(lx) + "x" + std::to_string(ly) + "/" + std::to_string(tm) + "x" + std::to_string(4 * tn4);
+  return std::to_string(lx) + "x" + std::to_string(ly) + (lane_cols ? "c" + std::to_string(lane_cols) : "") + "/" +
+         std::to_string(tm) + "x" + std::to_string(4 * tn4);
 }
 
 GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDims& d) {
@@ -31,30 +32,44 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
   // lavapipe: 16 invocations (two 8-lane subgroups) of 16×16 register tiles won the sweep in BENCHMARKS.md; larger
   // tiles gain little and cost seconds of LLVM compile time per pipeline. Narrow products get narrower tiles.
   auto groups = [&](const GemmTile& t) {
-    uint64_t cols = uint64_t(t.lx) * 4 * t.tn4, rows = uint64_t(t.ly) * t.tm;
+    uint64_t cols = uint64_t(t.cols_per_row()) * 4 * t.tn4, rows = uint64_t(t.ly) * (t.lx / t.cols_per_row()) * t.tm;
     return ((d.n + cols - 1) / cols) * ((d.m + rows - 1) / rows);
   };
-  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, 1, 4)};
+  // OP_TN (the weight gradients: a few rows and columns, a reduction over every cell of the batch) keeps its tile
+  // tall: on lavapipe each vec4 fetch costs a call and a lane-by-lane gather, so a 16×8 tile (24 fetches per 512
+  // FMAs) beats the 4×12 that splitting it into eight workgroups gave (16 per 192), even with only two
+  // workgroups for two cores (BENCHMARKS.md).
+  const bool tn = op == GemmOp::TN;
+  // Eight columns per invocation from 5 columns on (not four): 24 fetches per 512 FMAs instead of 20 per 256.
+  GemmTile t{16, 1, 16, std::clamp<uint32_t>((d.n + 63) / 64, d.n > 4 ? 2 : 1, tn ? 2 : 4)};
   // No taller than the product (one view's fc layers are GEMVs: rows past m would be clamped copies, wasted
   // FMAs); OP_TN loads A four rows at a time.
-  const uint32_t min_tm = op == GemmOp::TN ? 4 : 1;
+  const uint32_t min_tm = tn ? 4 : 1;
   while (t.tm / 2 >= std::max(d.m, min_tm)) t.tm /= 2;
   // Enough workgroups to keep every core busy: fewer rows first, then fewer columns per invocation.
-  while (groups(t) < 8 && t.tm > 4) t.tm /= 2;
-  while (groups(t) < 8 && t.tn4 > 1) t.tn4 /= 2;
-  // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): a workgroup no wider than the
-  // product, the invocations that would idle past its last column stacked along the rows instead. Not for OP_TN,
-  // whose few rows (a weight's) leave nothing to stack: its work is the long reduction.
-  while (op != GemmOp::TN && t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
+  const uint64_t min_groups = tn ? 2 : 8;
+  while (groups(t) < min_groups && t.tm > 4) t.tm /= 2;
+  while (groups(t) < min_groups && t.tn4 > 1) t.tn4 /= 2;
+  // Narrow products (the demo's 1×1 convolutions have 8 to 64 output channels): no more invocations side by side
+  // on columns than the product has columns for, the others stacked on rows. The vector of 8 consecutive x stays
+  // whole: below 8 columns' worth, x splits into lanes on columns and lanes on rows. OP_TN, whose few rows (a
+  // weight's) leave little to stack, keeps one row of invocations per workgroup and only fills its vector so.
+  while (t.lx > 1 && uint64_t(t.lx / 2) * 4 * t.tn4 >= d.n) {
     t.lx /= 2;
-    t.ly *= 2;
+    if (!tn) t.ly *= 2;
   }
+  if (t.lx < 8 && (tn || t.ly % (8 / t.lx) == 0)) {
+    t.lane_cols = t.lx;
+    if (!tn) t.ly /= 8 / t.lx;
+    t.lx = 8;
+  }
+  while (tn && groups(t) < min_groups && t.tm > 4) t.tm /= 2;  // the rows the lanes now stack
   return t;
 }
 
-const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
+const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t, bool whole_vec4) {
   std::string key = std::string(gemm_op_name(op)) + (e.bias ? "b" : "") + (e.accumulate ? "a" : "") +
-                    (e.relu ? "r" : "") + (e.affine ? "f" : "") + t.str();
+                    (e.relu ? "r" : "") + (e.affine ? "f" : "") + (whole_vec4 ? "v" : "") + t.str();
   auto& slot = kernels_[key];
   if (!slot) {
     rt::KernelDesc desc;
@@ -62,7 +77,8 @@ const rt::Kernel& Gemm::kernel(GemmOp op, GemmEpilogue e, const GemmTile& t) {
     desc.buffers = 5;
     desc.texel_bindings = 0b0011;  // A, B
     desc.push_bytes = sizeof(GemmPush);
-    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine}};
+    desc.spec = {{0, t.lx}, {1, t.ly}, {2, t.tm}, {3, t.tn4}, {4, e.bias}, {5, e.accumulate}, {6, e.relu}, {8, e.affine},
+                 {9, whole_vec4}, {10, t.lane_cols}};
     slot = std::make_unique<rt::Kernel>(ctx_, desc);
   }
   return *slot;
@@ -96,10 +112,13 @@ void Gemm::record(rt::Recording& rec, GemmOp op, const GemmDims& dims, const rt:
   if (affine) require_fits(uint64_t(std::max(d.scale_off, d.shift_off)) + d.n, *affine, "affine");
 
   GemmPush push{d.m, d.n, d.k, d.lda, d.ldb, d.ldc, d.a_off, d.b_off, d.c_off, d.bias_off, d.scale_off, d.shift_off};
-  uint32_t cols = tile.lx * 4 * tile.tn4, rows = tile.ly * tile.tm;
+  if (tile.lane_cols && tile.lx % tile.lane_cols)
+    throw std::invalid_argument("gemm: tile " + tile.str() + ": lanes on columns must divide the workgroup's x");
+  uint32_t cols = tile.cols_per_row() * 4 * tile.tn4, rows = tile.ly * (tile.lx / tile.cols_per_row()) * tile.tm;
   std::array<uint32_t, 3> groups{(d.n + cols - 1) / cols, (d.m + rows - 1) / rows, 1};
   // Bindings must exist even when unused: A stands in (read by nothing).
-  rec.dispatch(kernel(op, epilogue, tile), {&a, &b, &c, bias ? bias : &a, affine ? affine : &a}, push, groups,
+  const bool whole_vec4 = d.n % 4 == 0 && d.ldc % 4 == 0 && d.c_off % 4 == 0;
+  rec.dispatch(kernel(op, epilogue, tile, whole_vec4), {&a, &b, &c, bias ? bias : &a, affine ? affine : &a}, push, groups,
                label.empty() ? std::string("gemm_") + gemm_op_name(op) : std::move(label));
 }
 
