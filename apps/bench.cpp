@@ -20,7 +20,8 @@ void add_bench_commands(CLI::App& app) {
   gemm->add_option("--width", o->width, "the paper's \"width\" of the network whose products are timed (0.25, 1, 4)")
       ->check(CLI::Range(0.01, 16.0));
   gemm->add_option("--reps", o->reps, "timed runs per side")->check(CLI::Range(1, 1000));
-  gemm->add_option("--tile", o->tile, "register tile LXxLY/TMxTN (default: the device's)");
+  gemm->add_option("--tile", o->tile, "register tile LXxLY/TMxTN, or LXxLYcC/TMxTN with C of each 8-lane vector's lanes on columns (default: the "
+                   "device's)");
   gemm->add_option("--only", o->only, "only layers whose name contains this text");
   gemm->callback([o] { verb_status = bench_gemm(*o); });
 
