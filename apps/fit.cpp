@@ -288,6 +288,11 @@ json run_fit(const FitRequest& f) {
   };
   if (f.compare) {
     stage(f, 1, stages, "training on the real views only");
+    // What the real-only model is, so that a reader knows which baseline the comparison is against.
+    std::string changes;
+    for (const auto& [key, value] : recipe.real_only.items()) changes += (changes.empty() ? "" : ", ") + key + " " + value.dump();
+    std::printf("real-only model: the recipe's training settings%s\n",
+                changes.empty() ? "" : (" with " + changes + " (its real-only section)").c_str());
     train_all(false);
   }
   stage(f, f.compare ? 2 : 1, stages, "training on the real and the synthetic views");

@@ -59,6 +59,7 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("recipe: cpu (asked for)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("budget: 2 minutes; a step takes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("real-only model: the recipe's training settings with "), std::string::npos) << r.output;
   for (const char* stage : {"[1/4]", "[2/4]", "[3/4]", "[4/4]"})
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   const nlohmann::json doc = read_json(dir.file("ws/reports/fit.json"));
