@@ -72,12 +72,18 @@ TEST(Synthesizer, BadInputIsRefusedWithAClearMessage) {
   EXPECT_NE(message(no_scales).find("SIFT scales"), std::string::npos);
 }
 
-TEST(SyntheticStore, RoundTripsExactlyAndRefusesAnotherMapOrDamage) {
+// The corridor's synthetic views written to a store in a temporary folder.
+struct WrittenStore {
   test::TempDir dir;
-  const Map map = corridor();
-  const auto views = synthesize_views(map, small_run(2));
-  const std::string path = dir.file("synth.views");
-  write_synthetic_views(path, map, views);
+  Map map = corridor();
+  std::vector<SyntheticView> views = synthesize_views(map, small_run(2));
+  std::string path = dir.file("synth.views");
+  WrittenStore() { write_synthetic_views(path, map, views); }
+};
+
+TEST(SyntheticStore, RoundTripsExactlyAndRefusesAnotherMapOrDamage) {
+  const WrittenStore store;
+  const auto& [dir, map, views, path] = store;
   EXPECT_EQ(read_synthetic_views(path, map), views);
 
   Map other = map;
@@ -99,11 +105,8 @@ TEST(SyntheticStore, RoundTripsExactlyAndRefusesAnotherMapOrDamage) {
 // The same counts are not the same map: views of a map whose points moved are refused. A store of version 1 (counts
 // only, before the map's fingerprint) is still read.
 TEST(SyntheticStore, AnotherMapOfTheSameCountsIsRefusedAndVersionOneIsStillRead) {
-  test::TempDir dir;
-  const Map map = corridor();
-  const auto views = synthesize_views(map, small_run(2));
-  const std::string path = dir.file("synth.views");
-  write_synthetic_views(path, map, views);
+  const WrittenStore store;
+  const auto& [dir, map, views, path] = store;
   Map moved = map;
   for (MapPoint& p : moved.points) p.xyz.x() += 3;
   EXPECT_EQ(test::expect_format_error([&] { read_synthetic_views(path, moved); }).found(), "views of another map");
