@@ -116,6 +116,7 @@ int run_demo(const DemoOptions& o) {
                  {"steps", real["steps"]},
                  {"warmup_steps", real["warmup_steps"]},
                  {"lr_step_steps", real["lr_step_steps"]},
+                 {"real_only_section", recipe["real-only"]},  // what the real-only model changes: the strongest found
                  {"synthetic_steps", both["steps"]},
                  {"synthetic_warmup_steps", both["warmup_steps"]},
                  {"synthetic_lr_step_steps", both["lr_step_steps"]},

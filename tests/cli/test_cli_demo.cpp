@@ -46,6 +46,8 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_EQ(doc["demo"]["synthetic_lr_step_steps"], 100);
   EXPECT_EQ(doc["demo"]["warmup_steps"], 20);  // the real-only model keeps its own schedule
   EXPECT_EQ(doc["demo"]["lr_step_steps"], 133);
+  // The comparison is against the strongest real-only setting found: standardised descriptors.
+  EXPECT_EQ(doc["demo"]["real_only_section"]["standardise-descriptors"], true) << doc["demo"].dump();
   EXPECT_NE(r.output.find("trained 150 steps"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("trained 200 steps"), std::string::npos) << r.output;
   ASSERT_EQ(doc["models"].size(), 2u);

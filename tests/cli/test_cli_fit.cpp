@@ -116,6 +116,12 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
         << m << " differs between the run and its rerun from the recorded recipe";
     EXPECT_EQ(a.partial_log.steps, b.partial_log.steps) << m;
   }
+  // The comparison is against the strongest real-only setting found (the recipe's real-only section: standardised
+  // descriptors), while the real+synthetic model keeps the train section's encoding.
+  EXPECT_EQ(doc["recipe"]["real-only"]["standardise-descriptors"], true);
+  EXPECT_TRUE(net::read_checkpoint(dir.file("ws/models/real-only.sppc")).descriptors.enabled());
+  EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/real+synthetic.sppc")).descriptors.enabled(),
+            doc["recipe"]["train"].value("standardise-descriptors", false));
 
   // On the same workspace: the views are kept, and each model resumes and finds its budget done.
   const std::string before = bytes_of(dir.file("ws/models/real+synthetic.sppc"));
