@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include <opencv2/calib3d.hpp>
 
@@ -102,15 +103,19 @@ uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vec
   const auto covered = uint32_t(std::count_if(count.begin(), count.end(), [](uint32_t n) { return n > 0; }));
   const uint32_t per_cell = std::max<uint32_t>(1, uint32_t(std::lround(double(projected.size()) / covered)));
   const double w = double(K.width) / grid, h = double(K.height) / grid;
-  // With at_pool_keypoints, the pool's keypoints by the cell they lie in, in their own image (scaled to K's size).
+  // A pool keypoint's pixel in its own image, scaled to K's size.
+  const auto pixel_of = [&](const KeypointRef& r) {
+    const View& v = map.views[r.view];
+    const Keypoint& k = v.keypoints[r.keypoint];
+    return std::pair<double, double>{k.x * K.width / v.intrinsics.width, k.y * K.height / v.intrinsics.height};
+  };
+  // With at_pool_keypoints, the pool's keypoints by the cell they lie in.
   std::vector<std::vector<KeypointRef>> in_cell;
   if (at_pool_keypoints) {
     in_cell.resize(count.size());
     for (const KeypointRef& r : pool) {
-      const View& v = map.views[r.view];
-      const Keypoint& k = v.keypoints[r.keypoint];
-      const double x = k.x * K.width / v.intrinsics.width, y = k.y * K.height / v.intrinsics.height;
-      if (!(x >= 0 && x < K.width && y >= 0 && y < K.height)) continue;
+      const auto [x, y] = pixel_of(r);
+      if (!inside(K, x, y)) continue;
       in_cell[std::min(grid - 1, uint32_t(y / h)) * grid + std::min(grid - 1, uint32_t(x / w))].push_back(r);
     }
   }
@@ -128,9 +133,7 @@ uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vec
     const std::vector<KeypointRef>& here = in_cell[c];
     for (uint32_t i = 0; i < std::min<std::size_t>(per_cell, here.size()); ++i, ++added) {
       const KeypointRef r = here[rng.below(uint32_t(here.size()))];
-      const View& v = map.views[r.view];
-      const Keypoint& k = v.keypoints[r.keypoint];
-      const double x = k.x * K.width / v.intrinsics.width, y = k.y * K.height / v.intrinsics.height;
+      const auto [x, y] = pixel_of(r);
       kps.push_back(outlier_in(map, r, x, x, y, y, K, rng));
     }
   }
