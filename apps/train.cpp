@@ -350,6 +350,7 @@ TrainSummary run_train(const TrainRequest& request) {
   s.seconds = result.seconds;
   s.host_seconds = result.host_seconds;
   s.device_seconds = result.device_seconds;
+  s.prepare_seconds = result.prepare_seconds;
   s.reason = result.reason;
   if (result.logs.empty()) {
     print(out, "nothing to do: the checkpoint has %u steps (%u epochs), the budget ends there\n", trainer.start_step(),
@@ -365,8 +366,11 @@ TrainSummary run_train(const TrainRequest& request) {
         result.last_step - result.first_step, result.last_step, s.epochs, s.seconds, reason_text(s.reason), s.loss,
         s.t_term, s.q_term);
   const uint32_t steps_done = result.last_step - result.first_step;
-  print(out, "per step: %.1f ms on the host (views fetched and encoded, the batch uploaded), %.1f ms on the device\n",
-        1e3 * result.host_seconds / std::max(1u, steps_done), 1e3 * result.device_seconds / std::max(1u, steps_done));
+  const double per_step = 1e3 / std::max(1u, steps_done);
+  print(out,
+        "per step: %.1f ms on the device; %.1f ms preparing the next batch beside it (views fetched and encoded), "
+        "%.1f ms of host work the device waited for (the upload included)\n",
+        per_step * result.device_seconds, per_step * result.prepare_seconds, per_step * result.host_seconds);
   print(out, "model: %s (%u checkpoint%s written)\nlog: %s\nloss curve: %s\n", s.model.c_str(), result.checkpoints,
         result.checkpoints == 1 ? "" : "s", s.log_csv.c_str(), s.loss_svg.c_str());
   return s;

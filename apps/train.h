@@ -60,7 +60,8 @@ struct TrainSummary {
   uint32_t first_step = 0, last_step = 0;  // steps done before and after this run
   double epochs = 0;                       // epochs done after it (fractional when a budget ended mid-epoch)
   double seconds = 0;                      // this run's training time
-  double host_seconds = 0, device_seconds = 0;  // of it: the steps' host work and device work (net::TrainResult)
+  double host_seconds = 0, device_seconds = 0;  // of it: the host work the device waited for, the device's
+  double prepare_seconds = 0;                   // batches prepared, mostly beside the device (net::TrainResult)
   double loss = 0, t_term = 0, q_term = 0;  // the last log line (t in the regression frame's units)
   double t_world = 0;                      // its position term in world units (t_term × the frame's scale)
   net::StopReason reason = net::StopReason::AlreadyDone;

@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <limits>
 #include <numeric>
 #include <span>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "net/checkpoint.h"
 #include "net/grid_encoder.h"
@@ -32,6 +34,40 @@ uint64_t mix(uint64_t seed, uint64_t purpose, uint64_t a, uint64_t b) {
   g.state ^= SplitMix64{b ^ 0x8CB92BA72F3D8DD7ull}.next();
   return g.next();
 }
+
+// Work on a thread of its own: start() runs it, wait() joins and rethrows what it threw. The destructor joins work
+// nobody waited for (a budget ended, a step threw) and drops its error: its result is not used.
+class BackgroundWork {
+ public:
+  BackgroundWork() = default;
+  BackgroundWork(const BackgroundWork&) = delete;
+  BackgroundWork& operator=(const BackgroundWork&) = delete;
+  ~BackgroundWork() {
+    if (thread_.joinable()) thread_.join();
+  }
+  void start(std::function<void()> work) {
+    wait_quietly();
+    failed_ = nullptr;
+    thread_ = std::thread([this, work = std::move(work)] {
+      try {
+        work();
+      } catch (...) {
+        failed_ = std::current_exception();
+      }
+    });
+  }
+  void wait() {
+    wait_quietly();
+    if (failed_) std::rethrow_exception(std::exchange(failed_, nullptr));
+  }
+
+ private:
+  void wait_quietly() {
+    if (thread_.joinable()) thread_.join();
+  }
+  std::thread thread_;
+  std::exception_ptr failed_;
+};
 
 std::string num(double v) {
   char b[32];
@@ -217,9 +253,11 @@ Trainer::Trainer(rt::Context& ctx, const TrainOptions& options, const ViewSource
   }
 
   const uint32_t grid = static_cast<uint32_t>(opt_.config.grid);
-  cells_.resize(share_.count * grid * grid * Network::kInputStride);
-  batch_t_.resize(share_.count * 3);
-  batch_q_.resize(share_.count * 4);
+  for (HostBatch& b : host_) {
+    b.cells.resize(share_.count * grid * grid * Network::kInputStride);
+    b.t.resize(share_.count * 3);
+    b.q.resize(share_.count * 4);
+  }
   scratch_.resize(share_.count);
 }
 
@@ -237,8 +275,13 @@ TrainResult Trainer::run(const Callbacks& cb) {
   if (start_step_ >= total) return r;
 
   const uint32_t window = log_epochs_ * batches_;
-  std::vector<uint32_t> order(views_.size());
-  uint32_t order_epoch = std::numeric_limits<uint32_t>::max();
+  BackgroundWork next_batch;  // joined however run() ends
+  uint32_t current = 0;       // host_[current] holds the batch of step s + 1
+  {
+    const auto host_start = Clock::now();
+    prepare(start_step_ + 1, host_[current]);
+    host_seconds_ += seconds_since(host_start);
+  }
   TrainLog line;
   line.steps = carried_.steps;
   line.loss = carried_.loss;
@@ -248,15 +291,19 @@ TrainResult Trainer::run(const Callbacks& cb) {
   auto line_t0 = t0;
   for (uint32_t s = start_step_; s < total;) {
     const uint32_t epoch = s / batches_;
-    if (epoch != order_epoch) {
-      // Fisher–Yates with the encoder's exact integer generator: the same order on every machine.
-      std::iota(order.begin(), order.end(), 0u);
-      SplitMix64 rng{shuffle_seed(opt_.seed, epoch)};
-      for (uint32_t i = static_cast<uint32_t>(order.size()); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
-      order_epoch = epoch;
+    if (s > start_step_) {  // this step's batch was prepared beside the last one; a batch never used is not waited for
+      const auto wait_start = Clock::now();
+      next_batch.wait();  // rethrows what preparing it threw
+      host_seconds_ += seconds_since(wait_start);
+      current ^= 1;
+    }
+    if (s + 1 < total) {  // the next batch, prepared while the device runs this one
+      HostBatch& other = host_[current ^ 1];
+      const uint32_t next_step = s + 2;
+      next_batch.start([this, next_step, &other] { prepare(next_step, other); });
     }
     LossValues l;
-    step(s + 1, order, l);
+    device_step(s + 1, host_[current], l);
     ++s;
     line.loss += l.loss;
     line.t_term += l.t_term;
@@ -313,11 +360,12 @@ TrainResult Trainer::run(const Callbacks& cb) {
   r.seconds = seconds_since(t0);
   r.host_seconds = host_seconds_;
   r.device_seconds = device_seconds_;
+  r.prepare_seconds = prepare_seconds_;
   return r;
 }
 
 void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& order, uint32_t first, uint32_t begin,
-                               uint32_t end) {
+                               uint32_t end, HostBatch& batch) {
   if (begin >= end) return;
   const uint32_t grid = static_cast<uint32_t>(opt_.config.grid), cells = grid * grid;
   // Each view's rows are its own encoding, so halves encode independently. The keypoints are chosen from their
@@ -330,24 +378,37 @@ void Trainer::fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& orde
     const int width = view.intrinsics.width, height = view.intrinsics.height;
     choose_cells(view.keypoints, width, height, grid, encoder_seed(opt_.seed, epoch, v), chosen.data(), seen);
     views_.complete_descriptors(v, scratch_[i], chosen);
-    float* rows = cells_.data() + size_t(i) * cells * Network::kInputStride;
+    float* rows = batch.cells.data() + size_t(i) * cells * Network::kInputStride;
     write_cells(view.keypoints, width, height, grid, chosen.data(), rows);
     opt_.descriptors.apply(rows, chosen.data(), cells);
   }
 }
 
-void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& l) {
-  const Clock::time_point host_start = Clock::now();
+const std::vector<uint32_t>& Trainer::order_of(uint32_t epoch) {
+  if (epoch != order_epoch_) {
+    // Fisher–Yates with the encoder's exact integer generator: the same order on every machine.
+    order_.resize(views_.size());
+    std::iota(order_.begin(), order_.end(), 0u);
+    SplitMix64 rng{shuffle_seed(opt_.seed, epoch)};
+    for (uint32_t i = static_cast<uint32_t>(order_.size()); i > 1; --i) std::swap(order_[i - 1], order_[rng.below(i)]);
+    order_epoch_ = epoch;
+  }
+  return order_;
+}
+
+void Trainer::prepare(uint32_t global_step, HostBatch& batch) {
+  const Clock::time_point start = Clock::now();
   const uint32_t epoch = (global_step - 1) / batches_, b = (global_step - 1) % batches_;
+  const std::vector<uint32_t>& order = order_of(epoch);
   const uint32_t first = b * opt_.batch + uint32_t(share_.first), count = uint32_t(share_.count);  // this rank's views
   for (uint32_t i = 0; i < count; ++i) {
     const synth::Pose pose = views_.pose(order[first + i]);
     const Eigen::Vector3d t = opt_.raw_targets ? pose.c : frame_.to_frame(pose.c);
-    float* bt = &batch_t_[size_t(i) * 3];
+    float* bt = &batch.t[size_t(i) * 3];
     for (int k = 0; k < 3; ++k) bt[k] = float(t[k]);
     Eigen::Quaterniond q = pose.q.normalized();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
-    float* bq = &batch_q_[size_t(i) * 4];
+    float* bq = &batch.q[size_t(i) * 4];
     bq[0] = float(q.w()), bq[1] = float(q.x()), bq[2] = float(q.y()), bq[3] = float(q.z());
   }
   // Views are fetched (a synthetic source builds them) and encoded on two threads, half the batch each.
@@ -357,25 +418,30 @@ void Trainer::step(uint32_t global_step, const std::vector<uint32_t>& order, Los
   if (half > 0) {
     helper = std::thread([&] {
       try {
-        fetch_and_encode(epoch, order, first, half, count);
+        fetch_and_encode(epoch, order, first, half, count, batch);
       } catch (...) {
         failed = std::current_exception();
       }
     });
   }
   try {
-    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : count);
+    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : count, batch);
   } catch (...) {
     if (helper.joinable()) helper.join();
     throw;
   }
   if (helper.joinable()) helper.join();
   if (failed) std::rethrow_exception(failed);
+  prepare_seconds_ += seconds_since(start);
+}
 
-  net_->upload_batch(cells_.data(), batch_t_.data(), batch_q_.data());
+void Trainer::device_step(uint32_t global_step, const HostBatch& batch, LossValues& l) {
+  const uint32_t epoch = (global_step - 1) / batches_;
+  const Clock::time_point upload_start = Clock::now();
+  net_->upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
   net_->set_step(global_step, lr_of(opt_, epoch, global_step));
   const Clock::time_point device_start = Clock::now();
-  host_seconds_ += std::chrono::duration<double>(device_start - host_start).count();
+  host_seconds_ += std::chrono::duration<double>(device_start - upload_start).count();
   net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
   l = net_->download_loss();
   device_seconds_ += seconds_since(device_start);

@@ -3,7 +3,9 @@
 // every batch (DESIGN.md, kernel style).
 // Per epoch the views of the source are shuffled (seeded); each batch is fetched (a synthetic source rebuilds its
 // views into per-slot scratch views) and grid-encoded on two threads with a new encoder seed per (epoch, view),
-// uploaded and stepped; the last partial batch is dropped because the recording has a fixed batch.
+// uploaded and stepped; the last partial batch is dropped because the recording has a fixed batch. Batch k+1 is
+// prepared on a worker thread while the device runs batch k: a batch depends only on its step, so the losses are
+// those of preparing each in turn.
 //
 // Budgets: training stops at the first of `epochs`, `max_steps` (both counted from the start, so a resumed run
 // stops there too) and `max_seconds` (this run's wall clock), possibly mid-epoch. A checkpoint is written
@@ -116,9 +118,11 @@ struct TrainResult {
   uint32_t first_step = 0;     // steps completed before run() (non-zero when resumed)
   uint32_t last_step = 0;      // steps completed when it returned
   double seconds = 0;
-  // Of `seconds`: the host's part of the steps (views fetched and encoded, the batch uploaded) and the device's
-  // (the recorded step replayed, the loss read back); the rest is logging and checkpoints.
-  double host_seconds = 0, device_seconds = 0;
+  // Of `seconds`: the host's part of the steps that the device waited for (the first batch prepared, the wait for
+  // each next one, the upload) and the device's (the recorded step replayed, the loss read back); the rest is
+  // logging and checkpoints. prepare_seconds: the time spent preparing batches (views fetched and encoded,
+  // targets), most of it while the device ran the step before.
+  double host_seconds = 0, device_seconds = 0, prepare_seconds = 0;
   uint32_t checkpoints = 0;    // checkpoints written
   StopReason reason = StopReason::AlreadyDone;
 };
@@ -155,9 +159,15 @@ class Trainer {
   TrainResult run(const Callbacks& callbacks = {});
 
  private:
-  void step(uint32_t global_step, const std::vector<uint32_t>& order, LossValues& loss);
+  // One batch on the host, ready to upload: its encoded cells and targets.
+  struct HostBatch {
+    std::vector<float> cells, t, q;
+  };
+  const std::vector<uint32_t>& order_of(uint32_t epoch);  // the epoch's shuffled view order
+  void prepare(uint32_t global_step, HostBatch& batch);   // the targets, the views fetched and encoded
   void fetch_and_encode(uint32_t epoch, const std::vector<uint32_t>& order, uint32_t first, uint32_t begin,
-                        uint32_t end);
+                        uint32_t end, HostBatch& batch);
+  void device_step(uint32_t global_step, const HostBatch& batch, LossValues& loss);
   void save(uint32_t steps_done);
   void flush_log();
 
@@ -169,14 +179,16 @@ class Trainer {
   uint32_t batches_ = 0, start_step_ = 0, log_epochs_ = 1;
   distributed::Share share_;  // the views of each batch this rank computes
   bool writes_ = true;        // rank 0 (or a process of its own): writes the checkpoint and the log
-  std::vector<float> cells_, batch_t_, batch_q_;
-  std::vector<synth::View> scratch_;  // one per batch slot
+  HostBatch host_[2];                 // the batch the device steps and the one prepared beside it
+  std::vector<uint32_t> order_;       // order_of's last epoch
+  uint32_t order_epoch_ = ~0u;
+  std::vector<synth::View> scratch_;  // one per batch slot, used by whichever thread prepares
   std::vector<std::string> kept_log_;  // a resumed run's log lines up to its checkpoint, rewritten on first flush
   std::vector<TrainLog> pending_log_;  // lines not yet covered by a checkpoint
   bool log_started_ = false;
   PartialLogRow carried_;  // a resumed run's row that its checkpoint fell inside: this run continues its sums
   PartialLogRow partial_;  // the same of the step just done, for the next checkpoint
-  double host_seconds_ = 0, device_seconds_ = 0;  // of this run's steps (TrainResult)
+  double host_seconds_ = 0, device_seconds_ = 0, prepare_seconds_ = 0;  // of this run's steps (TrainResult)
 };
 
 // The seeds the trainer derives from its one seed (public so tests and tools can reproduce an epoch).

@@ -1,7 +1,8 @@
 // The trainer on a dozen synthetic views (random keypoints in a 640×480 image, random poses): the position term
 // falls, a seed repeats its losses exactly, a resumed run continues exactly (also from mid-epoch), budgets of
 // steps end where they say, checkpoints are written only as often as asked and the log never runs ahead of them,
-// bad options and settings are refused, and a NaN stops training without touching the last good checkpoint.
+// bad options and settings are refused, a NaN stops training without touching the last good checkpoint, and a view
+// that cannot be built stops the run when its batch (prepared beside the step before) is due.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -202,6 +203,57 @@ TEST_F(Trainer, ARebuildingOrConcatenatedSourceTrainsAsViewsInMemory) {
   const net::ConcatenatedViews both(a, b);
   net::Trainer(ctx, o, both).run(joined.callbacks());
   expect_same_steps(joined.steps, in_memory.steps);
+}
+
+// A source whose views past the first `good` builds cannot be made (as a damaged store's record would fail).
+class FailingViews final : public net::ViewSource {
+ public:
+  FailingViews(const std::vector<synth::View>& v, int good) : views_(v), good_(good) {}
+  std::size_t size() const override { return views_.size(); }
+  synth::Pose pose(std::size_t i) const override { return views_[i].pose; }
+  const synth::View& view(std::size_t i, synth::View& scratch) const override {
+    if (built++ >= good_) throw std::runtime_error("view " + std::to_string(i) + " cannot be built");
+    return scratch = views_[i];
+  }
+  mutable std::atomic<int> built{0};
+
+ private:
+  const std::vector<synth::View>& views_;
+  int good_;
+};
+
+// Batch k + 1 is prepared on a worker thread while the device runs batch k: what preparing it throws reaches the
+// caller when the batch is due, and a batch the budget leaves unused neither throws nor is waited for.
+TEST_F(Trainer, AViewThatCannotBeBuiltStopsTheRunWhenItsBatchIsDue) {
+  net::TrainOptions o = tiny(2);
+  o.checkpoint.clear();
+  {
+    const FailingViews broken(views, 8);  // the third batch (steps of 4 views) fails
+    StepLosses seen;
+    try {
+      net::Trainer(ctx, o, broken).run(seen.callbacks());
+      ADD_FAILURE() << "a view that cannot be built must stop the run";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot be built"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(seen.steps.size(), 2u) << "the steps before the failing batch ran";
+  }
+  {
+    const FailingViews broken(views, 4);  // the second batch fails, but a time budget ends the run after the first
+    o.max_seconds = 1e-9;
+    const auto r = net::Trainer(ctx, o, broken).run();
+    EXPECT_EQ(r.last_step, 1u);
+    EXPECT_EQ(r.reason, net::StopReason::Time);
+    EXPECT_GE(r.prepare_seconds, 0.0);
+  }
+  {
+    const FailingViews broken(views, 8);
+    o.max_seconds = 0;
+    o.max_steps = 2;  // the third batch is never prepared
+    const auto r = net::Trainer(ctx, o, broken).run();
+    EXPECT_EQ(r.last_step, 2u);
+    EXPECT_EQ(broken.built.load(), 8);
+  }
 }
 
 TEST_F(Trainer, ATimeBudgetEndsTheRun) {
