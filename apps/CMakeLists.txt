@@ -4,7 +4,7 @@
 find_package(OpenMP REQUIRED)  # Eigen's GEMM uses every core in the benchmarks' reference
 
 # Benchmarks of the engine (runtime + net only: the lean sppnet-bench links them).
-add_library(sppnet_bench STATIC bench/bench_gemm.cpp bench/bench_train.cpp bench/bench_ranks.cpp)
+add_library(sppnet_bench STATIC bench/bench_gemm.cpp bench/bench_train.cpp bench/bench_train_shared.cpp bench/bench_ranks.cpp)
 target_link_libraries(sppnet_bench PUBLIC sppnet_net nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # bench train/infer find the project's PyTorch reference in this source tree (SPPNET_TORCH_REFERENCE overrides).
 target_compile_definitions(sppnet_bench PRIVATE SPPNET_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
@@ -13,6 +13,9 @@ target_compile_definitions(sppnet_bench PRIVATE SPPNET_MPIRUN="$<IF:$<BOOL:${SPP
 # bench synth: synthetic views per second on a generated map (synth/synthesis, Embree).
 add_library(sppnet_bench_synth STATIC bench/bench_synth.cpp)
 target_link_libraries(sppnet_bench_synth PUBLIC sppnet_synthesis CLI11::CLI11 nlohmann_json::nlohmann_json)
+# bench train --workspace: the training loop on a workspace's views (synthetic ones rebuilt: OpenCV, Embree).
+add_library(sppnet_bench_workspace STATIC bench/bench_train_workspace.cpp)
+target_link_libraries(sppnet_bench_workspace PUBLIC sppnet_bench sppnet_workspace)
 
 # The verbs every sppnet binary has (devices, selfcheck, bench) and the error → exit-status policy.
 add_library(sppnet_cli STATIC cli_common.cpp devices.cpp selfcheck.cpp bench.cpp)
@@ -73,7 +76,7 @@ add_library(sppnet_verbs STATIC
   import.cpp info.cpp scene_render.cpp map_build.cpp synth.cpp train.cpp eval.cpp localize.cpp viz.cpp demo.cpp
   fit.cpp recipe_verb.cpp comparison/real_vs_synthetic.cpp recipe/recipe.cpp)
 target_include_directories(sppnet_verbs PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(sppnet_verbs PUBLIC sppnet_cli sppnet_report sppnet_workspace sppnet_bench_synth sppnet_mapping
+target_link_libraries(sppnet_verbs PUBLIC sppnet_cli sppnet_report sppnet_workspace sppnet_bench_synth sppnet_bench_workspace sppnet_mapping
   sppnet_render PRIVATE SQLite::SQLite3)
 
 add_executable(sppnet main.cpp)

@@ -9,7 +9,7 @@
 
 namespace sppnet::apps {
 
-void add_bench_commands(CLI::App& app) {
+void add_bench_commands(CLI::App& app, BenchTrainFromWorkspace train_from_workspace) {
   auto* bench = app.add_subcommand("bench", "benchmarks; each measures its reference in the same run");
   bench->require_subcommand(1);
   auto* o = new BenchGemmOptions;  // lives as long as the App (the process)
@@ -40,12 +40,24 @@ void add_bench_commands(CLI::App& app) {
     cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
     cmd->add_option("--peer", t->peer, "path of the PyTorch reference (default scripts/torch_reference.py)");
     cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");
+    CLI::Option* ranks_option = nullptr;
     if (train)
-      cmd->add_option("--ranks", *ranks,
+      ranks_option = cmd->add_option("--ranks", *ranks,
                       "N: mpirun -np N data-parallel ranks (one lavapipe thread each) against one process of N threads")
           ->check(CLI::Range(2, 64));
-    cmd->callback([t, train, ranks] {
-      verb_status = !train ? bench_infer(*t) : *ranks ? bench_train_ranks(*t, *ranks) : bench_train(*t);
+    if (train && train_from_workspace) {
+      auto* ws = cmd->add_option("--workspace", t->workspace,
+                                 "time the training loop itself on this workspace's views (host work included) "
+                                 "instead of a random batch; --grid, --width and --batch as given")
+                     ->check(CLI::ExistingDirectory);
+      cmd->add_flag("--synthetic", t->synthetic, "the workspace's synthetic views join its real ones")->needs(ws);
+      ws->excludes("--fill")->excludes(ranks_option);
+    }
+    cmd->callback([t, train, ranks, train_from_workspace] {
+      verb_status = !train                   ? bench_infer(*t)
+                    : *ranks                 ? bench_train_ranks(*t, *ranks)
+                    : !t->workspace.empty() ? train_from_workspace(*t)
+                                             : bench_train(*t);
     });
   }
 }

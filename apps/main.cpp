@@ -3,6 +3,7 @@
 
 #include "apps/bench.h"
 #include "apps/bench/bench_synth.h"
+#include "apps/bench/bench_train_workspace.h"
 #include "apps/cli_common.h"
 #include "apps/demo.h"
 #include "apps/devices.h"
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   sppnet::apps::add_global_options(app);
   sppnet::apps::add_devices_command(app);
   sppnet::apps::add_selfcheck_command(app);
-  sppnet::apps::add_bench_commands(app);
+  sppnet::apps::add_bench_commands(app, sppnet::apps::bench_train_workspace);
   sppnet::apps::add_bench_synth_command(app);
   sppnet::apps::add_import_commands(app);
   sppnet::apps::add_info_command(app);

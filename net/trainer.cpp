@@ -277,11 +277,8 @@ TrainResult Trainer::run(const Callbacks& cb) {
   const uint32_t window = log_epochs_ * batches_;
   BackgroundWork next_batch;  // joined however run() ends
   uint32_t current = 0;       // host_[current] holds the batch of step s + 1
-  {
-    const auto host_start = Clock::now();
-    prepare(start_step_ + 1, host_[current]);
-    host_seconds_ += seconds_since(host_start);
-  }
+  prepare(start_step_ + 1, host_[current]);
+  double waited = host_[current].prepare_seconds;  // host work the next step's device waits for
   TrainLog line;
   line.steps = carried_.steps;
   line.loss = carried_.loss;
@@ -294,7 +291,7 @@ TrainResult Trainer::run(const Callbacks& cb) {
     if (s > start_step_) {  // this step's batch was prepared beside the last one; a batch never used is not waited for
       const auto wait_start = Clock::now();
       next_batch.wait();  // rethrows what preparing it threw
-      host_seconds_ += seconds_since(wait_start);
+      waited = seconds_since(wait_start);
       current ^= 1;
     }
     if (s + 1 < total) {  // the next batch, prepared while the device runs this one
@@ -303,7 +300,11 @@ TrainResult Trainer::run(const Callbacks& cb) {
       next_batch.start([this, next_step, &other] { prepare(next_step, other); });
     }
     LossValues l;
+    last_step_ = {host_[current].prepare_seconds, waited, 0};
     device_step(s + 1, host_[current], l);
+    host_seconds_ += last_step_.host;
+    device_seconds_ += last_step_.device;
+    prepare_seconds_ += last_step_.prepare;
     ++s;
     line.loss += l.loss;
     line.t_term += l.t_term;
@@ -432,7 +433,7 @@ void Trainer::prepare(uint32_t global_step, HostBatch& batch) {
   }
   if (helper.joinable()) helper.join();
   if (failed) std::rethrow_exception(failed);
-  prepare_seconds_ += seconds_since(start);
+  batch.prepare_seconds = seconds_since(start);
 }
 
 void Trainer::device_step(uint32_t global_step, const HostBatch& batch, LossValues& l) {
@@ -441,10 +442,10 @@ void Trainer::device_step(uint32_t global_step, const HostBatch& batch, LossValu
   net_->upload_batch(batch.cells.data(), batch.t.data(), batch.q.data());
   net_->set_step(global_step, lr_of(opt_, epoch, global_step));
   const Clock::time_point device_start = Clock::now();
-  host_seconds_ += std::chrono::duration<double>(device_start - upload_start).count();
+  last_step_.host += std::chrono::duration<double>(device_start - upload_start).count();
   net_->recording(Network::Pass::TrainStep).run();  // recorded once per row plan, then replayed
   l = net_->download_loss();
-  device_seconds_ += seconds_since(device_start);
+  last_step_.device = seconds_since(device_start);
   if (!std::isfinite(l.loss) || !std::isfinite(l.t_term) || !std::isfinite(l.q_term)) {
     throw DivergedError(epoch + 1, global_step, "loss " + num(l.loss));
   }

@@ -148,6 +148,14 @@ class Trainer {
   const PoseFrame& frame() const { return frame_; }       // identity for raw targets
   const TrainOptions& options() const { return opt_; }    // as used: a resumed run's seed and frame are its checkpoint's
   const Network& network() const { return *net_; }
+  Network& network() { return *net_; }  // its recordings: dispatch counts, a profiled step's timestamps
+
+  // The times of one step: the device's replay, the host work it waited for just before (its batch awaited, the
+  // upload), and the preparation of its batch (mostly beside the step before).
+  struct StepSeconds {
+    double prepare = 0, host = 0, device = 0;
+  };
+  StepSeconds last_step_seconds() const { return last_step_; }  // of the step just done (read it in on_step)
   distributed::Share share() const { return share_; }      // this rank's views of every batch (all of them alone)
 
   struct Callbacks {
@@ -162,6 +170,7 @@ class Trainer {
   // One batch on the host, ready to upload: its encoded cells and targets.
   struct HostBatch {
     std::vector<float> cells, t, q;
+    double prepare_seconds = 0;  // how long preparing it took
   };
   const std::vector<uint32_t>& order_of(uint32_t epoch);  // the epoch's shuffled view order
   void prepare(uint32_t global_step, HostBatch& batch);   // the targets, the views fetched and encoded
@@ -189,6 +198,7 @@ class Trainer {
   PartialLogRow carried_;  // a resumed run's row that its checkpoint fell inside: this run continues its sums
   PartialLogRow partial_;  // the same of the step just done, for the next checkpoint
   double host_seconds_ = 0, device_seconds_ = 0, prepare_seconds_ = 0;  // of this run's steps (TrainResult)
+  StepSeconds last_step_;
 };
 
 // The seeds the trainer derives from its one seed (public so tests and tools can reproduce an epoch).

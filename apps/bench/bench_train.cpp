@@ -2,20 +2,15 @@
 
 #include "apps/bench/bench_gemm.h"
 #include "apps/bench/bench_timing.h"
+#include "apps/bench/bench_train_shared.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <thread>
-
-#include <sys/resource.h>
 
 #include "net/distributed/communicator.h"
 #include "net/network.h"
@@ -46,65 +41,6 @@ struct RandomBatch {
   }
 };
 
-// The project's PyTorch reference: --peer PATH, else $SPPNET_TORCH_REFERENCE, else scripts/torch_reference.py of
-// the source tree this binary was built from, else of the working directory (a copied repository on a bare GPU
-// machine). Empty when none exists.
-std::string find_peer(const std::string& given) {
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("SPPNET_TORCH_REFERENCE"); env && *env) return env;
-  for (const std::string& p : {std::string(SPPNET_SCRIPTS_DIR) + "/torch_reference.py",
-                               std::string("scripts/torch_reference.py")})
-    if (std::filesystem::exists(p)) return p;
-  return {};
-}
-
-// Runs the PyTorch peer; returns its JSON line, or a JSON object with "error". For inference alone its training
-// part runs at a tiny batch, one step (its latency figure does not depend on them).
-nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
-  if (infer_only) o.batch = 2, o.steps = 1;
-  std::string script = find_peer(o.peer);
-  if (script.empty())
-    return {{"error", "PyTorch reference scripts/torch_reference.py not found (give --peer PATH or set "
-                      "SPPNET_TORCH_REFERENCE)"}};
-  unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  std::string cmd = "/usr/bin/python3 '" + script + "' --grid " + std::to_string(o.grid) + " --batch " +
-                    std::to_string(o.batch) + " --threads " + std::to_string(threads) + " --steps " +
-                    std::to_string(o.steps) + " --scale " + std::to_string(std::sqrt(o.width)) + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {{"error", "could not start /usr/bin/python3"}};
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  int status = pclose(pipe);
-  auto brace = out.rfind('{');
-  if (status != 0 || brace == std::string::npos)
-    return {{"error", "peer failed (is python3-torch installed? `apt-get install python3-torch`): " +
-                          out.substr(0, 300)}};
-  try {
-    return nlohmann::json::parse(out.substr(brace));
-  } catch (const std::exception&) {
-    return {{"error", "peer printed no JSON: " + out.substr(0, 300)}};
-  }
-}
-
-// Per-layer GPU time from the timestamps of one step: dispatch labels grouped by their first word.
-nlohmann::json layer_times(const rt::RecordingChain& rec) {
-  std::map<std::string, double> ms;
-  for (const rt::Timing& t : rec.timings()) ms[t.label.substr(0, t.label.find(' '))] += t.ms;
-  nlohmann::json j = nlohmann::json::object();
-  for (auto& [k, v] : ms) j[k] = v;
-  return j;
-}
-
-void print_layer_times(const nlohmann::json& j) {
-  std::vector<std::pair<double, std::string>> rows;
-  double total = 0;
-  for (auto& [k, v] : j.items()) rows.push_back({v.get<double>(), k}), total += v.get<double>();
-  std::sort(rows.rbegin(), rows.rend());
-  std::printf("\nGPU time per layer/kernel (timestamps, one separate profiled replay): total %.1f ms\n", total);
-  for (auto& [ms, name] : rows) std::printf("  %-20s %9.2f ms  %5.1f %%\n", name.c_str(), ms, 100 * ms / total);
-}
-
 net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch, bool skip_empty_cells) {
   net::NetworkOptions n;
   n.config.grid = o.grid;
@@ -124,15 +60,6 @@ struct Timed {
   size_t cuts = 0;
   size_t dispatches = 0;        // in one step's recordings
 };
-
-// CPU time of this process so far, every thread. On lavapipe the device is this process's threads, so a step's
-// CPU time is its work, stretched only by what shares the cores' execution units: on the shared 2-vCPU machine of
-// BENCHMARKS.md ~1.2× between a quiet and a busy machine, where the wall-clock step stretched up to 2×.
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 // Median time of one training step over the random batch (its recording made before the clock starts). Under
 // mpirun every rank trains on its share of the batch (data parallel, the step of the whole global batch).
@@ -305,7 +232,7 @@ int bench_train(const BenchTrainOptions& o) {
                   r["peer"]["threads"].get<int>(), r["peer"]["step_ms"].get<double>(),
                   r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
   }
-  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"]);
+  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"], "one separate profiled replay");
   return 0;
 }
 
@@ -344,7 +271,7 @@ int bench_infer(const BenchTrainOptions& o) {
       std::printf("peer (PyTorch CPU): %.3f ms per view  →  speed-up %.2f\n",
                   r["peer"]["infer_ms_per_image"].get<double>(), r["ratio"].get<double>());
   }
-  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"]);
+  if (r.contains("layer_ms")) print_layer_times(r["layer_ms"], "one separate profiled replay");
   return 0;
 }
 

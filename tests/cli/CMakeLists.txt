@@ -62,6 +62,12 @@ sppnet_gtest(test_cli_train test_cli_train.cpp tiny_dataset.cpp ../support/colma
 target_compile_definitions(test_cli_train PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_train sppnet)
 
+# bench train --workspace: the training loop timed on the tiny dataset's workspace.
+sppnet_gtest(test_cli_bench_workspace test_cli_bench_workspace.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+  LIBS sppnet_sift nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_bench_workspace PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
+add_dependencies(test_cli_bench_workspace sppnet)
+
 # COLMAP itself (the Debian package, CPU only) builds a model of rendered images; both of its layouts and its
 # database are imported. Skipped when `colmap` is not on PATH.
 sppnet_gtest(test_cli_colmap_real test_cli_colmap_real.cpp LIBS Eigen3::Eigen ${OpenCV_LIBS} TIMEOUT 600)
