@@ -221,6 +221,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
                   o.realism.uncovered_from_source ? "the view's source image" : "any training image",
                   o.realism.uncovered_at_source_keypoints ? "where that image has them in the cell"
                                                           : "at random in the cell");
+    if (o.realism.outliers && o.realism.unmatched_through_surfaces)
+      std::printf("unmatched keypoints of the source image: each through the plane of its nearest map-point "
+                  "keypoints, %s\n", o.realism.unmatched_all ? "every one the view sees" : "as many as the random outliers");
     if (shards > 1) std::printf("shard %u of %u (0-based)%s\n", shard, shards, ranked ? ", one per MPI rank" : "");
     // The synthesizer falls back to the paper's outliers when no training keypoint is left out of the map: say so.
     if (((o.realism.outliers && o.realism.unmatched_outlier_descriptors) || o.realism.uncovered_grid) &&
@@ -316,6 +319,20 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
          "random outliers per projected point, and as many unmatched keypoints moved by a homography: a number "
          "(default 0.25, the paper's) or auto (the training images' share of keypoints in no map point, halved: "
          "not in the paper)")
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
+         "--unmatched-transfer",
+         [&o](const std::string& v) { o.realism.unmatched_through_surfaces = v == "surface"; },
+         "how the source image's keypoints that are in no map point reach a view: homography (one for the whole "
+         "image, the paper's) or surface (each through the plane of its nearest map-point keypoints, with the "
+         "projection's scale, angle and occlusion tests; not in the paper)")
+      ->check(CLI::IsMember({"homography", "surface"}))
+      ->group(advanced);
+  cmd.add_option_function<std::string>(
+         "--unmatched-count", [&o](const std::string& v) { o.realism.unmatched_all = v == "all"; },
+         "with --unmatched-transfer surface: how many: outliers (at most as many as the random outliers, the "
+         "paper's count) or all (every one the view sees)")
+      ->check(CLI::IsMember({"outliers", "all"}))
       ->group(advanced);
   cmd.add_option_function<std::string>(
          "--outlier-descriptors",

@@ -39,6 +39,13 @@ struct RealismOptions {
   // the paper): the paper's fixed 25 % can make synthetic views far noisier than the scene's real images.
   bool outlier_fraction_from_training = false;
   uint32_t homography_min_inliers = 50;
+  // How the source image's unmatched keypoints reach the new view: false, by one homography of the whole image
+  // (the paper's); true, each through the plane of its nearest keypoints that are map points, with the projection's
+  // scale, angle and occlusion tests (surface_transfer.h; not in the paper: `synth --unmatched-transfer surface`).
+  bool unmatched_through_surfaces = false;
+  // With unmatched_through_surfaces: every one the new view sees (true: `synth --unmatched-count all`), or at most
+  // as many as the random outliers (false, the paper's count).
+  bool unmatched_all = false;
   // The random outliers copy a random training keypoint that is in no map point's track, instead of a map point's
   // observation (the paper's): an off-path real image holds many features the map never triangulated, and their
   // descriptors are unlike any map point's (not in the paper; `synth --outlier-descriptors unmatched`).

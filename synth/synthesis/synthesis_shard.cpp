@@ -35,13 +35,17 @@ std::string synthesis_settings_text(const SynthesisOptions& o) {
                 "%u points; scale %.17g to %.17g px, angle %.17g deg, bins %u of %u; descriptor noise %d, pixel noise "
                 "%d (%.17g), outliers %d (%.17g, from training %d, unmatched %d), homography from %u inliers, "
                 "uncovered grid %u (from source %d, at its keypoints %d); occlusion %d (%u neighbours, radius %.17g, %u rays, back %.17g); "
-                "metres per unit %.17g, seed %llu",
+                "metres per unit %.17g, seed %llu%s",
                 a.outdoor, a.per_pose, a.shift_m, a.turn_deg, p.duplicate_m, p.duplicate_deg, p.near_radius_m,
                 p.near_points, s.min_scale_px, s.max_scale_px, s.max_angle_deg, s.min_filled_bins, s.spread_bins,
                 r.descriptor_noise, r.pixel_noise, r.pixel_sigma, r.outliers, r.outlier_fraction,
                 r.outlier_fraction_from_training, r.unmatched_outlier_descriptors, r.homography_min_inliers,
                 r.uncovered_grid, r.uncovered_from_source, r.uncovered_at_source_keypoints, c.enabled, c.neighbours, c.radius_factor, c.inside_rays,
-                c.inside_back_fraction, o.metres_per_unit, (unsigned long long)o.seed);
+                c.inside_back_fraction, o.metres_per_unit, (unsigned long long)o.seed,
+                // Appended only when on, so that the settings (and fingerprints) of stores made before it stay.
+                !r.unmatched_through_surfaces ? ""
+                : r.unmatched_all             ? "; unmatched through surfaces, all"
+                                              : "; unmatched through surfaces");
   return b;
 }
 

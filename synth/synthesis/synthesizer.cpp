@@ -20,6 +20,7 @@
 #include "synth/synthesis/pose_augmentation.h"
 #include "synth/synthesis/realism.h"
 #include "synth/synthesis/surface_proxy.h"
+#include "synth/synthesis/surface_transfer.h"
 
 namespace sppnet::synth {
 
@@ -95,6 +96,7 @@ struct PreparedMap {
         unmatched(unmatched_keypoints(map)),
         outlier_fraction(outlier_fraction_for(o.realism, map)) {
     if (o.occlusion.enabled) proxy = std::make_unique<SurfaceProxy>(build_discs(map, index, o.occlusion));
+    if (o.realism.outliers && o.realism.unmatched_through_surfaces) surface = surface_points(map, unmatched);
     if (o.realism.unmatched_outlier_descriptors || o.realism.uncovered_grid) unmatched_pool = keypoint_pool(unmatched);
     if (o.realism.unmatched_outlier_descriptors) outlier_pool = unmatched_pool;
     std::size_t first = 0;
@@ -110,6 +112,7 @@ struct PreparedMap {
   MapVisibility visibility;
   std::unique_ptr<SurfaceProxy> proxy;
   std::vector<std::vector<uint32_t>> unmatched;
+  std::vector<std::vector<SurfacePoint>> surface;  // per view, its unmatched keypoints placed on their surface
   std::vector<KeypointRef> unmatched_pool;  // every training keypoint in no track, when an option needs them
   std::vector<KeypointRef> outlier_pool;  // empty: outliers copy map points' observations (the paper's)
   std::vector<std::size_t> first_unmatched;  // per view, its first keypoint in unmatched_pool
@@ -194,8 +197,15 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
     const uint32_t count = uint32_t(std::lround(p.outlier_fraction * double(visible.size())));
     add_random_outliers(v.keypoints, count, K, map, rng, p.outlier_pool);
     m.outliers = count;
-    m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
-                                            o.realism.homography_min_inliers, rng);
+    if (o.realism.unmatched_through_surfaces) {
+      SegmentBlocked blocked;
+      if (p.proxy) blocked = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return p.proxy->blocked_segment(a, b); };
+      m.homography = add_surface_keypoints(v.keypoints, p.surface[c.source], c.source, map, K, c.pose, o.selection,
+                                           o.realism.unmatched_all ? 0 : count, rng, blocked);
+    } else {
+      m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
+                                              o.realism.homography_min_inliers, rng);
+    }
   }
   if (o.realism.uncovered_grid)
     m.uncovered = add_uncovered_keypoints(v.keypoints, visible, o.realism.uncovered_grid, K, map, rng,
