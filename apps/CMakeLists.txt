@@ -14,7 +14,7 @@ target_compile_definitions(sppnet_bench PRIVATE SPPNET_MPIRUN="$<IF:$<BOOL:${SPP
 add_library(sppnet_bench_synth STATIC bench/bench_synth.cpp)
 target_link_libraries(sppnet_bench_synth PUBLIC sppnet_synthesis CLI11::CLI11 nlohmann_json::nlohmann_json)
 # bench train --workspace: the training loop on a workspace's views (synthetic ones rebuilt: OpenCV, Embree).
-add_library(sppnet_bench_workspace STATIC bench/bench_train_workspace.cpp)
+add_library(sppnet_bench_workspace STATIC bench_train_workspace.cpp)
 target_link_libraries(sppnet_bench_workspace PUBLIC sppnet_bench sppnet_workspace)
 
 # The verbs every sppnet binary has (devices, selfcheck, bench) and the error → exit-status policy.

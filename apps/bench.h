@@ -7,7 +7,7 @@
 
 namespace sppnet::apps {
 
-// The full sppnet binary passes bench_train_workspace (apps/bench/bench_train_workspace.h): `bench train` then
+// The full sppnet binary passes bench_train_workspace (apps/bench_train_workspace.h): `bench train` then
 // takes --workspace WS and --synthetic. The lean sppnet-bench, which reads no workspace, passes nothing.
 using BenchTrainFromWorkspace = int (*)(const BenchTrainOptions&);
 void add_bench_commands(CLI::App& app, BenchTrainFromWorkspace train_from_workspace = nullptr);

@@ -3,7 +3,7 @@
 
 #include "apps/bench.h"
 #include "apps/bench/bench_synth.h"
-#include "apps/bench/bench_train_workspace.h"
+#include "apps/bench_train_workspace.h"
 #include "apps/cli_common.h"
 #include "apps/demo.h"
 #include "apps/devices.h"

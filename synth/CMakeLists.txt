@@ -76,7 +76,7 @@ add_library(sppnet_synthesis STATIC
   synthesis/views_at_poses.cpp
 )
 target_include_directories(sppnet_synthesis PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sppnet_synthesis PUBLIC sppnet_io sppnet_embree PRIVATE sppnet_mapping ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_link_libraries(sppnet_synthesis PUBLIC sppnet_io sppnet_embree PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 # Demo places (`sppnet scene render`): procedural textures, Embree ray casting, camera paths, dataset files.
 # The presets' JSON (assets/*.json) is embedded in a generated header, so an installed binary needs no source tree.

@@ -15,7 +15,7 @@ struct BenchTrainOptions {
   int steps = 5;         // timed steps (median), after one warm-up
   std::string peer;      // path of torch_reference.py; empty: $SPPNET_TORCH_REFERENCE, then scripts/
   bool no_peer = false;
-  // The full sppnet binary only: the real training loop on a workspace's views (apps/bench/bench_train_workspace.h).
+  // The full sppnet binary only: the real training loop on a workspace's views (apps/bench_train_workspace.h).
   std::string workspace;  // empty: random batches
   bool synthetic = false;  // the workspace's synthetic views join its real ones
 };

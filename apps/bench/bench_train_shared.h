@@ -1,6 +1,6 @@
 #pragma once
 // What `bench train` on random batches (apps/bench/bench_train.cpp) and on a workspace's views
-// (apps/bench/bench_train_workspace.cpp) share: the PyTorch peer at the same size, the device time of a profiled
+// (apps/bench_train_workspace.cpp) share: the PyTorch peer at the same size, the device time of a profiled
 // step by kernel family, the process's CPU time.
 #include <nlohmann/json.hpp>
 

@@ -41,6 +41,17 @@ Eigen::Matrix4d Pose::camera_to_world() const {
   return T;
 }
 
+Eigen::Vector2d normalised_point(const Intrinsics& K, const Eigen::Vector2d& pixel) {
+  const Eigen::Vector2d distorted((pixel.x() - K.cx) / K.fx, (pixel.y() - K.cy) / K.fy);
+  if (K.k1 == 0 && K.k2 == 0) return distorted;
+  Eigen::Vector2d u = distorted;
+  for (int i = 0; i < 20; ++i) {
+    const double r2 = u.squaredNorm();
+    u = distorted / (1 + K.k1 * r2 + K.k2 * r2 * r2);
+  }
+  return u;
+}
+
 std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, const Eigen::Vector3d& X) {
   const Eigen::Vector3d x = pose.to_camera(X);
   if (!(x.z() > 0)) return std::nullopt;

@@ -46,6 +46,9 @@ struct Pose {
 
 // Pixel of world point X, or nothing when X is not in front of the camera (z ≤ 0).
 std::optional<Eigen::Vector2d> project(const Intrinsics& K, const Pose& pose, const Eigen::Vector3d& X);
+// Undistorted normalised coordinates u (x_cam = z·(u, 1)) of a pixel: project's distortion inverted by fixed-point
+// iteration of u_d = u·(1 + k1|u|² + k2|u|⁴), which converges for the mild distortion SfM cameras have.
+Eigen::Vector2d normalised_point(const Intrinsics& K, const Eigen::Vector2d& pixel);
 
 double position_error(const Pose& a, const Pose& b);        // ‖c − ĉ‖
 double rotation_error_deg(const Pose& a, const Pose& b);    // 2·acos(|⟨q, q̂⟩|), degrees, sign-free

@@ -8,9 +8,7 @@
 
 namespace sppnet::synth::mapping {
 
-// Undistorted normalised coordinates u (x_cam = z·(u, 1)) of a pixel: fixed-point inversion of
-// u_d = u·(1 + k1|u|² + k2|u|⁴), which converges for the mild distortion SfM cameras have.
-Eigen::Vector2d normalised_point(const Intrinsics& K, const Eigen::Vector2d& pixel);
+// The undistorted normalised coordinates of a pixel are synth::normalised_point (synth/core/scene.h).
 
 // The pixel a distortion-free camera with the same fx, fy, cx, cy would see: K·(u, 1).
 Eigen::Vector2d undistorted_pixel(const Intrinsics& K, const Eigen::Vector2d& pixel);

@@ -6,7 +6,6 @@
 
 #include <Eigen/Dense>
 
-#include "synth/sfm/undistortion.h"
 
 namespace sppnet::synth {
 namespace {
@@ -96,7 +95,7 @@ std::vector<std::vector<SurfacePoint>> surface_points(const Map& map,
       const double z = v.pose.to_camera(p.xyz).z();
       if (!(z > 0)) continue;
       Tracked t;
-      t.u = mapping::normalised_point(v.intrinsics, {k.x, k.y});
+      t.u = normalised_point(v.intrinsics, {k.x, k.y});
       t.w = 1.0 / z;
       t.X = p.xyz;
       t.x = float(k.x), t.y = float(k.y);
@@ -131,7 +130,7 @@ std::vector<std::vector<SurfacePoint>> surface_points(const Map& map,
         use.erase(use.begin() + std::ptrdiff_t(worst));
       }
       if (!planar) continue;
-      const Eigen::Vector2d u = mapping::normalised_point(view.intrinsics, {k.x, k.y});
+      const Eigen::Vector2d u = normalised_point(view.intrinsics, {k.x, k.y});
       const double w = abc.dot(Eigen::Vector3d(u.x(), u.y(), 1.0));
       double w_lo = INFINITY, w_hi = 0, spacing = 0;
       for (uint32_t i : use) w_lo = std::min(w_lo, t[i].w), w_hi = std::max(w_hi, t[i].w);

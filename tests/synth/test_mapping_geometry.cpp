@@ -59,7 +59,7 @@ TEST(MappingUndistortion, InvertsTheCameraModel) {
     const auto px = synth::project(K, pose, X);
     ASSERT_TRUE(px);
     const Eigen::Vector3d x = pose.to_camera(X);
-    const Eigen::Vector2d u = synth::mapping::normalised_point(K, *px);
+    const Eigen::Vector2d u = synth::normalised_point(K, *px);
     EXPECT_NEAR(u.x(), x.x() / x.z(), 1e-10);
     EXPECT_NEAR(u.y(), x.y() / x.z(), 1e-10);
     const Eigen::Vector2d ideal = synth::mapping::undistorted_pixel(K, *px);

@@ -1,4 +1,4 @@
-#include "apps/bench/bench_train_workspace.h"
+#include "apps/bench_train_workspace.h"
 
 #include <algorithm>
 #include <cstdio>
