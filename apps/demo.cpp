@@ -123,8 +123,8 @@ int run_demo(const DemoOptions& o) {
                  {"lr", train.value("lr", 1e-3)},
                  {"dropout", train.value("dropout", 0.5)},
                  {"per_pose", recipe["synth"].value("per-pose", 50)},
-                 {"fill_uncovered_grid", recipe["synth"].value("fill-uncovered", 0)},
-                 {"fill_from", recipe["synth"].value("fill-from", std::string("source"))},
+                 {"fill_uncovered_grid", recipe["synth"].value("fill-uncovered", 0)},  // 0: no fill
+                 {"synth_section", recipe["synth"]},  // the synthesis settings, as the recipe gave them
                  {"encodings", recipe["eval"].value("encodings", 1)},
                  {"seed", o.seed},
                  {"train_frames", rendered.train},

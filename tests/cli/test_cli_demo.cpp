@@ -91,7 +91,7 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(r.output.find("where the error comes from"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("real training images (the fit)"), std::string::npos) << r.output;
   // How much the synthetic views at the test poses look like the real images there, made with the training's
-  // synthesis options (scene.json records them: the fill included).
+  // synthesis options (scene.json records them).
   const nlohmann::json& realism = doc["demo"]["realism"];
   EXPECT_GT(realism["views"].get<int>(), 0) << realism.dump();
   EXPECT_EQ(realism["options"], "the options synth.views was made with") << realism.dump();
@@ -99,21 +99,22 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
     EXPECT_GE(realism["median"][key].get<double>(), 0.0) << key;
     EXPECT_LE(realism["median"][key].get<double>(), 1.0) << key;
   }
-  EXPECT_GT(realism["median"]["kinds"]["fill"]["per_view"].get<double>(), 0.0) << realism.dump();
+  EXPECT_EQ(realism["median"]["kinds"]["fill"]["per_view"].get<double>(), 0.0) << "the recipes fill nothing: " << realism.dump();
   EXPECT_GT(realism["median"]["projected_near_4px"].get<double>(), 0.2) << "projected map points land on real keypoints";
   EXPECT_NE(r.output.find("realism of the synthetic views at the"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out + "/reports/eval_synthetic-test_realism.csv"));
   EXPECT_GT(doc["demo"]["map_points"].get<int>(), 100);
-  // The synthetic views' uncovered cells are filled on the training grid, and synth says how many keypoints it put there.
-  EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 16);
-  EXPECT_EQ(doc["demo"]["fill_from"], "source");
+  // No fill of uncovered cells (it lands where real images have nothing, and the models chosen on the validation
+  // routes did as well or better without it): demo.json records the synthesis settings, synth says none were filled.
+  EXPECT_EQ(doc["demo"]["fill_uncovered_grid"], 0);
+  EXPECT_EQ(doc["demo"]["synth_section"]["per-pose"], doc["demo"]["per_pose"]) << doc["demo"].dump();
   double uncovered = -1;
   const size_t kp = r.output.find("keypoints per view: ");
   ASSERT_NE(kp, std::string::npos) << r.output;
   const size_t at_uncovered = r.output.find("uncovered ", kp);
   ASSERT_NE(at_uncovered, std::string::npos) << r.output;
   ASSERT_EQ(std::sscanf(r.output.c_str() + at_uncovered, "uncovered %lf", &uncovered), 1);
-  EXPECT_GT(uncovered, 0);
+  EXPECT_EQ(uncovered, 0);
   EXPECT_TRUE(fs::exists(doc["svg"].get<std::string>()));
   // Two pairs of models, training seeds 1 and 2: the first is the table's, and the mean is over both.
   const nlohmann::json& seeds = doc["demo"]["training_seeds"];
