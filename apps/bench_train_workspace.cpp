@@ -8,7 +8,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "apps/bench/bench_gemm.h"
 #include "apps/bench/bench_train_shared.h"
 #include "apps/workspace/synthetic_views.h"
 #include "net/pose_frame.h"
@@ -122,14 +121,7 @@ int bench_train_workspace(const BenchTrainOptions& o) {
   r["submits_per_step"] = (cuts + size_t(o.steps)) / size_t(o.steps);  // one per recording of the chain
   r["rows_computed"] = rows / uint64_t(o.steps);  // mean per step: the batch's non-empty cells
   r["cells"] = uint64_t(o.batch) * o.grid * o.grid;
-  // The dense step's GEMMs at Eigen's rate, measured in this run (as bench train on random batches: a step that
-  // skips empty cells does less than this work, so its rate here is of the dense step it stands in for).
-  const StepGemmReference e = eigen_step_gemms(o.grid, o.batch, o.width, std::max(1, std::min(o.steps, 3)));
-  r["gemm_flops_per_step"] = e.flops;
-  r["gflops"] = e.flops / step * 1e-9;
-  r["eigen_gflops"] = e.flops / e.eigen_seconds * 1e-9;
-  r["eigen_floor_ms"] = e.eigen_seconds * 1e3;
-  r["step_over_eigen_floor"] = step / e.eigen_seconds;
+  add_eigen_reference(r, o, step);
   // Device time by kernel family: a separate profiled run (timestamps serialize the dispatches), mean of up to three
   // steps after a warm-up.
   {
@@ -149,14 +141,7 @@ int bench_train_workspace(const BenchTrainOptions& o) {
       r["layer_ms"] = sum;
     }
   }
-  if (!o.no_peer) {
-    nlohmann::json peer = run_peer(o, false);
-    r["peer"] = peer;
-    if (peer.contains("samples_per_s")) {
-      r["peer_samples_per_s"] = peer["samples_per_s"];
-      r["ratio"] = r["samples_per_s"].get<double>() / peer["samples_per_s"].get<double>();
-    }
-  }
+  if (!o.no_peer) add_training_peer(r, o, o.batch / step);
   if (o.json) {
     std::cout << r.dump(2) << "\n";
     return 0;
@@ -174,18 +159,8 @@ int bench_train_workspace(const BenchTrainOptions& o) {
   std::printf("%zu dispatches in %zu submit(s) per step; %llu of %llu cell rows computed per step (mean)\n",
               r["dispatches_per_step"].get<size_t>(), r["submits_per_step"].get<size_t>(),
               (unsigned long long)r["rows_computed"].get<uint64_t>(), (unsigned long long)r["cells"].get<uint64_t>());
-  std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
-              "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
-              e.flops * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
-              r["step_over_eigen_floor"].get<double>(), e.eigen_seconds * 1e3);
-  if (r.contains("peer")) {
-    if (r["peer"].contains("error"))
-      std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
-    else
-      std::printf("peer (PyTorch CPU, %d threads, random batch): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n",
-                  r["peer"]["threads"].get<int>(), r["peer"]["step_ms"].get<double>(),
-                  r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
-  }
+  print_eigen_reference(r);
+  if (r.contains("peer")) print_training_peer(r, ", random batch");
   if (r.contains("layer_ms")) print_layer_times(r["layer_ms"], "mean of a separate profiled run's steps");
   return 0;
 }

@@ -1,6 +1,5 @@
 #include "apps/bench/bench_train.h"
 
-#include "apps/bench/bench_gemm.h"
 #include "apps/bench/bench_timing.h"
 #include "apps/bench/bench_train_shared.h"
 
@@ -178,16 +177,7 @@ int bench_train(const BenchTrainOptions& o) {
   r["cuts"] = skip.cuts;
   r["dispatches_per_step"] = skip.dispatches;
   r["submits_per_step"] = skip.cuts + 1;  // one per recording of the chain
-  // The step's GEMMs at Eigen's rate on this CPU, measured in this run: the physical reference of a step's time.
-  // Counted dense (every cell), so with --fill < 1 the rate is of the work a dense step would do.
-  if (!ranked) {
-    const StepGemmReference e = eigen_step_gemms(o.grid, o.batch, o.width, std::max(1, std::min(o.steps, 3)));
-    r["gemm_flops_per_step"] = e.flops;
-    r["gflops"] = e.flops / skip.seconds * 1e-9;
-    r["eigen_gflops"] = e.flops / e.eigen_seconds * 1e-9;
-    r["eigen_floor_ms"] = e.eigen_seconds * 1e3;
-    r["step_over_eigen_floor"] = skip.seconds / e.eigen_seconds;
-  }
+  if (!ranked) add_eigen_reference(r, o, skip.seconds);  // with --fill < 1, of the work a dense step would do
   if (ranked) r["gradient_allreduce_ms"] = bare_allreduce * 1e3;
   if (o.fill < 1.0 && !ranked) {  // the gain of skipping empty cells, measured against computing them in the same run
     const Timed dense = time_training(ctx, o, batch, false);
@@ -197,14 +187,7 @@ int bench_train(const BenchTrainOptions& o) {
   if (nlohmann::json layers = ranked ? nlohmann::json() : layer_breakdown(ctx, skip, time_training, o, batch);
       !layers.empty())
     r["layer_ms"] = layers;
-  if (!o.no_peer && !ranked) {
-    nlohmann::json peer = run_peer(o, false);
-    r["peer"] = peer;
-    if (peer.contains("samples_per_s")) {
-      r["peer_samples_per_s"] = peer["samples_per_s"];
-      r["ratio"] = sps / peer["samples_per_s"].get<double>();
-    }
-  }
+  if (!o.no_peer && !ranked) add_training_peer(r, o, sps);
   if (o.json) {
     std::cout << r.dump(2) << "\n";
     return 0;
@@ -216,22 +199,11 @@ int bench_train(const BenchTrainOptions& o) {
               (unsigned long long)r["cells"].get<uint64_t>());
   std::printf("%zu dispatches in %zu submit(s) per step; %.1f ms of CPU time per step, every thread\n",
               skip.dispatches, skip.cuts + 1, skip.cpu_seconds * 1e3);
-  if (r.contains("gflops"))
-    std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
-                "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
-                r["gemm_flops_per_step"].get<double>() * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
-                r["step_over_eigen_floor"].get<double>(), r["eigen_floor_ms"].get<double>());
+  if (r.contains("gflops")) print_eigen_reference(r);
   if (r.contains("skip_speedup"))
     std::printf("every cell computed: %.2f samples/s  →  skipping empty cells is %.2f× faster\n",
                 r["dense_samples_per_s"].get<double>(), r["skip_speedup"].get<double>());
-  if (r.contains("peer")) {
-    if (r["peer"].contains("error"))
-      std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
-    else
-      std::printf("peer (PyTorch CPU, %d threads): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n",
-                  r["peer"]["threads"].get<int>(), r["peer"]["step_ms"].get<double>(),
-                  r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
-  }
+  if (r.contains("peer")) print_training_peer(r, "");
   if (r.contains("layer_ms")) print_layer_times(r["layer_ms"], "one separate profiled replay");
   return 0;
 }

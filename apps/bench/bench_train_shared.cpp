@@ -1,5 +1,7 @@
 #include "apps/bench/bench_train_shared.h"
 
+#include "apps/bench/bench_gemm.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -55,6 +57,41 @@ nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
   } catch (const std::exception&) {
     return {{"error", "peer printed no JSON: " + out.substr(0, 300)}};
   }
+}
+
+void add_eigen_reference(nlohmann::json& r, const BenchTrainOptions& o, double step_seconds) {
+  const StepGemmReference e = eigen_step_gemms(o.grid, o.batch, o.width, std::max(1, std::min(o.steps, 3)));
+  r["gemm_flops_per_step"] = e.flops;
+  r["gflops"] = e.flops / step_seconds * 1e-9;
+  r["eigen_gflops"] = e.flops / e.eigen_seconds * 1e-9;
+  r["eigen_floor_ms"] = e.eigen_seconds * 1e3;
+  r["step_over_eigen_floor"] = step_seconds / e.eigen_seconds;
+}
+
+void print_eigen_reference(const nlohmann::json& r) {
+  std::printf("GEMMs of a dense step: %.3g GFLOP; %.2f GFLOP/s here against Eigen's %.2f on this CPU (same run): the "
+              "step takes %.2f× its floor at Eigen's rate (%.1f ms)\n",
+              r["gemm_flops_per_step"].get<double>() * 1e-9, r["gflops"].get<double>(), r["eigen_gflops"].get<double>(),
+              r["step_over_eigen_floor"].get<double>(), r["eigen_floor_ms"].get<double>());
+}
+
+void add_training_peer(nlohmann::json& r, const BenchTrainOptions& o, double samples_per_s) {
+  nlohmann::json peer = run_peer(o, false);
+  r["peer"] = peer;
+  if (peer.contains("samples_per_s")) {
+    r["peer_samples_per_s"] = peer["samples_per_s"];
+    r["ratio"] = samples_per_s / peer["samples_per_s"].get<double>();
+  }
+}
+
+void print_training_peer(const nlohmann::json& r, const char* what) {
+  if (r["peer"].contains("error")) {
+    std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
+    return;
+  }
+  std::printf("peer (PyTorch CPU, %d threads%s): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n",
+              r["peer"]["threads"].get<int>(), what, r["peer"]["step_ms"].get<double>(),
+              r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
 }
 
 nlohmann::json layer_times(const rt::RecordingChain& rec) {

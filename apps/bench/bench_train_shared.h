@@ -14,6 +14,19 @@ namespace sppnet::apps {
 // part runs at a tiny batch, one step (its latency figure does not depend on them).
 nlohmann::json run_peer(BenchTrainOptions o, bool infer_only);
 
+// The dense step's GEMMs at Eigen's rate on this CPU, measured now (the physical reference of a step's time), into
+// `r`: gemm_flops_per_step, gflops (of a step of `step_seconds`), eigen_gflops, eigen_floor_ms, step_over_eigen_floor.
+// Counted dense (every cell): a step that skips empty cells does less, so its rate is of the dense step it stands
+// in for.
+void add_eigen_reference(nlohmann::json& r, const BenchTrainOptions& o, double step_seconds);
+void print_eigen_reference(const nlohmann::json& r);  // one line, of add_eigen_reference's fields
+
+// The PyTorch peer's training step at the options' size, into `r`: peer, and where it ran, peer_samples_per_s and
+// ratio (`samples_per_s` over the peer's).
+void add_training_peer(nlohmann::json& r, const BenchTrainOptions& o, double samples_per_s);
+// One line, of add_training_peer's fields; `what` says what the peer trained on (after its thread count).
+void print_training_peer(const nlohmann::json& r, const char* what);
+
 // Milliseconds of device time in the recording's last profiled replay, per kernel family (a dispatch label's first
 // word). Empty unless the context profiles.
 nlohmann::json layer_times(const rt::RecordingChain& rec);
