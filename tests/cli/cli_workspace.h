@@ -1,6 +1,6 @@
 #pragma once
-// What the CLI tests of the verbs that predict (`eval`, `localize`, `viz`) share: a tiny 7-Scenes workspace (2 training
-// views, 1 test view) imported by the real binary, one epoch of training at a tiny width, the CSV reader, the
+// What the CLI tests of the verbs share: a tiny 7-Scenes workspace (2 training views, 1 test view) or COLMAP one
+// (3 and 1) imported by the real binary, one epoch of training at a tiny width, the CSV reader, the
 // --json document and the check of a bad-input error.
 #include <fstream>
 #include <sstream>
@@ -64,6 +64,12 @@ class CliWorkspace : public ::testing::Test {
   void import_seven_scenes() {
     data.write_seven_scenes(dir.file("model"));
     const RunResult r = sppnet("import 7scenes " + q("") + " --model " + q("model") + " -o " + ws() + " --threads 2");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  // The tiny COLMAP text model (3 training views, 1 test view) imported as WS.
+  void import_colmap() {
+    data.write_colmap_text(dir.file("model"));
+    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + ws() + " --threads 2");
     ASSERT_EQ(r.status, 0) << r.output;
   }
   void train() {

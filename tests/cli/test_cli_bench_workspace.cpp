@@ -7,31 +7,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "run_sppnet.h"
-#include "tests/support/temp_dir.h"
-#include "tiny_dataset.h"
+#include "cli_workspace.h"
 
 namespace sppnet::test {
 namespace {
 
-class CliBenchWorkspace : public ::testing::Test {
+class CliBenchWorkspace : public CliWorkspace {
  protected:
-  TempDir dir;
-  TinyDataset data{dir.path()};
-  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
-  std::string ws() const { return q("ws"); }
-  void SetUp() override {
-    data.write_colmap_text(dir.file("model"));
-    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + ws() + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.output;
-  }
+  void SetUp() override { import_colmap(); }
   static constexpr const char* kSmall = " --grid 16 --width 0.0625 --batch 2 --steps 2 --no-peer --json";
-  // The JSON document bench printed last (validation messages, if any, come before it).
-  static nlohmann::json document(const RunResult& r) {
-    const size_t start = r.output.find("{\n");
-    if (start == std::string::npos) return {};
-    return nlohmann::json::parse(r.output.substr(start), nullptr, /*allow_exceptions=*/false);
-  }
 };
 
 TEST_F(CliBenchWorkspace, TimesTheTrainingLoopOnTheWorkspacesViews) {

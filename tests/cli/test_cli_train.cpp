@@ -21,8 +21,7 @@
 
 #include "tests/support/temp_dir.h"
 #include "net/checkpoint.h"
-#include "run_sppnet.h"
-#include "tiny_dataset.h"
+#include "cli_workspace.h"
 
 namespace sppnet::test {
 namespace {
@@ -34,17 +33,9 @@ long lines_of(const std::string& path) {
   return std::count(std::istreambuf_iterator<char>(in), {}, '\n');
 }
 
-class CliTrain : public ::testing::Test {
+class CliTrain : public CliWorkspace {
  protected:
-  TempDir dir;
-  TinyDataset data{dir.path()};
-  std::string q(const std::string& name) const { return "'" + dir.file(name) + "'"; }
-  std::string ws() const { return q("ws"); }
-  void SetUp() override {
-    data.write_colmap_text(dir.file("model"));
-    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + ws() + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.output;
-  }
+  void SetUp() override { import_colmap(); }
   static constexpr const char* kTiny = " --grid 16 --width 0.0625 --batch 2";
 };
 

@@ -32,11 +32,7 @@ class CliTrainRanks : public CliWorkspace {
  protected:
   // Three views, batches of 3 (shares of 2 and 1), dropout on: every part of a step is shared.
   static constexpr const char* kTiny = " --grid 16 --width 0.0625 --batch 3 --dropout 0.3 --lr 3e-3 --seed 4";
-  void SetUp() override {
-    data.write_colmap_text(dir.file("model"));
-    const RunResult r = sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + q("ws") + " --threads 2");
-    ASSERT_EQ(r.status, 0) << r.output;
-  }
+  void SetUp() override { import_colmap(); }
   RunResult ranks(const std::string& args) const {
     return run_shell(apps::mpirun_command(SPPNET_MPIRUN, 2) + " " + SPPNET_BINARY + " " + args);
   }
