@@ -414,25 +414,10 @@ void Trainer::prepare(uint32_t global_step, HostBatch& batch) {
   }
   // Views are fetched (a synthetic source builds them) and encoded on two threads, half the batch each.
   const uint32_t half = count / 2;
-  std::exception_ptr failed;
-  std::thread helper;
-  if (half > 0) {
-    helper = std::thread([&] {
-      try {
-        fetch_and_encode(epoch, order, first, half, count, batch);
-      } catch (...) {
-        failed = std::current_exception();
-      }
-    });
-  }
-  try {
-    fetch_and_encode(epoch, order, first, 0, half > 0 ? half : count, batch);
-  } catch (...) {
-    if (helper.joinable()) helper.join();
-    throw;
-  }
-  if (helper.joinable()) helper.join();
-  if (failed) std::rethrow_exception(failed);
+  BackgroundWork second_half;  // joined, its error dropped, if the first half throws
+  if (half > 0) second_half.start([&] { fetch_and_encode(epoch, order, first, half, count, batch); });
+  fetch_and_encode(epoch, order, first, 0, half > 0 ? half : count, batch);
+  second_half.wait();
   batch.prepare_seconds = seconds_since(start);
 }
 
