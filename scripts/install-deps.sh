@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libsqlite3-dev zlib1g-dev
   libopenmpi-dev openmpi-bin  # optional at build time: data-parallel training and sharded synthesis (mpirun)
   colmap  # the CliColmapRealData test builds a model with it
+  python3-torch  # the PyTorch peer of bench train/infer, and the tests against scripts/torch_reference.py
 )
 
 missing=()

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes tests/net/fixtures/network_fixture.json: one training step of the project's PyTorch SPP-Net
-(scripts/torch_reference.py) on a fixed tiny batch with fixed weights, in float64, so that CI (which has no
-PyTorch) can check the engine and its double-precision reference against PyTorch.
+(scripts/torch_reference.py) on a fixed tiny batch with fixed weights, in float64, so that a machine without
+PyTorch can check the engine and its double-precision reference against PyTorch (ctest
+NetworkMatchesReference.AgainstLivePyTorch runs it afresh where PyTorch is installed).
 
 Needs Debian's PyTorch (`apt-get install -y python3-torch`):
 

@@ -21,6 +21,14 @@ add_test(NAME NetworkMatchesReference.ThroughStagingBuffers
   COMMAND test_network_reference --gtest_filter=NetworkMatchesReference.*)
 set_tests_properties(NetworkMatchesReference.ThroughStagingBuffers
   PROPERTIES ENVIRONMENT "SPPNET_VALIDATION=1;SPPNET_FORCE_STAGING=1")
+# The same comparison against a fixture PyTorch writes now (skipped without python3-torch): the committed one must
+# still be what scripts/torch_reference.py computes.
+add_test(NAME NetworkMatchesReference.AgainstLivePyTorch COMMAND sh -c
+  "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77; /usr/bin/python3 \"$0\" -o \"$1\" && SPPNET_NETWORK_FIXTURE=\"$1\" exec \"$2\" --gtest_filter=NetworkMatchesReference.FixedBatchFromPyTorch"
+  ${PROJECT_SOURCE_DIR}/scripts/make_network_fixture.py ${CMAKE_CURRENT_BINARY_DIR}/network_fixture_live.json
+  $<TARGET_FILE:test_network_reference>)
+set_tests_properties(NetworkMatchesReference.AgainstLivePyTorch PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "SPPNET_VALIDATION=1" PASS_REGULAR_EXPRESSION "\\[  PASSED  \\] 1 test")
 sppnet_gtest(test_empty_cells test_empty_cells.cpp LIBS sppnet_net)
 sppnet_gtest(test_predictor test_predictor.cpp LIBS sppnet_net)
 sppnet_gtest(test_grid_encoder test_grid_encoder.cpp test_descriptor_standardisation.cpp LIBS sppnet_net)

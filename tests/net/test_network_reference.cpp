@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -191,8 +192,11 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
   }
 }
 
+// The committed fixture, or the one SPPNET_NETWORK_FIXTURE names (ctest's NetworkMatchesReference.AgainstLivePyTorch
+// writes it with the installed PyTorch just before, so the engine is held to PyTorch itself, not only to its record).
 nlohmann::json read_fixture() {
-  const std::string path = std::string(SPPNET_NET_FIXTURES) + "/network_fixture.json";
+  const char* live = std::getenv("SPPNET_NETWORK_FIXTURE");
+  const std::string path = live && *live ? std::string(live) : std::string(SPPNET_NET_FIXTURES) + "/network_fixture.json";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   return nlohmann::json::parse(in);
