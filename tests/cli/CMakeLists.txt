@@ -25,6 +25,13 @@ add_test(NAME torch_reference_params COMMAND sh -c
   ${PROJECT_SOURCE_DIR}/scripts/torch_reference.py)
 set_tests_properties(torch_reference_params PROPERTIES SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "\"params\": 3055569[^~]*\"samples_per_s\"[^~]*\"infer_ms_per_image\"")
+# Where PyTorch is installed, bench train measures the peer in the same run and reports the ratio to it.
+add_test(NAME cli_bench_train_peer_json COMMAND sh -c
+  "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625"
+  $<TARGET_FILE:sppnet>)
+set_tests_properties(cli_bench_train_peer_json PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "SPPNET_VALIDATION=1"
+  FAIL_REGULAR_EXPRESSION "validation:"
+  PASS_REGULAR_EXPRESSION "\"peer_samples_per_s\": [0-9][^~]*\"ratio\": [0-9][^~]*\"samples_per_s\"")
 add_test(NAME cli_bench_reference_override COMMAND sppnet bench infer --json --steps 1 --width 0.0625)
 set_tests_properties(cli_bench_reference_override PROPERTIES
   ENVIRONMENT "SPPNET_TORCH_REFERENCE=no-such-folder/torch_reference.py"
