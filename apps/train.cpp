@@ -118,12 +118,12 @@ std::string settings_text(const TrainRequest& r) {
   std::snprintf(b, sizeof b,
                 "workspace %s, model %s, grid %d, width %.17g, pooling %s, epochs %u, steps %llu, minutes %.17g, "
                 "batch %u, lr %.9g, lr step %u/%u steps, lr factor %.9g, warm-up %u, dropout %.9g, weight decay "
-                "%.9g, seed %llu, synthetic %d, raw targets %d, standardised %d, position weight %.9g, resume %d, "
+                "%.9g, seed %llu, synthetic %d, real share %.17g, raw targets %d, standardised %d, position weight %.9g, resume %d, "
                 "override %d, checkpoint every %.17g s",
                 r.workspace.c_str(), r.model.c_str(), r.grid, r.width, r.pooling.c_str(), r.epochs,
                 (unsigned long long)r.steps, r.minutes, r.batch, double(r.lr), r.lr_step_epochs, r.lr_step_steps,
                 double(r.lr_factor), r.warmup_steps, double(r.dropout), double(r.weight_decay),
-                (unsigned long long)r.seed, r.synthetic, r.raw_targets, r.standardise_descriptors,
+                (unsigned long long)r.seed, r.synthetic, r.real_share, r.raw_targets, r.standardise_descriptors,
                 double(r.position_weight), r.resume, r.allow_changes, r.checkpoint_seconds);
   return b;
 }
@@ -139,6 +139,9 @@ net::TrainOptions train_options(const TrainRequest& r) {
     throw std::invalid_argument("train: expected --minutes of 0 (none) or more, found " + std::to_string(r.minutes));
   }
   o.max_seconds = r.minutes * 60;
+  if (!(r.real_share >= 0 && r.real_share < 1)) {
+    throw std::invalid_argument("train: expected --real-share in [0, 1), found " + std::to_string(r.real_share));
+  }
   if (o.epochs == 0 && o.max_steps == 0 && o.max_seconds == 0) o.epochs = 100;
   o.batch = r.batch;
   o.lr = r.lr;
@@ -228,11 +231,15 @@ TrainSummary run_train(const TrainRequest& request) {
   o.config.validate();
   const net::InMemoryViews real(ws.map.views);
   std::unique_ptr<net::ViewSource> synthetic;
+  std::unique_ptr<net::RepeatedViews> real_repeated;
   std::unique_ptr<net::ConcatenatedViews> both;
   const net::ViewSource* views = &real;
+  std::size_t real_repeats = 1;
   if (r.synthetic) {
     synthetic = open_synthetic_views(r.workspace, ws);
-    both = std::make_unique<net::ConcatenatedViews>(real, *synthetic);
+    real_repeats = net::real_repeats_for_share(r.real_share, real.size(), synthetic->size());
+    real_repeated = std::make_unique<net::RepeatedViews>(real, real_repeats);
+    both = std::make_unique<net::ConcatenatedViews>(*real_repeated, *synthetic);
     views = both.get();
   }
   if (real.size() == 0) throw std::invalid_argument(r.workspace + ": expected training views, found none");
@@ -290,6 +297,11 @@ TrainSummary run_train(const TrainRequest& request) {
   print(out, "training views: %zu real + %zu synthetic, batch %u, %u step%s per epoch, on %s\n", s.real_views,
         s.synthetic_views, o.batch, trainer.batches_per_epoch(), trainer.batches_per_epoch() == 1 ? "" : "s",
         ctx.info().name.c_str());
+  if (real_repeats > 1) {
+    print(out, "real views: each %zu times an epoch (--real-share %g: %.1f %% of the %zu views an epoch)\n",
+          real_repeats, r.real_share, 100.0 * double(real_repeats * s.real_views) / double(views->size()),
+          views->size());
+  }
   if (s.synthetic_views) {
     print(out, "synthetic views: %.4g world units (mean) from the nearest training camera; a position term above "
                "that places them no better than the nearest camera would\n",
@@ -412,6 +424,11 @@ void bind_train_options(CLI::App& cmd, TrainRequest& r) {
   cmd.add_flag("--standardise-descriptors", r.standardise_descriptors,
                "encode each descriptor channel as (d/255 - mean) / std over the real training keypoints, kept in the "
                "model (not in the paper; default: d/255)")
+      ->group(advanced);
+  cmd.add_option("--real-share", r.real_share,
+                 "with --synthetic: repeat the real views so that they make about this share of each epoch (not in "
+                 "the paper; 0: each once, their natural share); give it again with --resume")
+      ->check(CLI::Range(0.0, 0.95))
       ->group(advanced);
   cmd.add_option("--position-weight", r.position_weight,
                  "start the position term's learned weight this many times the paper's (s_T lower by its log); a "

@@ -37,6 +37,9 @@ struct TrainRequest {
   float weight_decay = 1e-5f;
   uint64_t seed = 1;
   bool synthetic = false;        // real + the workspace's synthetic views (run `sppnet synth` first)
+  // With `synthetic`: the real views repeated so that they make about this share of each epoch (net::RepeatedViews;
+  // not in the paper). 0: each once, the paper's natural share.
+  double real_share = 0;
   bool raw_targets = false;      // the paper's world-coordinate targets instead of the normalised frame
   bool standardise_descriptors = false;  // net/descriptor_standardisation.h (not in the paper)
   float position_weight = 1.f;   // the position term's starting weight against the paper's (net/trainer.h)

@@ -4,7 +4,7 @@
 add_library(sppnet_net STATIC
   gemm_types.cpp gemm.cpp model_config.cpp spp_shapes.cpp parameters.cpp grid_encoder.cpp
   elementwise.cpp adam.cpp spp_pool.cpp batchnorm.cpp pose_loss.cpp empty_cells.cpp network_buffers.cpp
-  network_recorder.cpp network.cpp predictor.cpp
+  network_recorder.cpp network.cpp predictor.cpp view_source.cpp
   checkpoint.cpp trainer.cpp pose_frame.cpp descriptor_standardisation.cpp distributed/communicator.cpp distributed/batch_moments.cpp
   distributed/step_exchange.cpp distributed/rank_agreement.cpp)
 target_link_libraries(sppnet_net PUBLIC sppnet_runtime sppnet_core Eigen3::Eigen)

@@ -43,6 +43,31 @@ class InMemoryViews final : public ViewSource {
   const std::vector<synth::View>& views_;
 };
 
+// `source`'s views `times` times over, in order (view i is source view i mod its size): the real views repeated
+// so that they are a larger share of each epoch beside many synthetic ones (train --real-share). Every repeat is
+// encoded afresh, with its own keypoint draw per cell. `source` must outlive it.
+class RepeatedViews final : public ViewSource {
+ public:
+  RepeatedViews(const ViewSource& source, std::size_t times) : s_(source), times_(times) {}
+  std::size_t size() const override { return s_.size() * times_; }
+  synth::Pose pose(std::size_t i) const override { return s_.pose(i % s_.size()); }
+  const synth::View& view(std::size_t i, synth::View& scratch) const override { return s_.view(i % s_.size(), scratch); }
+  const synth::View& view_geometry(std::size_t i, synth::View& scratch) const override {
+    return s_.view_geometry(i % s_.size(), scratch);
+  }
+  void complete_descriptors(std::size_t i, synth::View& scratch, std::span<const int32_t> keypoints) const override {
+    s_.complete_descriptors(i % s_.size(), scratch, keypoints);
+  }
+
+ private:
+  const ViewSource& s_;
+  std::size_t times_;
+};
+
+// How many times the real views are repeated so that they make about `share` of an epoch beside `synthetic`
+// views: round(share·synthetic / ((1 − share)·real)), at least 1 (share 0: once, the paper's natural share).
+std::size_t real_repeats_for_share(double share, std::size_t real, std::size_t synthetic);
+
 // `first`'s views, then `second`'s (real + synthetic). Both must outlive it.
 class ConcatenatedViews final : public ViewSource {
  public:

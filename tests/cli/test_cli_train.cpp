@@ -213,7 +213,7 @@ TEST_F(CliTrain, ElsewhereOnlyTheModelsOwnLeftoversAreRemoved) {
 TEST_F(CliTrain, BadOptionsAndChangedSettingsAreRefused) {
   for (const char* bad : {" --lr nan", " --lr 1e30", " --lr -1", " --dropout 1", " --lr-factor inf",
                           " --lr-step 3 --lr-step-steps 10", " --lr-step-steps 0", " --position-weight 0",
-                          " --position-weight nan"}) {
+                          " --position-weight nan", " --real-share 1", " --real-share -0.1"}) {
     const RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1" + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
     EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
@@ -276,6 +276,16 @@ TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
   r = sppnet("train " + ws() + kTiny + " --epochs 1 --synthetic");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("training views: 3 real + " + std::to_string(count) + " synthetic"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("real views: each"), std::string::npos) << "the paper's share: each once\n" << r.output;
+  // --real-share repeats the real views to about that share of an epoch: 3·n of 3·n + count, n = 0.9·count / (0.1·3).
+  r = sppnet("train " + ws() + kTiny + " --epochs 1 --synthetic --real-share 0.9 -o " + q("shared.sppc"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const int repeats = int(std::lround(3.0 * count));
+  ASSERT_GT(repeats, 1);
+  EXPECT_NE(r.output.find("real views: each " + std::to_string(repeats) + " times an epoch (--real-share 0.9"),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("of the " + std::to_string(3 * repeats + count) + " views an epoch)"), std::string::npos)
       << r.output;
 }
 
