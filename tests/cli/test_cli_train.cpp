@@ -287,6 +287,13 @@ TEST_F(CliTrain, SyntheticViewsJoinTheRealOnes) {
             std::string::npos) << r.output;
   EXPECT_NE(r.output.find("of the " + std::to_string(3 * repeats + count) + " views an epoch)"), std::string::npos)
       << r.output;
+  // A resumed run names the share again: without it the epoch would be another size, and that is refused.
+  r = sppnet("train " + ws() + kTiny + " --epochs 2 --synthetic --resume -o " + q("shared.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("training views " + std::to_string(3 * repeats + count) + " (now " +
+                          std::to_string(3 + count) + ")"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --epochs 2 --synthetic --real-share 0.9 --resume -o " + q("shared.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
 }
 
 std::string text_of(const std::string& path) {
