@@ -118,8 +118,8 @@ std::string settings_text(const TrainRequest& r) {
   std::snprintf(b, sizeof b,
                 "workspace %s, model %s, grid %d, width %.17g, pooling %s, epochs %u, steps %llu, minutes %.17g, "
                 "batch %u, lr %.9g, lr step %u/%u steps, lr factor %.9g, warm-up %u, dropout %.9g, weight decay "
-                "%.9g, seed %llu, synthetic %d, real share %.17g, raw targets %d, standardised %d, position weight %.9g, resume %d, "
-                "override %d, checkpoint every %.17g s",
+                "%.9g, seed %llu, synthetic %d, real share %.17g, raw targets %d, standardised %d, position weight "
+                "%.9g, resume %d, override %d, checkpoint every %.17g s",
                 r.workspace.c_str(), r.model.c_str(), r.grid, r.width, r.pooling.c_str(), r.epochs,
                 (unsigned long long)r.steps, r.minutes, r.batch, double(r.lr), r.lr_step_epochs, r.lr_step_steps,
                 double(r.lr_factor), r.warmup_steps, double(r.dropout), double(r.weight_decay),
