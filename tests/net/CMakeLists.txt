@@ -35,6 +35,7 @@ sppnet_gtest(test_grid_encoder test_grid_encoder.cpp test_descriptor_standardisa
 sppnet_gtest(test_checkpoint test_checkpoint.cpp LIBS sppnet_net ZLIB::ZLIB)
 target_compile_definitions(test_checkpoint PRIVATE SPPNET_NET_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 sppnet_gtest(test_trainer test_trainer.cpp LIBS sppnet_net)
+sppnet_gtest(test_trainer_checkpoints test_trainer_checkpoints.cpp LIBS sppnet_net)
 sppnet_gtest(test_view_source test_view_source.cpp LIBS sppnet_net)
 sppnet_gtest(test_trainer_axes test_trainer_axes.cpp LIBS sppnet_net)
 # Data-parallel training: the test starts this binary under mpirun -np 2 (skipped without MPI or mpirun).
