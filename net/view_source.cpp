@@ -9,7 +9,8 @@ namespace sppnet::net {
 
 std::size_t real_repeats_for_share(double share, std::size_t real, std::size_t synthetic) {
   if (!(share >= 0 && share < 1)) {
-    throw std::invalid_argument("train: expected --real-share in [0, 1), found " + std::to_string(share));
+    // train checks its --real-share before it reads a workspace; this guards other callers.
+    throw std::invalid_argument("real views' share: expected a share in [0, 1), found " + std::to_string(share));
   }
   if (real == 0 || synthetic == 0 || share == 0) return 1;
   const double repeats = std::round(share * double(synthetic) / ((1 - share) * double(real)));
