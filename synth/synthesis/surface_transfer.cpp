@@ -6,7 +6,6 @@
 
 #include <Eigen/Dense>
 
-
 namespace sppnet::synth {
 namespace {
 
