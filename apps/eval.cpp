@@ -29,6 +29,7 @@
 #include "apps/report/svg_plot.h"
 #include "apps/report/text_report.h"
 #include "apps/workspace/stale_files.h"
+#include "apps/workspace/synthetic_views.h"
 #include "net/checkpoint.h"
 #include "net/predictor.h"
 #include "runtime/context.h"
@@ -90,6 +91,23 @@ std::vector<ModelInput> load_models(const EvalRequest& r) {
   return models;
 }
 
+// An evenly spaced sample of at most `max_views` of the workspace's synthetic training views, each rebuilt as the
+// trainer draws it (its stored noise seed): what a real+synthetic model was fitted to.
+struct SyntheticSample {
+  std::vector<synth::View> views;
+  size_t available = 0;  // views in synth.views
+};
+SyntheticSample sample_synthetic_views(const synth::Workspace& ws, const std::string& workspace, uint32_t max_views) {
+  const std::unique_ptr<net::ViewSource> source = open_synthetic_views(workspace, ws);
+  SyntheticSample out;
+  out.available = source->size();
+  const size_t n = std::min<size_t>(max_views, out.available);
+  out.views.reserve(n);
+  synth::View scratch;
+  for (size_t i = 0; i < n; ++i) out.views.push_back(source->view(i * out.available / n, scratch));
+  return out;
+}
+
 FrameErrors frame_errors(const ErrorSeries& s) { return {s.position_m, s.rotation_deg, s.camera_error_m}; }
 
 // One row of the table and one curve of the plot: a model's or the baseline's errors and its JSON record.
@@ -147,9 +165,11 @@ ModelOutcome evaluate_pnp(const synth::Workspace& ws, const IndexedMap& indexed,
 }  // namespace
 
 nlohmann::json run_eval(const EvalRequest& r) {
-  if (r.views != "test" && r.views != "train" && r.views != kViewsSyntheticTest) {
-    throw std::invalid_argument("eval: views \"" + r.views + "\": expected test, train or " + kViewsSyntheticTest);
+  if (r.views != "test" && r.views != "train" && r.views != kViewsSyntheticTest && r.views != kViewsSynthetic) {
+    throw std::invalid_argument("eval: views \"" + r.views + "\": expected test, train, " + kViewsSyntheticTest +
+                                " or " + kViewsSynthetic);
   }
+  if (r.max_views == 0) throw std::invalid_argument("eval: max-views 0: expected at least one view");
   if (!r.baseline.empty() && r.baseline != kBaselinePnp) {
     throw std::invalid_argument("eval: baseline \"" + r.baseline + "\": expected " + kBaselinePnp);
   }
@@ -159,13 +179,15 @@ nlohmann::json run_eval(const EvalRequest& r) {
   }
   if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
   const synth::Workspace ws = synth::read_workspace(r.workspace);
-  const bool train = r.views == "train";
-  if ((train ? ws.map.views : ws.test).empty()) {
+  const bool train = r.views == "train", own_synthetic = r.views == kViewsSynthetic;
+  if (!own_synthetic && (train ? ws.map.views : ws.test).empty()) {
     throw std::invalid_argument(r.workspace + ": expected " + (train ? "train" : "test") +
                                 " views to evaluate, found none" +
                                 (train ? "" : " (imported without a test list?); evaluate the training views with "
                                               "--views train"));
   }
+  // Read before any model: a workspace without synthetic views is refused first.
+  const SyntheticSample own = own_synthetic ? sample_synthetic_views(ws, r.workspace, r.max_views) : SyntheticSample{};
   const std::vector<ModelInput> models = load_models(r);
   const ReportPaths paths = report_paths(r, models);
   // A report that cannot be written is found now, not after every model has predicted.
@@ -197,7 +219,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
     o.seed = r.seed;
     synthesised = synthetic_test_views(ws, r.workspace, o, r.notes);
   }
-  const std::vector<synth::View>& views = train ? ws.map.views : r.views == "test" ? ws.test : synthesised->views;
+  const std::vector<synth::View>& views = train                          ? ws.map.views
+                                          : own_synthetic                ? own.views
+                                          : r.views == kViewsSyntheticTest ? synthesised->views
+                                                                         : ws.test;
 
   rt::Context ctx;
   if (r.notes) {
@@ -205,6 +230,10 @@ nlohmann::json run_eval(const EvalRequest& r) {
     for (const ModelInput& m : models) print_model(r.notes, m.path, m.checkpoint, ws.scene.grid);
     std::fprintf(r.notes, "%s views: %zu, batch %u on %s\n", r.views.c_str(), views.size(),
                  unsigned(std::min<size_t>(r.batch, views.size())), ctx.info().name.c_str());
+    if (own_synthetic) {
+      std::fprintf(r.notes, "synthetic training views: %zu of the %zu in synth.views, evenly spaced (--max-views), "
+                   "each with its training noise\n", views.size(), own.available);
+    }
     std::fflush(r.notes);
   }
   const PnpOptions pnp_options;
@@ -239,6 +268,7 @@ nlohmann::json run_eval(const EvalRequest& r) {
                         {"views", views.size()},
                         {"seed", r.seed},           {"device", ctx.info().name}, {"svg", paths.svg},
                         {"models", nlohmann::json::array()}};
+  if (own_synthetic) doc["views_available"] = own.available;
   for (const ModelOutcome& o : outcomes) doc["models"].push_back(o.json);
   if (baseline) doc["baseline"] = baseline->json;
   if (r.print_table) print_eval_table(rows, doc);
@@ -291,9 +321,14 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--model", r.models,
                   "model file, repeatable: one row each, named by the file's stem (default: WS/models/model.sppc)");
   cmd->add_option("--views", r.views,
-                 "which views to predict: test, train, or synthetic-test (the test poses as synthetic views from the "
-                 "map, realism included: the synthetic domain's error next to the real images)")
-      ->check(CLI::IsMember({"test", "train", kViewsSyntheticTest}));
+                 "which views to predict: test, train, synthetic-test (the test poses as synthetic views from the "
+                 "map, realism included: the synthetic domain's error next to the real images), or synthetic (the "
+                 "workspace's own synthetic training views, as the trainer draws them: the fit on them)")
+      ->check(CLI::IsMember({"test", "train", kViewsSyntheticTest, kViewsSynthetic}));
+  cmd->add_option("--max-views", r.max_views,
+                  "with --views synthetic: at most this many, evenly spaced over synth.views")
+      ->check(CLI::Range(1u, 1000000u))
+      ->group(kAdvancedOptions);
   bind_eval_options(*cmd, r);
   cmd->add_flag("--json", a->json, "print one JSON document");
   cmd->add_option("--csv", r.csv,

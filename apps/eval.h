@@ -1,5 +1,6 @@
 #pragma once
-// `sppnet eval WS …`: predicts every test (or training, or synthetic-at-the-test-poses) view of a workspace with one or more trained models and,
+// `sppnet eval WS …`: predicts every test (or training, or synthetic-at-the-test-poses, or a sample of the workspace's
+// own synthetic training) view of a workspace with one or more trained models and,
 // when asked, localizes them with the geometric baseline (descriptor matching + PnP, pnp_baseline.h); reports each
 // one's median/mean errors, accuracy at the usual thresholds and throughput in one table, writes a per-frame CSV
 // per model and for the baseline, and ONE CDF plot with a curve for each.
@@ -25,13 +26,18 @@ inline constexpr const char* kBaselinePnp = "pnp";
 // The test poses as synthetic views made from the map (synth/synthesis/views_at_poses.h): next to the real test
 // images they separate what the synthetic domain costs from what the fit costs.
 inline constexpr const char* kViewsSyntheticTest = "synthetic-test";
+// The workspace's own synthetic training views (WS/synth.views), rebuilt as the trainer draws them: the fit on the
+// synthetic domain, which is most of what a real+synthetic model trains on (the real training views' fit is
+// `train`). An evenly spaced sample of at most EvalRequest::max_views, since a workspace may hold ~10^5.
+inline constexpr const char* kViewsSynthetic = "synthetic";
 // `--keypoints map-matched`: the models see only the keypoints that match a map point (map_matched_keypoints.h).
 inline constexpr const char* kKeypointsMapMatched = "map-matched";
 
 struct EvalRequest {
   std::string workspace;
   std::vector<std::string> models;  // model files; empty: the workspace's default model (WS/models/model.sppc)
-  std::string views = "test";       // "test", "train" or kViewsSyntheticTest
+  std::string views = "test";       // "test", "train", kViewsSyntheticTest or kViewsSynthetic
+  uint32_t max_views = 1000;        // kViewsSynthetic: at most this many, evenly spaced over synth.views
   uint32_t batch = 32;              // views per prediction batch (lowered to the number of views)
   uint64_t seed = 0;                // the grid encoder's keypoint choice per cell
   uint32_t encodings = 1;           // keypoint choices averaged per view (net::PredictOptions::encodings)
@@ -43,7 +49,8 @@ struct EvalRequest {
 };
 
 // Runs the evaluation and returns the document `eval --json` prints:
-//   {"workspace", "view_set", "keypoints" ("all" or "map-matched"), "views", "seed", "device", "svg",
+//   {"workspace", "view_set", "keypoints" ("all" or "map-matched"), "views", "views_available" (kViewsSynthetic:
+//    how many synth.views holds), "seed", "device", "svg",
 //    "models": [{"name", "model", "config", "epoch", "encodings", "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
 //                "fraction"}, …], "camera_axes_m": {"median_abs": [x, y, z], "mean": [x, y, z]},

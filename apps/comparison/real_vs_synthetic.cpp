@@ -12,6 +12,10 @@ namespace {
 
 nlohmann::json number_or_null(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
+// Synthetic training views the diagnosis predicts: enough for a median within a few per cent, few enough to cost
+// the demo seconds (a workspace holds thousands).
+constexpr uint32_t kDiagnosisSyntheticViews = 200;
+
 }  // namespace
 
 nlohmann::json pair_medians(const nlohmann::json& doc) {
@@ -62,7 +66,10 @@ nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32
 nlohmann::json diagnose(const EvalRequest& e, uint32_t encodings, const fs::path& reports,
                         const nlohmann::json& test_doc) {
   const nlohmann::json at_test_poses = quiet_eval(e, kViewsSyntheticTest, encodings, reports / "eval_synthetic-test.csv");
+  EvalRequest sample = e;
+  sample.max_views = kDiagnosisSyntheticViews;
   return {{"train", pair_medians(quiet_eval(e, "train", encodings, reports / "eval_train.csv"))},
+          {"synthetic_train", pair_medians(quiet_eval(sample, kViewsSynthetic, encodings, reports / "eval_synthetic.csv"))},
           {"synthetic_test", pair_medians(at_test_poses)},
           {"test", pair_medians(test_doc)},
           {"realism", at_test_poses.value("realism", nlohmann::json())}};
@@ -72,6 +79,7 @@ void print_diagnosis(const nlohmann::json& diagnosis) {
   // The cells hold one "°" (two bytes, one column) each, the header none.
   std::printf("\nwhere the error comes from (medians):              %-17s %s\n", "real-only", "real+synthetic");
   for (const auto& [key, what] : {std::pair{"train", "real training images (the fit)"},
+                                  {"synthetic_train", "synthetic training views (the fit on them)"},
                                   {"synthetic_test", "synthetic views at the test poses"},
                                   {"test", "real test images (the table)"}}) {
     std::printf("  %-48s %-18s %s\n", what, median_text(diagnosis[key]["real"]).c_str(),

@@ -33,8 +33,9 @@ std::string median_text(const nlohmann::json& medians);
 nlohmann::json quiet_eval(const EvalRequest& request, const std::string& views, uint32_t encodings,
                           const std::filesystem::path& csv);
 
-// Where the error comes from: {"train", "synthetic_test", "test"}, each pair_medians of the pair in
-// `request.models` (real-only first) on those views, and "realism": how much the synthetic views at the test poses
+// Where the error comes from: {"train", "synthetic_train", "synthetic_test", "test"}, each pair_medians of the pair
+// in `request.models` (real-only first) on those views (synthetic_train: a sample of the workspace's synthetic
+// training views, eval --views synthetic), and "realism": how much the synthetic views at the test poses
 // look like the real images there (apps/evaluation/realism_report.h); `test_doc` is the pair's evaluation on the
 // test views.
 nlohmann::json diagnose(const EvalRequest& request, uint32_t encodings, const std::filesystem::path& reports,

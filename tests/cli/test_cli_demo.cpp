@@ -76,11 +76,11 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_GT(nearest, 0.0);
   EXPECT_LT(nearest, 2.5 * std::sqrt(2.0));
   EXPECT_NE(r.output.find("from the nearest training camera"), std::string::npos) << r.output;
-  // Where the error comes from: both models on their real training images, on synthetic views at the test poses
-  // and on the real test images (the table's medians again). The real-only model fits the 24 images it was
-  // trained on better than it places the test path's.
+  // Where the error comes from: both models on their real training images, on a sample of the synthetic training
+  // views, on synthetic views at the test poses and on the real test images (the table's medians again). The
+  // real-only model fits the 24 images it was trained on better than it places the test path's.
   const nlohmann::json& diagnosis = doc["demo"]["diagnosis"];
-  for (const char* set : {"train", "synthetic_test", "test"}) {
+  for (const char* set : {"train", "synthetic_train", "synthetic_test", "test"}) {
     for (const char* name : {"real", "synthetic"}) {
       EXPECT_TRUE(diagnosis[set][name]["median_m"].is_number()) << set << " " << name << " " << diagnosis.dump();
       EXPECT_TRUE(diagnosis[set][name]["median_deg"].is_number()) << set << " " << name << " " << diagnosis.dump();
@@ -90,6 +90,8 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_LT(diagnosis["train"]["real"]["median_m"].get<double>(), diagnosis["test"]["real"]["median_m"].get<double>());
   EXPECT_NE(r.output.find("where the error comes from"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("real training images (the fit)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("synthetic training views (the fit on them)"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/reports/eval_synthetic_real+synthetic.csv"));
   // How much the synthetic views at the test poses look like the real images there, made with the training's
   // synthesis options (scene.json records them).
   const nlohmann::json& realism = doc["demo"]["realism"];
@@ -176,6 +178,23 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), sd["views"].get<size_t>() + 1) << "header + one row per view";
   EXPECT_EQ(lines[1].rfind("images/test/", 0), 0u) << lines[1];
+
+  // The workspace's own synthetic training views, rebuilt as the trainer draws them: an evenly spaced sample of
+  // --max-views, said with how many synth.views holds; the real-only model was never fitted to them.
+  const RunResult own = sppnet("eval " + ws + " --views synthetic --max-views 3 --model " + ws +
+                               "/models/real+synthetic.sppc --model " + ws + "/models/real-only.sppc --json");
+  ASSERT_EQ(own.status, 0) << own.output;
+  const nlohmann::json od = nlohmann::json::parse(own.output.substr(own.output.find('{')));
+  EXPECT_EQ(od["view_set"], "synthetic");
+  EXPECT_EQ(od["views"], 3);
+  EXPECT_EQ(od["views_available"], doc["demo"]["synthetic_views"]);
+  EXPECT_NE(own.output.find("synthetic training views: 3 of the " + std::to_string(od["views_available"].get<int>()) +
+                            " in synth.views"), std::string::npos) << own.output;
+  std::ifstream own_csv(ws + "/reports/eval_synthetic_real+synthetic.csv");
+  std::vector<std::string> own_lines;
+  for (std::string line; std::getline(own_csv, line);) own_lines.push_back(line);
+  ASSERT_EQ(own_lines.size(), 4u) << "header + one row per sampled view";
+  EXPECT_EQ(own_lines[1].rfind("synthetic/", 0), 0u) << own_lines[1];
 
   // A synthetic view over the real image at its pose: the overlay is written and that view's realism printed.
   const std::string frame = out + "/scene/images/test/frame-00000.png";

@@ -393,6 +393,21 @@ TEST_F(CliEval, MissingOrBadModel) {
       << r.output;
 }
 
+// The synthetic training views of a workspace that has none: refused naming the file and what to run, before any
+// model is read or any report written.
+TEST_F(CliEval, SyntheticTrainingViewsNeedSynthFirst) {
+  import_seven_scenes();
+  train();
+  RunResult r = sppnet("eval " + ws() + " --views synthetic");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + dir.file("ws/synth.views")), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run `sppnet synth WS` first"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.file("ws/reports/eval_synthetic.csv")));
+  r = sppnet("eval " + ws() + " --views synthetic --max-views 0");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("--max-views"), std::string::npos) << r.output;
+}
+
 TEST_F(CliEval, NoTestViewsOrNoWorkspace) {
   data.write_colmap_text(dir.file("model"));  // no test list: every view trains
   ASSERT_EQ(sppnet("import colmap " + q("model") + " --images " + q("") + " -o " + ws() + " --threads 2").status, 0);
