@@ -276,6 +276,12 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
                  "detector (the 0.5th to 99.5th percentile of the training keypoints' own scales; not in the paper)")
       ->check(CLI::IsMember({"paper", "detector"}))
       ->group(advanced);
+  cmd.add_option_function<std::string>(
+         "--orientation", [&o](const std::string& v) { o.selection.transfer_orientation = v == "transfer"; },
+         "a projected keypoint's orientation: copy (its observation's, the paper's) or transfer (that orientation "
+         "carried through the change of view, so that a rolled view rolls its keypoints; not in the paper)")
+      ->check(CLI::IsMember({"copy", "transfer"}))
+      ->group(advanced);
   cmd.add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
                "no occlusion rays or inside test (the paper exactly)")
       ->group(advanced);

@@ -10,6 +10,23 @@ namespace {
 
 double focal(const Intrinsics& K) { return 0.5 * (K.fx + K.fy); }
 
+// The world direction that image j's pixel direction (cos θ, sin θ) stands for on the plane through the point
+// parallel to that image: a pixel step (du, dv) there is the camera step (du / fx, dv / fy, 0) times the depth.
+Eigen::Vector3f orientation_direction(const View& v, double orientation) {
+  const Eigen::Vector3d in_camera(std::cos(orientation) / v.intrinsics.fx, std::sin(orientation) / v.intrinsics.fy, 0);
+  return (v.pose.rotation().transpose() * in_camera).normalized().cast<float>();
+}
+
+// The image direction, as an orientation, of the world direction `along` at camera point Xc (z > 0): the
+// derivative of the pinhole projection (fx x / z + cx, fy y / z + cy) along R·along, less its positive 1/z².
+float projected_orientation(const Intrinsics& K, const Eigen::Matrix3f& R, const Eigen::Vector3f& Xc,
+                            const Eigen::Vector3f& along) {
+  const Eigen::Vector3f d = R * along;
+  const float du = float(K.fx) * (d.x() * Xc.z() - Xc.x() * d.z());
+  const float dv = float(K.fy) * (d.y() * Xc.z() - Xc.y() * d.z());
+  return std::atan2(dv, du);
+}
+
 // Aim for buckets of about this many points: few enough to cull finely, many enough that culling stays cheap.
 constexpr double kPointsPerBucket = 64;
 
@@ -33,6 +50,7 @@ MapVisibility::MapVisibility(const Map& map, const SelectionOptions& options) : 
       o.dir = (v.pose.c - p.xyz).normalized().cast<float>();
       o.scale_depth = float(k.scale * z / focal(v.intrinsics));
       o.orientation = float(k.orientation);
+      o.along = orientation_direction(v, k.orientation);
       o.track_index = t;
       obs_.push_back(o);
     }
@@ -106,7 +124,8 @@ std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose
     for (uint32_t i : b.points) {
       const MapPoint& p = map_.points[i];
       const Eigen::Vector3f X = p.xyz.cast<float>();
-      const float z = (R * X + t).z();
+      const Eigen::Vector3f Xc = R * X + t;
+      const float z = Xc.z();
       if (!(z > 0)) continue;
       const std::optional<Eigen::Vector2d> px = project(K, pose, p.xyz);
       if (!px || !(px->x() >= 0 && px->x() < K.width && px->y() >= 0 && px->y() < K.height)) continue;
@@ -133,7 +152,8 @@ std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose
       v.x = float(px->x());
       v.y = float(px->y());
       v.scale = best_scale;
-      v.orientation = obs_[size_t(best)].orientation;
+      v.orientation = opt_.transfer_orientation ? projected_orientation(K, R, Xc, obs_[size_t(best)].along)
+                                                : obs_[size_t(best)].orientation;
       out.push_back(v);
     }
   }

@@ -9,7 +9,10 @@
 //     mean of fx and fy). With the paper's [1.25, 120] it keeps what SIFT could detect in the new view.
 //   - viewing angle: the directions from X to the two camera centres are within max_angle of each other.
 // Of the observations that pass, the one whose camera centre is nearest to the new centre gives the descriptor
-// and orientation ("copied from the nearest observed image"); the keypoint's scale is s_X.
+// and orientation ("copied from the nearest observed image"); the keypoint's scale is s_X. With
+// SelectionOptions::transfer_orientation the orientation is instead that observation's carried into the new view:
+// the direction it points in image j, taken as a 3-D direction parallel to image j's plane at X, projected into the
+// new image at X (exact for a roll about the optical axis, first order for the rest of a change of view).
 //
 // The points are bucketed in a uniform grid; a pose tests each bucket's box against its view frustum and its
 // farthest useful depth (max over the bucket of s_j·f·z_j / min_scale), so only nearby visible buckets are
@@ -54,6 +57,7 @@ class MapVisibility {
     Eigen::Vector3f dir;      // unit, from the point to that centre
     float scale_depth = 0;    // s_j · z_j / f_j: times f_new / z_new gives s_X
     float orientation = 0;
+    Eigen::Vector3f along;    // world direction of the keypoint's orientation, parallel to its image's plane
     uint32_t track_index = 0;
   };
   struct Bucket {

@@ -142,7 +142,8 @@ uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vec
 
 uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
                                   uint32_t source, const std::vector<uint32_t>& source_unmatched, uint32_t count,
-                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng) {
+                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng,
+                                  bool transfer_orientation) {
   if (count == 0 || source_unmatched.empty()) return 0;
   const View& src = map.views[source];
   std::vector<cv::Point2f> from, to;
@@ -188,7 +189,8 @@ uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::ve
     s.x = float(x);
     s.y = float(y);
     s.scale = float(k.scale * std::sqrt(std::abs(J.determinant())));
-    s.orientation = float(k.orientation);
+    const Eigen::Vector2d turned = J * Eigen::Vector2d(std::cos(k.orientation), std::sin(k.orientation));
+    s.orientation = transfer_orientation ? float(std::atan2(turned.y(), turned.x())) : float(k.orientation);
     kps.push_back(s);
     ++added;
   }

@@ -55,9 +55,11 @@ uint32_t add_uncovered_keypoints(std::vector<SynthKeypoint>& kps, const std::vec
 // Fits a homography (OpenCV, RANSAC, 3 px) from the source view's pixels of the projected points it observes to
 // their pixels in the new view; with at least `min_inliers` such shared points, moves `count` of the source's
 // unmatched keypoints (drawn at random without replacement) by it and appends those that land in the image, with
-// the scale multiplied by the homography's local scale √|det J|. Returns how many were added (0 when skipped).
+// the scale multiplied by the homography's local scale √|det J| and, with `transfer_orientation`, the orientation
+// turned as J turns it (else copied). Returns how many were added (0 when skipped).
 uint32_t add_homography_keypoints(std::vector<SynthKeypoint>& kps, const std::vector<VisiblePoint>& projected,
                                   uint32_t source, const std::vector<uint32_t>& source_unmatched, uint32_t count,
-                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng);
+                                  const Intrinsics& K, const Map& map, uint32_t min_inliers, SynthRandom& rng,
+                                  bool transfer_orientation = false);
 
 }  // namespace sppnet::synth

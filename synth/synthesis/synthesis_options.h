@@ -26,6 +26,11 @@ struct SelectionOptions {
   double max_angle_deg = 20.0;    // an observing direction within this angle of the new one
   uint32_t spread_bins = 4;       // the image is split into spread_bins × spread_bins bins …
   uint32_t min_filled_bins = 4;   // … of which at least this many must hold a projected point
+  // A projected point's (and a homography keypoint's) orientation: false, copied from the observation as the
+  // paper's "copied from the nearest observed image" reads; true, that orientation carried through the change of
+  // view, so that a view rolled about its axis rolls its keypoints' orientations as a real image's would
+  // (map_visibility.h; not in the paper: `synth --orientation transfer`).
+  bool transfer_orientation = false;
 };
 
 struct RealismOptions {

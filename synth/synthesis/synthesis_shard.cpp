@@ -46,7 +46,7 @@ std::string synthesis_settings_text(const SynthesisOptions& o) {
                 !r.unmatched_through_surfaces ? ""
                 : r.unmatched_all             ? "; unmatched through surfaces, all"
                                               : "; unmatched through surfaces");
-  return b;
+  return std::string(b) + (s.transfer_orientation ? "; orientation transferred" : "");
 }
 
 uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o) { return fnv1a(synthesis_settings_text(o)); }

@@ -204,7 +204,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
                                            o.realism.unmatched_all ? 0 : count, rng, blocked);
     } else {
       m.homography = add_homography_keypoints(v.keypoints, visible, c.source, p.unmatched[c.source], count, K, map,
-                                              o.realism.homography_min_inliers, rng);
+                                              o.realism.homography_min_inliers, rng, o.selection.transfer_orientation);
     }
   }
   if (o.realism.uncovered_grid)

@@ -87,6 +87,49 @@ TEST(SynthesisSelection, DescriptorAndOrientationComeFromTheNearestObservingCame
   EXPECT_EQ(b.map.points[0].track[near_first[0].track_index].view, 0u);
 }
 
+// The observation's pixel direction at angle `orientation`, as the world step it stands for at X (depth z in the
+// observing view): by finite differences through the pinhole, independent of the code under test.
+Eigen::Vector3d world_step(const View& v, const Eigen::Vector3d& X, double orientation) {
+  const Eigen::Vector3d Xc = v.pose.to_camera(X);
+  const auto px = project(v.intrinsics, v.pose, X);
+  const double h = 1e-3, u = px->x() + h * std::cos(orientation), w = px->y() + h * std::sin(orientation);
+  const Eigen::Vector3d stepped_camera(Xc.z() * (u - v.intrinsics.cx) / v.intrinsics.fx,
+                                       Xc.z() * (w - v.intrinsics.cy) / v.intrinsics.fy, Xc.z());
+  return v.pose.rotation().transpose() * (stepped_camera - v.pose.translation()) - X;
+}
+
+TEST(SynthesisSelection, ATransferredOrientationTurnsWithTheViewsRollAndFollowsTheProjection) {
+  MapBuilder b;
+  b.add_camera(camera_at({0, 0, 0}));
+  const Eigen::Vector3d X(0.6, -0.4, 5);
+  ASSERT_EQ(b.add_point(X), 0u);
+  const double theta = 0.4;
+  b.map.views[0].keypoints[0].orientation = theta;
+  SelectionOptions transfer;
+  transfer.transfer_orientation = true;
+  const MapVisibility copying(b.map, SelectionOptions{}), transferring(b.map, transfer);
+  const Intrinsics K = test::test_camera();
+
+  // The same camera rolled 25° about its optical axis: every image direction turns by 25° (x right, y down).
+  Pose rolled = camera_at({0, 0, 0});
+  const double roll = 25 * M_PI / 180;
+  rolled.q = Eigen::Quaterniond(Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ())) * rolled.q;
+  ASSERT_EQ(transferring.visible(K, rolled).size(), 1u);
+  EXPECT_NEAR(transferring.visible(K, rolled)[0].orientation, theta + roll, 1e-5);
+  EXPECT_FLOAT_EQ(copying.visible(K, rolled)[0].orientation, float(theta));  // the paper's copy ignores the roll
+  // Unmoved, the orientation is the observation's either way.
+  EXPECT_NEAR(transferring.visible(K, camera_at({0, 0, 0}))[0].orientation, theta, 1e-5);
+
+  // Moved and turned: the direction in which the observation's step lands in the new image.
+  Pose moved = camera_at({0.5, 0.3, 1.0}, 12);
+  moved.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 0, 1).normalized())) * moved.q;
+  const auto seen = transferring.visible(K, moved);
+  ASSERT_EQ(seen.size(), 1u);
+  const Eigen::Vector2d d = *project(K, moved, X + world_step(b.map.views[0], X, theta)) - *project(K, moved, X);
+  EXPECT_NEAR(seen[0].orientation, std::atan2(d.y(), d.x()), 1e-3);
+  EXPECT_GT(std::abs(seen[0].orientation - theta), 0.1) << "the change of view turns it";
+}
+
 // A far wall at z = 6 and a small dense occluder patch at z = 3 in front of its middle.
 MapBuilder wall_behind_patch() {
   MapBuilder b;
