@@ -31,6 +31,25 @@ class NearIndex {
     }
     return false;
   }
+  // The smallest angle between `orientation` and a keypoint within r px whose scale is within `factor` of
+  // `scale`; NaN when there is none.
+  double nearest_orientation(const synth::Keypoint& s, double r, double factor) const {
+    double best = NAN;
+    const int64_t cx = cell(s.x), cy = cell(s.y);
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = buckets_.find(key(cx + dx, cy + dy));
+        if (it == buckets_.end()) continue;
+        for (const synth::Keypoint* k : it->second) {
+          if ((k->x - s.x) * (k->x - s.x) + (k->y - s.y) * (k->y - s.y) > r * r) continue;
+          if (!(k->scale > 0 && s.scale > 0) || std::max(k->scale / s.scale, s.scale / k->scale) > factor) continue;
+          const double a = std::abs(std::remainder(k->orientation - s.orientation, 2 * M_PI));
+          if (!(a >= best)) best = a;
+        }
+      }
+    }
+    return best;
+  }
 
  private:
   int64_t cell(double v) const { return int64_t(std::floor(v / r_)); }
@@ -90,13 +109,18 @@ ViewRealism measure_view(const synth::View& real, const synth::View& synthetic, 
   std::size_t i = 0, near_all = 0;
   std::array<std::size_t, 4> near{};
   std::size_t projected_2px = 0;
+  std::vector<double> turns;  // projected points' angles to a like real keypoint's orientation, degrees
   for (int kind = 0; kind < 4; ++kind) {
     v.kind_count[kind] = kinds[kind];
     for (uint32_t n = 0; n < kinds[kind]; ++n, ++i) {
       const synth::Keypoint& k = synthetic.keypoints[i];
       const bool within4 = near_real.any_within(k.x, k.y, 4.0);
       near[kind] += within4;
-      if (kind == kProjected) projected_2px += near_real.any_within(k.x, k.y, 2.0);
+      if (kind == kProjected) {
+        projected_2px += near_real.any_within(k.x, k.y, 2.0);
+        const double a = near_real.nearest_orientation(k, 2.0, 1.5);
+        if (std::isfinite(a)) turns.push_back(a * 180 / M_PI);
+      }
       if (kind == kOutlier) continue;
       near_all += within4;
       synthetics.push_back(&k);
@@ -105,6 +129,8 @@ ViewRealism measure_view(const synth::View& real, const synth::View& synthetic, 
   }
   for (int kind = 0; kind < 4; ++kind) v.kind_near_4px[kind] = share(near[kind], kinds[kind]);
   v.projected_near_2px = share(projected_2px, kinds[kProjected]);
+  v.orientation_pairs = turns.size();
+  v.orientation_deg = median(turns);
   v.projected_near_4px = v.kind_near_4px[kProjected];
   v.synthetic_near_4px = share(near_all, synthetics.size());
   const NearIndex near_synthetic(synthetics, 4.0);
@@ -160,7 +186,9 @@ nlohmann::json RealismReport::json() const {
                         {"projected_near_4px", x.projected_near_4px},
                         {"synthetic_near_4px", x.synthetic_near_4px},
                         {"real_near_4px", x.real_near_4px},
-                        {"cell_jaccard", x.cell_jaccard}});
+                        {"cell_jaccard", x.cell_jaccard},
+                        {"orientation_pairs", x.orientation_pairs},
+                        {"orientation_deg", x.orientation_deg}});
   }
   return {{"grid", grid},
           {"views", views.size()},
@@ -174,6 +202,7 @@ nlohmann::json RealismReport::json() const {
             {"synthetic_near_4px", median_of([](const ViewRealism& x) { return x.synthetic_near_4px; })},
             {"real_near_4px", median_of([](const ViewRealism& x) { return x.real_near_4px; })},
             {"cell_jaccard", median_of([](const ViewRealism& x) { return x.cell_jaccard; })},
+            {"orientation_deg", median_of([](const ViewRealism& x) { return x.orientation_deg; })},
             {"kinds", kinds}}},
           {"scale_quantiles", {{"at", kScaleQuantiles}, {"real", real_scales}, {"synthetic", synthetic_scales}}},
           {"per_view", per_view}};
@@ -181,13 +210,15 @@ nlohmann::json RealismReport::json() const {
 
 std::string RealismReport::csv() const {
   std::string out = "view,real,synthetic,projected,outliers,homography,fill,projected_near_2px,projected_near_4px,"
-                    "outliers_near_4px,homography_near_4px,fill_near_4px,synthetic_near_4px,real_near_4px,cell_jaccard\n";
+                    "outliers_near_4px,homography_near_4px,fill_near_4px,synthetic_near_4px,real_near_4px,cell_jaccard,"
+                    "orientation_pairs,orientation_deg\n";
   char b[512];
   for (const ViewRealism& x : views) {
-    std::snprintf(b, sizeof b, ",%zu,%zu,%zu,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", x.real,
+    std::snprintf(b, sizeof b, ",%zu,%zu,%zu,%zu,%zu,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%zu,%.3f\n", x.real,
                   x.synthetic, x.kind_count[0], x.kind_count[1], x.kind_count[2], x.kind_count[3],
                   x.projected_near_2px, x.projected_near_4px, x.kind_near_4px[1], x.kind_near_4px[2],
-                  x.kind_near_4px[3], x.synthetic_near_4px, x.real_near_4px, x.cell_jaccard);
+                  x.kind_near_4px[3], x.synthetic_near_4px, x.real_near_4px, x.cell_jaccard, x.orientation_pairs,
+                  x.orientation_deg);
     out += x.name + b;
   }
   return out;
@@ -209,8 +240,9 @@ std::vector<std::string> realism_summary_lines(const nlohmann::json& j) {
                 m["cell_jaccard"].get<double>());
   lines.push_back(b);
   std::snprintf(b, sizeof b,
-                "  projected map points within 2 px of a real keypoint: %ld %%, within 4 px: %ld %%",
-                pct(m["projected_near_2px"]), pct(m["projected_near_4px"]));
+                "  projected map points within 2 px of a real keypoint: %ld %%, within 4 px: %ld %%; their "
+                "orientation %.1f deg from a like real keypoint's",
+                pct(m["projected_near_2px"]), pct(m["projected_near_4px"]), m.value("orientation_deg", 0.0));
   lines.push_back(b);
   std::snprintf(b, sizeof b,
                 "  within 4 px, random outliers left out: %ld %% of the synthetic keypoints near a real one, %ld %% of "

@@ -7,6 +7,8 @@
 //     at chance by design), and that share for each kind (projected, outlier, homography, fill),
 //   - the share of real keypoints within 4 px of a synthetic one (the outliers left out again): what the real
 //     image holds that the synthetic view lacks,
+//   - the orientation of the projected map points that have a real keypoint of like scale (within a factor 1.5)
+//     within 2 px: the median angle to the nearest such keypoint's orientation (SIFT may give one place several),
 //   - the Jaccard index of the grid cells (the encoder's grid) that hold a keypoint in each,
 //   - the keypoint counts, and the scale distributions (quantiles over every view's keypoints) of both.
 // `sppnet eval --views synthetic-test` prints it and writes it as JSON and CSV; fit and the demo report it.
@@ -33,6 +35,8 @@ struct ViewRealism {
   double synthetic_near_4px = 0;                       // outliers left out
   double real_near_4px = 0;                            // real keypoints within 4 px of a synthetic one (no outliers)
   double cell_jaccard = 0;                             // non-empty cells of the encoder's grid
+  std::size_t orientation_pairs = 0;                   // projected points with a like real keypoint within 2 px
+  double orientation_deg = 0;                          // their median angle to its orientation (0 when none)
 };
 
 struct RealismReport {

@@ -60,6 +60,33 @@ TEST(RealismReport, CountsSharesByKindAndCellsAsBuilt) {
   EXPECT_GE(apps::realism_summary_lines(j).size(), 5u);
 }
 
+synth::Keypoint turned(double x, double y, double orientation, double scale = 2.0) {
+  synth::Keypoint k = at(x, y, scale);
+  k.orientation = orientation;
+  return k;
+}
+
+// A projected point's orientation against the real keypoints of like scale within 2 px: the nearest of several
+// orientations at one place, across the ±π seam, and none for a point whose only neighbour is of another scale.
+TEST(RealismReport, ProjectedOrientationsAgainstLikeRealKeypointsNearby) {
+  const synth::View real = view("images/test/a.png",
+                                {turned(10, 10, 0.0), turned(10, 11, 1.0),    // one place, two orientations
+                                 turned(50, 50, 3.1),                         // near +π
+                                 turned(90, 90, 0.2, 8.0),                    // four times the scale
+                                 turned(130, 130, 0.5)});
+  synth::ViewsAtPoses s;
+  s.views.push_back(view("images/test/a.png", {turned(11, 10, 0.9), turned(50, 51, -3.1),
+                                               turned(90, 90, 0.2), turned(131, 130, 0.8)}));
+  s.kind_counts.push_back({4, 0, 0, 0});
+  const apps::RealismReport r = apps::measure_realism({real}, s, 2);
+  ASSERT_EQ(r.views.size(), 1u);
+  EXPECT_EQ(r.views[0].orientation_pairs, 3u);  // not the one of another scale
+  // Angles 0.1 (to 1.0, not 0.9 to 0.0), 2π − 6.2 across the seam, 0.3: the median is 0.1 rad.
+  EXPECT_NEAR(r.views[0].orientation_deg, 0.1 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(r.json()["median"]["orientation_deg"].get<double>(), 0.1 * 180 / M_PI, 1e-9);
+  EXPECT_NE(r.csv().find(",3,5.730\n"), std::string::npos) << r.csv();
+}
+
 TEST(RealismReport, KindsThatDoNotAddUpAreAnInternalFault) {
   synth::ViewsAtPoses s;
   s.views.push_back(view("a", {at(1, 1)}));
