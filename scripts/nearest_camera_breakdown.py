@@ -11,7 +11,11 @@ cameras). For each view of each EVAL_CSV (any --views), the nearest training cam
     model answers the training camera, 1: the offset exactly), and the error across o.
 
 It prints the medians of those, then the median errors binned by the turn (10 degree bins) and by the distance
-(a tenth of the largest distance per bin). Standard library only.
+(a tenth of the largest distance per bin). For synthetic training views (`eval --views synthetic`, named
+synthetic/SOURCE-CANDIDATE, SOURCE indexing the training views in TRAIN_CSV's order) it also prints how far the
+prediction lies from the source camera against the truth, and the rotation error binned by the view's roll about
+the source camera's optical axis (the twist of the relative rotation q_view q_source^-1, world-to-camera
+quaternions) against the rest of its turn. Standard library only.
 """
 import csv
 import math
@@ -44,6 +48,45 @@ def turn_deg(a, b):
     return 2 * math.degrees(math.acos(min(1.0, abs(sum(x * y for x, y in zip(a, b))))))
 
 
+def qmul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return [w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2]
+
+
+def roll_and_rest_deg(q_view, q_source):
+    """The relative rotation's twist about the camera's z axis (roll) and the angle of what is left (swing)."""
+    w, x, y, z = qmul(q_view, [q_source[0], -q_source[1], -q_source[2], -q_source[3]])
+    twist = math.hypot(w, z)
+    if twist == 0:
+        return 180.0, 180.0
+    return 2 * math.degrees(math.atan2(abs(z), abs(w))), turn_deg([w, x, y, z], [w / twist, 0, 0, z / twist])
+
+
+def against_source(train, rows):
+    med = statistics.median
+    to_true, to_source, rot_true, rot_source, bins = [], [], [], [], {}
+    for r in rows:
+        source = int(r["name"].split("/")[1].split("-")[0])
+        if source >= len(train):
+            sys.exit(f"{r['name']}: its source view {source} is not in TRAIN_CSV ({len(train)} views)")
+        c, cq = train[source]
+        pq = [float(r["pred_q" + k]) for k in "wxyz"]
+        to_true.append(float(r["position_error_m"]))
+        to_source.append(math.dist(vec(r, "pred_"), c))
+        rot_true.append(float(r["rotation_error_deg"]))
+        rot_source.append(turn_deg(pq, cq))
+        roll, rest = roll_and_rest_deg(quat(r), cq)
+        bins.setdefault((min(int(roll // 10), 2), min(int(rest // 10), 2)), []).append(float(r["rotation_error_deg"]))
+    print(f"  prediction from the truth {med(to_true):.2f} m, {med(rot_true):.1f} deg; from the source camera "
+          f"{med(to_source):.2f} m, {med(rot_source):.1f} deg")
+    for (roll, rest), errors in sorted(bins.items()):
+        print(f"  rolled {roll * 10}{'+' if roll == 2 else '-' + str(roll * 10 + 10)} deg, turned otherwise "
+              f"{rest * 10}{'+' if rest == 2 else '-' + str(rest * 10 + 10)} deg: {len(errors):5d} views, median "
+              f"rotation error {med(errors):.1f} deg")
+
+
 def breakdown(train, path):
     rows = read(path)
     views = []
@@ -73,6 +116,8 @@ def breakdown(train, path):
             vs = bins[b]
             print(f"  {key} {b * width:5.2f}-{(b + 1) * width:5.2f} {unit}: {len(vs):5d} views, median "
                   f"{med(v['m'] for v in vs):.2f} m, {med(v['deg'] for v in vs):.1f} deg")
+    if all(r["name"].startswith("synthetic/") for r in rows):
+        against_source(train, rows)
 
 
 def main():
