@@ -134,7 +134,7 @@ synth::SynthesisOptions effective_synthesis_options(const SynthRequest& r, const
   synth::SynthesisOptions o = r.options;
   const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
                                                                      ws.scene.metres_per_unit);
-  o.augmentation.outdoor = scene.augmentation.outdoor;
+  o.augmentation.outdoor = scene.augmentation.outdoor || r.indoor_ground_turns;
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
   o.metres_per_unit = scene.metres_per_unit;
   if (r.scale_window == "detector") {
@@ -205,7 +205,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
     std::printf("synthesising from %zu training views and %zu map points: %u candidates per pose, %s ranges "
                 "(±%g m, ±%g°), occlusion %s, descriptor noise %s, pixel noise %s, outliers %s (%g per projected point, descriptors of %s)\n",
                 ws.map.views.size(), ws.map.points.size(), o.augmentation.per_pose,
-                o.augmentation.outdoor ? "outdoor" : "indoor", o.augmentation.shift_m, o.augmentation.turn_deg,
+                !o.augmentation.outdoor ? "indoor" : r.indoor_ground_turns && ws.scene.kind == synth::SceneKind::indoor
+                                                   ? "ground-plane (indoors)" : "outdoor",
+                o.augmentation.shift_m, o.augmentation.turn_deg,
                 o.occlusion.enabled ? "on" : "off", o.realism.descriptor_noise ? "on" : "off",
                 o.realism.pixel_noise ? "on" : "off", o.realism.outliers ? "on" : "off", outlier_fraction,
                 o.realism.unmatched_outlier_descriptors ? "unmatched keypoints" : "map points");
@@ -271,6 +273,13 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
       ->check(CLI::Range(0.0, 1e6))
       ->group(advanced);
   cmd.add_option("--turn", o.augmentation.turn_deg, "turn range in degrees")->check(CLI::Range(0.0, 180.0))->group(advanced);
+  cmd.add_option_function<std::string>(
+         "--indoor-turns", [&r](const std::string& v) { r.indoor_ground_turns = v == "ground"; },
+         "how an indoor scene's candidates are drawn: any (shifted along every axis, turned about a random axis: "
+         "the paper's) or ground (as outdoors: along the plane fitted to the training cameras and about its "
+         "normal, so never rolled; the indoor shift range; not in the paper)")
+      ->check(CLI::IsMember({"any", "ground"}))
+      ->group(advanced);
   cmd.add_option("--scale-window", r.scale_window,
                  "which projected points a view keeps by their scale: paper ([1.25, 120] px, VisualSFM's SIFT) or "
                  "detector (the 0.5th to 99.5th percentile of the training keypoints' own scales; not in the paper)")

@@ -18,6 +18,10 @@ struct SynthRequest {
   synth::SynthesisOptions options;  // augmentation.outdoor and metres_per_unit are taken from scene.json
   double shift_m = -1;              // < 0: the scene kind's default (outdoor 2.5 m, indoor 0.25 m)
   std::string scale_window = "paper";  // "paper" ([1.25, 120] px) or "detector" (synth/synthesis/scale_window.h)
+  // An indoor scene's candidates drawn as an outdoor scene's are: along the plane fitted to the training cameras
+  // and turned about its normal (no roll or pitch), with the indoor shift range (`synth --indoor-turns ground`;
+  // not in the paper, which turns indoor views about any axis).
+  bool indoor_ground_turns = false;
   bool quiet = false;               // no progress bar or summary lines
   std::string shard;                // "I/N": make shard I of N only (empty: all, or the MPI rank's under mpirun)
   bool merge = false;               // merge the workspace's shard files into synth.views

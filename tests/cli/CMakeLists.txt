@@ -145,7 +145,7 @@ target_compile_definitions(test_cli_options PRIVATE SPPNET_BINARY="$<TARGET_FILE
 add_dependencies(test_cli_options sppnet)
 
 # `synth` as a user runs it: what its options do to the views it writes, and bad workspaces.
-sppnet_gtest(test_cli_synth test_cli_synth.cpp tiny_dataset.cpp ../support/colmap_writer.cpp
+sppnet_gtest(test_cli_synth test_cli_synth.cpp tiny_dataset.cpp known_pose_scene.cpp ../support/colmap_writer.cpp
   LIBS sppnet_synthesis sppnet_sift nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_synth PRIVATE SPPNET_BINARY="$<TARGET_FILE:sppnet>")
 add_dependencies(test_cli_synth sppnet)

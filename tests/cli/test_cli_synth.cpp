@@ -11,11 +11,13 @@
 #include <filesystem>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "synth/io/workspace.h"
 #include "synth/synthesis/synthetic_store.h"
+#include "tests/cli/known_pose_scene.h"
 #include "tests/cli/synth_workspace.h"
 #include "tests/support/held_lock.h"
 
@@ -82,6 +84,41 @@ TEST_F(CliSynth, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   EXPECT_EQ(u.status, 0) << u.output;
   EXPECT_NE(u.output.find("descriptors of unmatched keypoints"), std::string::npos) << u.output;
   expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-descriptors any"), "--outlier-descriptors");
+}
+
+// --indoor-turns ground draws an indoor scene's candidates as outdoor ones: each turned about one axis (the
+// normal of the plane fitted to the training cameras), where the paper's indoor turns take a random axis each.
+TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
+  TempDir dir;
+  const KnownPoseScene scene(dir.file("scene"), 6, 2);  // an indoor scene
+  ASSERT_EQ(sppnet("map '" + dir.file("scene") + "' -o '" + dir.file("ws") + "' --max-features 600").status, 0);
+  // The largest angle between two views' turn axes (q_source⁻¹ q_view is the turn about a world axis).
+  const auto axis_spread_deg = [&] {
+    const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+    const auto views = synth::read_synthetic_views(dir.file("ws/synth.views"), ws.map);
+    std::vector<Eigen::Vector3d> axes;
+    for (const synth::SyntheticView& v : views) {
+      const Eigen::AngleAxisd turn(ws.map.views[v.source].pose.q.conjugate() * v.pose.q);
+      if (turn.angle() > 1e-3) axes.push_back(turn.axis());
+    }
+    EXPECT_GT(axes.size(), 10u);
+    double spread = 0;
+    for (const Eigen::Vector3d& a : axes)
+      spread = std::max(spread, std::acos(std::min(1.0, std::abs(a.dot(axes.front())))) * 180 / M_PI);
+    return spread;
+  };
+  const std::string synth = "synth '" + dir.file("ws") + "' --per-pose 10 --seed 3 --threads 1";
+  const RunResult paper = sppnet(synth);
+  ASSERT_EQ(paper.status, 0) << paper.output;
+  EXPECT_NE(paper.output.find("indoor ranges"), std::string::npos) << paper.output;
+  EXPECT_GT(axis_spread_deg(), 45);
+  const RunResult ground = sppnet(synth + " --indoor-turns ground");
+  ASSERT_EQ(ground.status, 0) << ground.output;
+  EXPECT_NE(ground.output.find("ground-plane (indoors) ranges (±0.25 m, ±30°)"), std::string::npos) << ground.output;
+  EXPECT_LT(axis_spread_deg(), 1e-3);
+  const RunResult bad = sppnet(synth + " --indoor-turns up");
+  EXPECT_NE(bad.status, 0) << bad.output;
+  EXPECT_NE(bad.output.find("--indoor-turns"), std::string::npos) << bad.output;
 }
 
 TEST_F(CliSynth, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
