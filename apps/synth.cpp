@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -264,6 +265,15 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
   return s;
 }
 
+// A two-valued choice of synth's advanced options: `flag` is whether the value given is `on`, one of `values`
+// (listed in the help in that order).
+void add_choice(CLI::App& cmd, const char* name, bool& flag, const std::array<const char*, 2>& values, const char* on,
+                const char* help) {
+  cmd.add_option_function<std::string>(name, [&flag, on](const std::string& v) { flag = v == on; }, help)
+      ->check(CLI::IsMember({std::string(values[0]), std::string(values[1])}))
+      ->group(kAdvancedOptions);
+}
+
 void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
   synth::SynthesisOptions& o = r.options;
   cmd.add_option("--per-pose", o.augmentation.per_pose, "candidate poses per training pose")->check(CLI::Range(1, 100000));
@@ -273,24 +283,18 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
       ->check(CLI::Range(0.0, 1e6))
       ->group(advanced);
   cmd.add_option("--turn", o.augmentation.turn_deg, "turn range in degrees")->check(CLI::Range(0.0, 180.0))->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--indoor-turns", [&r](const std::string& v) { r.indoor_ground_turns = v == "ground"; },
-         "how an indoor scene's candidates are drawn: any (shifted along every axis, turned about a random axis: "
-         "the paper's) or ground (as outdoors: along the plane fitted to the training cameras and about its "
-         "normal, so never rolled; the indoor shift range; not in the paper)")
-      ->check(CLI::IsMember({"any", "ground"}))
-      ->group(advanced);
+  add_choice(cmd, "--indoor-turns", r.indoor_ground_turns, {"any", "ground"}, "ground",
+             "how an indoor scene's candidates are drawn: any (shifted along every axis, turned about a random axis: "
+             "the paper's) or ground (as outdoors: along the plane fitted to the training cameras and about its "
+             "normal, so never rolled; the indoor shift range; not in the paper)");
   cmd.add_option("--scale-window", r.scale_window,
                  "which projected points a view keeps by their scale: paper ([1.25, 120] px, VisualSFM's SIFT) or "
                  "detector (the 0.5th to 99.5th percentile of the training keypoints' own scales; not in the paper)")
       ->check(CLI::IsMember({"paper", "detector"}))
       ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--orientation", [&o](const std::string& v) { o.selection.transfer_orientation = v == "transfer"; },
-         "a projected keypoint's orientation: copy (its observation's, the paper's) or transfer (that orientation "
-         "carried through the change of view, so that a rolled view rolls its keypoints; not in the paper)")
-      ->check(CLI::IsMember({"copy", "transfer"}))
-      ->group(advanced);
+  add_choice(cmd, "--orientation", o.selection.transfer_orientation, {"copy", "transfer"}, "transfer",
+             "a projected keypoint's orientation: copy (its observation's, the paper's) or transfer (that orientation "
+             "carried through the change of view, so that a rolled view rolls its keypoints; not in the paper)");
   cmd.add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
                "no occlusion rays or inside test (the paper exactly)")
       ->group(advanced);
@@ -305,20 +309,14 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
                  "that are in no map point (not in the paper; 0: off)")
       ->check(CLI::Range(0, 256))
       ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--fill-from", [&o](const std::string& v) { o.realism.uncovered_from_source = v == "source"; },
-         "what --fill-uncovered copies: source (the unmatched keypoints of the view's source image, the default) or "
-         "any (of any training image)")
-      ->check(CLI::IsMember({"source", "any"}))
-      ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--fill-at",
-         [&o](const std::string& v) { o.realism.uncovered_at_source_keypoints = v == "source-keypoints"; },
-         "where --fill-uncovered puts keypoints: random (anywhere in each uncovered cell, the default) or "
-         "source-keypoints (only in the cells where the copied image has unmatched keypoints, at their positions, "
-         "so that blank surfaces stay blank)")
-      ->check(CLI::IsMember({"random", "source-keypoints"}))
-      ->group(advanced);
+  add_choice(cmd, "--fill-from", o.realism.uncovered_from_source, {"source", "any"}, "source",
+             "what --fill-uncovered copies: source (the unmatched keypoints of the view's source image, the "
+             "default) or any (of any training image)");
+  add_choice(cmd, "--fill-at", o.realism.uncovered_at_source_keypoints, {"random", "source-keypoints"},
+             "source-keypoints",
+             "where --fill-uncovered puts keypoints: random (anywhere in each uncovered cell, the default) or "
+             "source-keypoints (only in the cells where the copied image has unmatched keypoints, at their positions, "
+             "so that blank surfaces stay blank)");
   cmd.add_option_function<std::string>(
          "--outlier-fraction",
          [&o](const std::string& v) {
@@ -335,27 +333,17 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
          "(default 0.25, the paper's) or auto (the training images' share of keypoints in no map point, halved: "
          "not in the paper)")
       ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--unmatched-transfer",
-         [&o](const std::string& v) { o.realism.unmatched_through_surfaces = v == "surface"; },
-         "how the source image's keypoints that are in no map point reach a view: homography (one for the whole "
-         "image, the paper's) or surface (each through the plane of its nearest map-point keypoints, with the "
-         "projection's scale, angle and occlusion tests; not in the paper)")
-      ->check(CLI::IsMember({"homography", "surface"}))
-      ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--unmatched-count", [&o](const std::string& v) { o.realism.unmatched_all = v == "all"; },
-         "with --unmatched-transfer surface: how many: outliers (at most as many as the random outliers, the "
-         "paper's count) or all (every one the view sees)")
-      ->check(CLI::IsMember({"outliers", "all"}))
-      ->group(advanced);
-  cmd.add_option_function<std::string>(
-         "--outlier-descriptors",
-         [&o](const std::string& v) { o.realism.unmatched_outlier_descriptors = v == "unmatched"; },
-         "what the random outliers copy: map (a random map point's observation, the paper's) or unmatched (a "
-         "random training keypoint that no map point holds, like the features an off-path image sees)")
-      ->check(CLI::IsMember({"map", "unmatched"}))
-      ->group(advanced);
+  add_choice(cmd, "--unmatched-transfer", o.realism.unmatched_through_surfaces, {"homography", "surface"}, "surface",
+             "how the source image's keypoints that are in no map point reach a view: homography (one for the whole "
+             "image, the paper's) or surface (each through the plane of its nearest map-point keypoints, with the "
+             "projection's scale, angle and occlusion tests; not in the paper)");
+  add_choice(cmd, "--unmatched-count", o.realism.unmatched_all, {"outliers", "all"}, "all",
+             "with --unmatched-transfer surface: how many: outliers (at most as many as the random outliers, the "
+             "paper's count) or all (every one the view sees)");
+  add_choice(cmd, "--outlier-descriptors", o.realism.unmatched_outlier_descriptors, {"map", "unmatched"},
+             "unmatched",
+             "what the random outliers copy: map (a random map point's observation, the paper's) or unmatched (a "
+             "random training keypoint that no map point holds, like the features an off-path image sees)");
 }
 
 void add_synth_command(CLI::App& app) {
