@@ -13,45 +13,43 @@ namespace {
 
 constexpr int kProjected = 0, kOutlier = 1;
 
-// The keypoints of one image hashed into square buckets of the largest radius asked, for "is any within r px".
+// The keypoints of one image hashed into square buckets of the largest radius asked, for what lies within r px.
 class NearIndex {
  public:
   NearIndex(const std::vector<const synth::Keypoint*>& points, double radius) : r_(radius) {
     for (const synth::Keypoint* k : points) buckets_[key(cell(k->x), cell(k->y))].push_back(k);
   }
   bool any_within(double x, double y, double r) const {
+    bool any = false;
+    for_each_within(x, y, r, [&](const synth::Keypoint&) { any = true; });
+    return any;
+  }
+  // The smallest angle between `s`'s orientation and a keypoint's within r px whose scale is within `factor` of
+  // `s`'s; NaN when there is none.
+  double nearest_orientation(const synth::Keypoint& s, double r, double factor) const {
+    double best = NAN;
+    for_each_within(s.x, s.y, r, [&](const synth::Keypoint& k) {
+      if (!(k.scale > 0 && s.scale > 0) || std::max(k.scale / s.scale, s.scale / k.scale) > factor) return;
+      const double a = std::abs(std::remainder(k.orientation - s.orientation, 2 * M_PI));
+      if (!(a >= best)) best = a;
+    });
+    return best;
+  }
+
+ private:
+  // Calls f(k) for every keypoint k within r px of (x, y), r at most the index's radius.
+  template <typename F>
+  void for_each_within(double x, double y, double r, F&& f) const {
     const int64_t cx = cell(x), cy = cell(y);
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dy = -1; dy <= 1; ++dy) {
         const auto it = buckets_.find(key(cx + dx, cy + dy));
         if (it == buckets_.end()) continue;
         for (const synth::Keypoint* k : it->second)
-          if ((k->x - x) * (k->x - x) + (k->y - y) * (k->y - y) <= r * r) return true;
+          if ((k->x - x) * (k->x - x) + (k->y - y) * (k->y - y) <= r * r) f(*k);
       }
     }
-    return false;
   }
-  // The smallest angle between `orientation` and a keypoint within r px whose scale is within `factor` of
-  // `scale`; NaN when there is none.
-  double nearest_orientation(const synth::Keypoint& s, double r, double factor) const {
-    double best = NAN;
-    const int64_t cx = cell(s.x), cy = cell(s.y);
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        const auto it = buckets_.find(key(cx + dx, cy + dy));
-        if (it == buckets_.end()) continue;
-        for (const synth::Keypoint* k : it->second) {
-          if ((k->x - s.x) * (k->x - s.x) + (k->y - s.y) * (k->y - s.y) > r * r) continue;
-          if (!(k->scale > 0 && s.scale > 0) || std::max(k->scale / s.scale, s.scale / k->scale) > factor) continue;
-          const double a = std::abs(std::remainder(k->orientation - s.orientation, 2 * M_PI));
-          if (!(a >= best)) best = a;
-        }
-      }
-    }
-    return best;
-  }
-
- private:
   int64_t cell(double v) const { return int64_t(std::floor(v / r_)); }
   static uint64_t key(int64_t x, int64_t y) { return (uint64_t(x) << 32) ^ uint64_t(uint32_t(y)); }
   double r_;
