@@ -195,6 +195,9 @@ nlohmann::json RealismReport::json() const {
           {"median",
            {{"real_keypoints", median_of([](const ViewRealism& x) { return double(x.real); })},
             {"synthetic_keypoints", median_of([](const ViewRealism& x) { return double(x.synthetic); })},
+            // The count a real image is compared with: the paper's random outliers are noise by design.
+            {"synthetic_keypoints_without_outliers",
+             median_of([](const ViewRealism& x) { return double(x.synthetic - x.kind_count[1]); })},
             {"projected_near_2px", median_of([](const ViewRealism& x) { return x.projected_near_2px; })},
             {"projected_near_4px", median_of([](const ViewRealism& x) { return x.projected_near_4px; })},
             {"synthetic_near_4px", median_of([](const ViewRealism& x) { return x.synthetic_near_4px; })},
@@ -233,8 +236,10 @@ std::vector<std::string> realism_summary_lines(const nlohmann::json& j) {
                 j["views"].get<std::size_t>(), j["options"].get<std::string>().c_str());
   lines.push_back(b);
   std::snprintf(b, sizeof b,
-                "  keypoints per view: %.0f real, %.0f synthetic; non-empty cells of the %ux%u grid: Jaccard %.2f",
-                m["real_keypoints"].get<double>(), m["synthetic_keypoints"].get<double>(), grid, grid,
+                "  keypoints per view: %.0f real, %.0f synthetic (%.0f without the random outliers); non-empty cells "
+                "of the %ux%u grid: Jaccard %.2f",
+                m["real_keypoints"].get<double>(), m["synthetic_keypoints"].get<double>(),
+                m.value("synthetic_keypoints_without_outliers", m["synthetic_keypoints"].get<double>()), grid, grid,
                 m["cell_jaccard"].get<double>());
   lines.push_back(b);
   std::snprintf(b, sizeof b,

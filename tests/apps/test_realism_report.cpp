@@ -55,9 +55,13 @@ TEST(RealismReport, CountsSharesByKindAndCellsAsBuilt) {
   const nlohmann::json j = r.json();
   EXPECT_EQ(j["median"]["projected_near_4px"], 0.75);
   EXPECT_EQ(j["median"]["kinds"]["fill"]["per_view"], 1.0);
+  EXPECT_EQ(j["median"]["synthetic_keypoints"], 7.0);
+  EXPECT_EQ(j["median"]["synthetic_keypoints_without_outliers"], 6.0);
   EXPECT_EQ(j["per_view"][0]["name"], "images/test/a.png");
   EXPECT_NE(r.csv().find("images/test/a.png,5,7,4,1,1,1,0.5000,0.7500"), std::string::npos) << r.csv();
-  EXPECT_GE(apps::realism_summary_lines(j).size(), 5u);
+  const std::vector<std::string> lines = apps::realism_summary_lines(j);
+  ASSERT_GE(lines.size(), 5u);
+  EXPECT_NE(lines[1].find("5 real, 7 synthetic (6 without the random outliers)"), std::string::npos) << lines[1];
 }
 
 synth::Keypoint turned(double x, double y, double orientation, double scale = 2.0) {
