@@ -8,7 +8,7 @@ namespace {
 
 constexpr uint32_t kChunk = 256;  // rows per partial reduction (CHUNK in the shader)
 constexpr uint32_t kBindings = 13;
-constexpr uint32_t kTexelBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
+constexpr uint32_t kImageBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
 
 const char* shader_name(int v) {
   static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",        "bn_grad_partial",
@@ -61,9 +61,10 @@ const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool flag) {
   auto& slot = kernels_[v][weighted][flag];
   if (!slot)
     slot = std::make_unique<rt::Kernel>(
-        ctx_, rt::KernelDesc{shader_name(v), kBindings, kTexelBindings, sizeof(Push),
+        ctx_, rt::KernelDesc{shader_name(v), kBindings, 0, sizeof(Push),
                              {{0, uint32_t(weighted)}, {1, uint32_t(v == Apply && flag)}, {2, kChunk},
-                              {3, uint32_t(v == GradApply && flag)}}});
+                              {3, uint32_t(v == GradApply && flag)}},
+                             kImageBindings});
   return *slot;
 }
 

@@ -21,7 +21,7 @@ void require(const rt::Buffer& b, uint64_t elems, const char* what) {
 }
 
 rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t texels, bool indexed) {
-  return {shader, buffers, texels, sizeof(SppPush), {{0, uint32_t(indexed)}}};
+  return {shader, buffers, 0, sizeof(SppPush), {{0, uint32_t(indexed)}}, texels};  // texels read with imageLoad
 }
 
 }  // namespace

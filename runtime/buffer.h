@@ -30,8 +30,9 @@ class Buffer {
   const std::string& name() const { return name_; }
   VkBuffer handle() const { return buffer_; }
   bool host_mapped() const { return mapped_ != nullptr; }
-  // The whole buffer as a uniform texel buffer of vec4 (RGBA32F), made on first use. llvmpipe fetches texels with
-  // plain vector gathers, far cheaper than its per-lane loop for storage-buffer loads (BENCHMARKS.md).
+  // The whole buffer as a texel buffer of vec4 (RGBA32F), uniform or storage (the buffer allows both), made on first
+  // use. llvmpipe loads texels with plain vector gathers, far cheaper than its per-lane loop for storage-buffer loads
+  // (BENCHMARKS.md).
   VkBufferView vec4_view() const;
 
   void upload(const void* data, size_t bytes, size_t offset = 0);

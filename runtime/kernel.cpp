@@ -16,6 +16,8 @@ uint32_t spec_float(float v) {
 }
 
 Kernel::Kernel(Context& ctx, const KernelDesc& desc) : ctx_(&ctx), desc_(desc) {
+  if (desc.texel_bindings & desc.image_bindings)
+    throw std::invalid_argument("kernel '" + desc.shader + "': a binding is both a uniform and a storage texel buffer");
   const SpirvEntry& spirv = shader(desc.shader);
   if (desc.push_bytes > ctx.info().max_push_constants)
     throw std::invalid_argument("kernel '" + desc.shader + "' needs " + std::to_string(desc.push_bytes) +
@@ -25,8 +27,7 @@ Kernel::Kernel(Context& ctx, const KernelDesc& desc) : ctx_(&ctx), desc_(desc) {
   try {
     std::vector<VkDescriptorSetLayoutBinding> bindings(desc.buffers);
     for (uint32_t i = 0; i < desc.buffers; ++i)
-      bindings[i] = {i, texel_binding(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-                     VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+      bindings[i] = {i, descriptor_type(i), 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo dli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dli.bindingCount = desc.buffers;
     dli.pBindings = bindings.data();
@@ -68,6 +69,11 @@ Kernel::Kernel(Context& ctx, const KernelDesc& desc) : ctx_(&ctx), desc_(desc) {
     throw;
   }
   vkDestroyShaderModule(ctx.device(), module, nullptr);
+}
+
+VkDescriptorType Kernel::descriptor_type(uint32_t i) const {
+  if (image_binding(i)) return VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+  return texel_binding(i) ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
 }
 
 Kernel::~Kernel() { release(); }

@@ -38,8 +38,8 @@ layout(push_constant) uniform Push {
 // 0 x (texels) | 1 weight (texels) | 2 gamma | 3 beta | 4 mean | 5 invstd | 6 running_mean | 7 running_var
 // 8 partial sums (three arrays of chunks × ld/4 vec4, back to back) | 9 out (y or dx) | 10 dy (texels)
 // 11 dgamma | 12 dbeta
-layout(binding = 0) uniform samplerBuffer x4;
-layout(binding = 1) uniform samplerBuffer weight4;  // row weights, four per texel (a gather, not a lane loop)
+layout(binding = 0, rgba32f) uniform readonly imageBuffer x4;
+layout(binding = 1, rgba32f) uniform readonly imageBuffer weight4;  // row weights, four per texel (a gather, not a lane loop)
 layout(std430, binding = 2) readonly buffer Gamma { float gamma[]; };
 layout(std430, binding = 3) readonly buffer Beta { float beta[]; };
 layout(std430, binding = 4) buffer Mean { float mean_[]; };
@@ -52,17 +52,19 @@ layout(std430, binding = 8) readonly buffer Table { uvec2 table[]; };  // (γ, �
 layout(std430, binding = 8) buffer Partial { vec4 part[]; };
 #endif
 layout(std430, binding = 9) writeonly buffer Out { vec4 out4[]; };
-layout(binding = 10) uniform samplerBuffer dy4;
+layout(binding = 10, rgba32f) uniform readonly imageBuffer dy4;
 layout(std430, binding = 11) buffer DGamma { float dgamma[]; };
 layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
 #define part_a(i) part[(i)]
 #define part_b(i) part[p.total_chunks * (p.ld / 4) + (i)]
 #define part_c(i) part[2 * p.total_chunks * (p.ld / 4) + (i)]
 
-// The weights of rows r .. r + 3 (r a multiple of 4): one texel fetch for four rows (a fetch is a call gathering
-// lane by lane on lavapipe, dearer than the arithmetic it feeds).
-vec4 row_weights(uint r) { return WEIGHTED ? texelFetch(weight4, int(r / 4)) : vec4(1.0); }
-vec4 load4(uint r, uint g) { return texelFetch(x4, int(r * (p.ld / 4) + g)); }
+// The weights of rows r .. r + 3 (r a multiple of 4): one texel load for four rows (a load gathers lane by lane on
+// lavapipe, dearer than the arithmetic it feeds). Texels are read with imageLoad from storage texel buffers, which
+// llvmpipe runs a little faster here than texelFetch from uniform ones (BENCHMARKS.md); writes stay storage-buffer
+// stores, which it runs faster than imageStore.
+vec4 row_weights(uint r) { return WEIGHTED ? imageLoad(weight4, int(r / 4)) : vec4(1.0); }
+vec4 load4(uint r, uint g) { return imageLoad(x4, int(r * (p.ld / 4) + g)); }
 vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch: unused lanes of the vec4)
   vec4 v;
   for (uint k = 0; k < 4; ++k) {
@@ -109,7 +111,7 @@ void main() {
 #else
   vec4 m = stat4(g, true), is = stat4(g, false), db = vec4(0.0), dg = vec4(0.0);
   for (uint r = r0; r < r1; ++r) {
-    vec4 dy = texelFetch(dy4, int(r * groups + g));
+    vec4 dy = imageLoad(dy4, int(r * groups + g));
     db += dy;
     dg += dy * (load4(r, g) - m) * is;
   }
@@ -183,7 +185,7 @@ void main() {
     [[unroll]] for (uint q = 0; q < 4; ++q) {
       const uint r = r4 + q;
       if (r < r1) {
-        vec4 x = load4(r, g), dy = texelFetch(dy4, int(r * groups + g));
+        vec4 x = load4(r, g), dy = imageLoad(dy4, int(r * groups + g));
         vec4 dx = coef * (p.total * dy - wr[q] * db - wr[q] * (x - m) * is * dg);
         if (RELU_MASK) dx = mix(vec4(0.0), dx, greaterThan(x, vec4(0.0)));
         out4[r * groups + g] = dx;

@@ -30,7 +30,7 @@ uint row_of(uint cell) { return INDEXED ? uint(cell_row[cell]) : cell; }
 #endif
 
 #if defined(SPP_FORWARD)
-layout(binding = 0) uniform samplerBuffer x4;  // the map as vec4 texels (ld % 4 == 0)
+layout(binding = 0, rgba32f) uniform readonly imageBuffer x4;  // the map as vec4 texels (ld % 4 == 0)
 layout(std430, binding = 1) writeonly buffer Y { float y[]; };
 layout(std430, binding = 2) writeonly buffer Arg { int argmax[]; };
 
@@ -41,12 +41,12 @@ void main() {
   const uint g = id % groups, bin = (id / groups) % (b * b), view = id / (groups * b * b);
   const uint by = bin / b, bx = bin % b;
   const uint first = view * p.grid * p.grid + by * cell * p.grid + bx * cell;
-  vec4 best = texelFetch(x4, int((row_of(first) * p.ld) / 4 + g));
+  vec4 best = imageLoad(x4, int((row_of(first) * p.ld) / 4 + g));
   uvec4 arg = uvec4(first);
   for (uint cy = 0; cy < cell; ++cy)
     for (uint cx = 0; cx < cell; ++cx) {
       uint at = first + cy * p.grid + cx;
-      vec4 v = texelFetch(x4, int((row_of(at) * p.ld) / 4 + g));
+      vec4 v = imageLoad(x4, int((row_of(at) * p.ld) / 4 + g));
       bvec4 better = greaterThan(v, best);
       best = mix(best, v, better);
       arg = mix(arg, uvec4(at), better);

@@ -183,6 +183,7 @@ TEST_F(Runtime, MisuseOfKernelsIsReported) {
   EXPECT_THROW(rec.dispatch(k, {&X, &X}, AddPush{16, 1.f}, {0, 1, 1}), std::invalid_argument);   // no groups
   EXPECT_THROW(rt::shader("no_such_kernel"), std::out_of_range);
   EXPECT_THROW(rt::Kernel(ctx, rt::KernelDesc{"no_such_kernel", 1, 0, 0, {}}), std::out_of_range);
+  EXPECT_THROW(rt::Kernel(ctx, rt::KernelDesc{"selftest_add", 2, 0b01, 0, {}, 0b11}), std::invalid_argument);
 }
 
 TEST_F(Runtime, ValidationMessagesAreCollected) {
