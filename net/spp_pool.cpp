@@ -20,8 +20,9 @@ void require(const rt::Buffer& b, uint64_t elems, const char* what) {
                                 std::to_string(elems) + " elements");
 }
 
-rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t texels, bool indexed) {
-  return {shader, buffers, 0, sizeof(SppPush), {{0, uint32_t(indexed)}}, texels};  // texels read with imageLoad
+// `images`: the bindings read as storage texel buffers (imageLoad).
+rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t images, bool indexed) {
+  return {shader, buffers, 0, sizeof(SppPush), {{0, uint32_t(indexed)}}, images};
 }
 
 }  // namespace

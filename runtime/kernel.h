@@ -26,7 +26,7 @@ struct KernelDesc {
   std::vector<SpecConstant> spec;   // specialization constants
   // Bit i set: binding i is a storage texel buffer of vec4 (imageBuffer, rgba32f, read with imageLoad). Which of the
   // two a kernel reads was measured on lavapipe (BENCHMARKS.md): the GEMMs' texelFetch is faster at the paper's
-  // size, batch norm's and the pyramid pooling's imageLoad at the demo's (and even at the paper's).
+  // size; batch norm's and the pyramid pooling's imageLoad is faster at the demo's and even at the paper's.
   uint32_t image_bindings = 0;
 };
 

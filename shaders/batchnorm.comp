@@ -39,7 +39,8 @@ layout(push_constant) uniform Push {
 // 8 partial sums (three arrays of chunks × ld/4 vec4, back to back) | 9 out (y or dx) | 10 dy (texels)
 // 11 dgamma | 12 dbeta
 layout(binding = 0, rgba32f) uniform readonly imageBuffer x4;
-layout(binding = 1, rgba32f) uniform readonly imageBuffer weight4;  // row weights, four per texel (a gather, not a lane loop)
+// Row weights, four per texel (a gather, not a lane loop).
+layout(binding = 1, rgba32f) uniform readonly imageBuffer weight4;
 layout(std430, binding = 2) readonly buffer Gamma { float gamma[]; };
 layout(std430, binding = 3) readonly buffer Beta { float beta[]; };
 layout(std430, binding = 4) buffer Mean { float mean_[]; };
