@@ -295,6 +295,10 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
   add_choice(cmd, "--orientation", o.selection.transfer_orientation, {"copy", "transfer"}, "transfer",
              "a projected keypoint's orientation: copy (its observation's, the paper's) or transfer (that orientation "
              "carried through the change of view, so that a rolled view rolls its keypoints; not in the paper)");
+  add_choice(cmd, "--descriptor-from", o.selection.random_observation, {"nearest", "random"}, "random",
+             "which observation of a projected point gives its descriptor and orientation: nearest (the one whose "
+             "camera is nearest the view's, the paper's) or random (any that passes the scale and angle criteria, "
+             "drawn per view, so that a view does not carry its source image's own descriptors; not in the paper)");
   cmd.add_flag("--no-occlusion", [&o](int64_t) { o.occlusion.enabled = false; },
                "no occlusion rays or inside test (the paper exactly)")
       ->group(advanced);

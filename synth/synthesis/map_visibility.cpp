@@ -4,6 +4,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "synth/synthesis/random.h"
+
 namespace sppnet::synth {
 
 namespace {
@@ -87,7 +89,7 @@ bool MapVisibility::in_frustum(const Intrinsics& K, const Pose& pose, const Eige
 }
 
 std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose& pose,
-                                                 const std::function<bool(uint32_t)>& occluded) const {
+                                                 const std::function<bool(uint32_t)>& occluded, uint64_t seed) const {
   std::vector<VisiblePoint> out;
   const Eigen::Matrix3f R = pose.rotation().cast<float>();
   const Eigen::Vector3f t = pose.translation().cast<float>();
@@ -132,13 +134,16 @@ std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose
       const Eigen::Vector3f dir = (c - X).normalized();
       int best = -1;
       float best_d2 = INFINITY, best_scale = 0;
+      uint32_t passing = 0;
+      SynthRandom pick(mix_seed(seed, i));  // random_observation: a reservoir of one over the passing observations
       for (uint32_t o = obs_begin_[i]; o < obs_begin_[i + 1]; ++o) {
         const Obs& ob = obs_[o];
         if (ob.dir.dot(dir) < cos_max) continue;
         const float s = ob.scale_depth * f / z;
         if (!(s >= min_scale && s <= max_scale)) continue;
         const float d2 = (ob.centre - c).squaredNorm();
-        if (d2 < best_d2) {
+        const bool take = opt_.random_observation ? pick.below(++passing) == 0 : d2 < best_d2;
+        if (take) {
           best_d2 = d2;
           best = int(o);
           best_scale = s;

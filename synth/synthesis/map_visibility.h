@@ -9,7 +9,8 @@
 //     mean of fx and fy). With the paper's [1.25, 120] it keeps what SIFT could detect in the new view.
 //   - viewing angle: the directions from X to the two camera centres are within max_angle of each other.
 // Of the observations that pass, the one whose camera centre is nearest to the new centre gives the descriptor
-// and orientation ("copied from the nearest observed image"); the keypoint's scale is s_X. With
+// and orientation ("copied from the nearest observed image"), or with SelectionOptions::random_observation one of
+// them drawn uniformly from the view's seed and the point; the keypoint's scale is s_X (of that observation). With
 // SelectionOptions::transfer_orientation the orientation is instead that observation's carried into the new view:
 // the direction it points in image j, taken as a 3-D direction parallel to image j's plane at X, projected into the
 // new image at X (exact for a roll about the optical axis, first order for the rest of a change of view).
@@ -42,9 +43,9 @@ class MapVisibility {
   MapVisibility(const Map& map, const SelectionOptions& options);
 
   // The kept points of `pose`, in point order. `occluded(point)`, when given, is asked last for each point that
-  // passes both criteria and removes it when true.
+  // passes both criteria and removes it when true. `seed` decides the random observations (random_observation).
   std::vector<VisiblePoint> visible(const Intrinsics& K, const Pose& pose,
-                                    const std::function<bool(uint32_t)>& occluded = {}) const;
+                                    const std::function<bool(uint32_t)>& occluded = {}, uint64_t seed = 0) const;
 
   // Whether X (world) projects inside the image of (K, pose), in front of the camera.
   static bool in_frustum(const Intrinsics& K, const Pose& pose, const Eigen::Vector3d& X);

@@ -31,6 +31,11 @@ struct SelectionOptions {
   // view, so that a view rolled about its axis rolls its keypoints' orientations as a real image's would
   // (map_visibility.h; not in the paper: `synth --orientation transfer`).
   bool transfer_orientation = false;
+  // Which passing observation gives a projected point's descriptor and orientation: false, the one whose camera is
+  // nearest (the paper's); true, one drawn at random per view, so that the views around a training image do not all
+  // carry that image's own descriptors (the model could read which image a view came from off them and answer that
+  // image's pose; not in the paper: `synth --descriptor-from random`).
+  bool random_observation = false;
 };
 
 struct RealismOptions {

@@ -46,7 +46,8 @@ std::string synthesis_settings_text(const SynthesisOptions& o) {
                 !r.unmatched_through_surfaces ? ""
                 : r.unmatched_all             ? "; unmatched through surfaces, all"
                                               : "; unmatched through surfaces");
-  return std::string(b) + (s.transfer_orientation ? "; orientation transferred" : "");
+  return std::string(b) + (s.transfer_orientation ? "; orientation transferred" : "") +
+         (s.random_observation ? "; descriptors from a random observation" : "");
 }
 
 uint64_t synthesis_settings_fingerprint(const SynthesisOptions& o) { return fnv1a(synthesis_settings_text(o)); }

@@ -169,7 +169,7 @@ CandidateResult Synthesizer::make(const Candidate& c) const {
       return hidden;
     };
   }
-  const std::vector<VisiblePoint> visible = p.visibility.visible(K, c.pose, occluded);
+  const std::vector<VisiblePoint> visible = p.visibility.visible(K, c.pose, occluded, mix_seed(c.seed, 0x0B5E7A7105ull));
   if (filled_bins(visible, K, o.selection.spread_bins) < o.selection.min_filled_bins) {
     m.outcome = CandidateOutcome::spread;
     return m;

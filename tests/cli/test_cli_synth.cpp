@@ -86,6 +86,36 @@ TEST_F(CliSynth, TheOutlierFractionSetsTheOutliersPerProjectedPoint) {
   expect_bad_input(sppnet("synth " + q("sharded") + " --outlier-descriptors any"), "--outlier-descriptors");
 }
 
+// --descriptor-from random: the projected points' observations are drawn, not the nearest; scene.json says so.
+TEST_F(CliSynth, DescriptorsFromARandomObservationAreRecordedAndChangeTheObservationsOnly) {
+  const auto observations = [&](const std::string& extra) {
+    const RunResult r = sppnet("synth " + q("sharded") + kSynth + extra);
+    EXPECT_EQ(r.status, 0) << r.output;
+    const synth::Workspace ws = synth::read_workspace(dir.file("sharded"));
+    std::vector<std::pair<uint32_t, uint32_t>> obs;
+    for (const synth::SyntheticView& v : synth::read_synthetic_views(dir.file("sharded/synth.views"), ws.map))
+      for (const synth::SynthKeypoint& k : v.keypoints)
+        if (k.kind == synth::SynthKeypointKind::projected) obs.push_back({k.observation().point, k.observation().track_index});
+    std::ifstream scene(dir.file("sharded") + "/scene.json");
+    const nlohmann::json record = nlohmann::json::parse(scene)["synthesis"];
+    return std::make_pair(obs, record);
+  };
+  const auto [nearest, nearest_record] = observations("");
+  const auto [random, random_record] = observations(" --descriptor-from random");
+  ASSERT_EQ(random.size(), nearest.size()) << "the same points are projected";
+  size_t moved = 0;
+  for (size_t i = 0; i < random.size(); ++i) {
+    EXPECT_EQ(random[i].first, nearest[i].first);
+    moved += random[i].second != nearest[i].second;
+  }
+  EXPECT_GT(moved, random.size() / 10) << "other observations give the descriptors";
+  EXPECT_EQ(random_record["options"].value("descriptor-from", ""), "random") << random_record.dump();
+  EXPECT_NE(random_record["settings"].get<std::string>().find("descriptors from a random observation"),
+            std::string::npos);
+  EXPECT_EQ(nearest_record["settings"].get<std::string>().find("random observation"), std::string::npos);
+  expect_bad_input(sppnet("synth " + q("sharded") + " --descriptor-from any"), "--descriptor-from");
+}
+
 // --indoor-turns ground draws an indoor scene's candidates as outdoor ones: each turned about one axis (the
 // normal of the plane fitted to the training cameras), where the paper's indoor turns take a random axis each.
 TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {

@@ -87,6 +87,37 @@ TEST(SynthesisSelection, DescriptorAndOrientationComeFromTheNearestObservingCame
   EXPECT_EQ(b.map.points[0].track[near_first[0].track_index].view, 0u);
 }
 
+TEST(SynthesisSelection, ARandomObservationIsAnyThatPassesDrawnEvenlyAndTheSameForTheSameSeed) {
+  MapBuilder b;
+  const Eigen::Vector3d X(0, 0, 5);
+  b.add_camera(camera_at({0, 0, 0}));
+  b.add_camera(camera_at({0.4, 0, 2}));
+  b.add_camera(camera_at({-0.5, 0, 1}));
+  b.add_camera(camera_at(X - 5 * Eigen::Vector3d(std::sin(0.6), 0, std::cos(0.6)), 0.6 * 180 / M_PI));  // 34° off
+  ASSERT_EQ(b.add_point(X), 0u);
+  SelectionOptions random;
+  random.random_observation = true;
+  const MapVisibility vis(b.map, random);
+  const Intrinsics K = test::test_camera();
+  const Pose at = camera_at({0.1, 0, 0.5});
+  std::vector<int> drawn(4, 0);
+  for (uint64_t seed = 0; seed < 600; ++seed) {
+    const auto seen = vis.visible(K, at, {}, seed);
+    ASSERT_EQ(seen.size(), 1u);
+    const uint32_t view = b.map.points[0].track[seen[0].track_index].view;
+    ++drawn[view];
+    // The scale is the chosen observation's: its depth over the new view's (the focal lengths are equal).
+    EXPECT_NEAR(seen[0].scale, b.map.views[view].keypoints[0].scale * (5 - b.map.views[view].pose.c.z()) / 4.5, 1e-3);
+    EXPECT_EQ(vis.visible(K, at, {}, seed)[0].track_index, seen[0].track_index) << "the same seed, the same draw";
+  }
+  for (int v = 0; v < 3; ++v) EXPECT_NEAR(drawn[v], 200, 45) << "view " << v;
+  EXPECT_EQ(drawn[3], 0) << "seen 34° off the new view: it fails the angle criterion";
+  // The paper's choice ignores the seed: the nearest camera, (0, 0, 0), 0.51 m away.
+  const MapVisibility nearest(b.map, SelectionOptions{});
+  for (uint64_t seed = 0; seed < 5; ++seed)
+    EXPECT_EQ(b.map.points[0].track[nearest.visible(K, at, {}, seed)[0].track_index].view, 0u);
+}
+
 // The observation's pixel direction at angle `orientation`, as the world step it stands for at X (depth z in the
 // observing view): by finite differences through the pinhole, independent of the code under test.
 Eigen::Vector3d world_step(const View& v, const Eigen::Vector3d& X, double orientation) {
