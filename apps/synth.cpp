@@ -215,6 +215,9 @@ synth::SynthesisSummary run_synth(SynthRequest r) {
     std::printf("scale window: [%.3g, %.3g] px (%s)\n", o.selection.min_scale_px, o.selection.max_scale_px,
                 r.scale_window == "detector" ? "the training keypoints' 0.5th to 99.5th percentile of scale"
                                              : "the paper's, set for VisualSFM's SIFT");
+    std::printf("projected points' descriptors: %s\n",
+                o.selection.random_observation ? "from a random observation that passes the scale and angle criteria"
+                                               : "from the nearest observing camera (the paper's)");
     if (o.realism.outliers && o.realism.outlier_fraction_from_training)
       std::printf("outlier fraction from the training images: %.1f %% of their keypoints are in no map point\n",
                   100.0 * 2 * outlier_fraction / (1 + 2 * outlier_fraction));

@@ -91,6 +91,10 @@ TEST_F(CliSynth, DescriptorsFromARandomObservationAreRecordedAndChangeTheObserva
   const auto observations = [&](const std::string& extra) {
     const RunResult r = sppnet("synth " + q("sharded") + kSynth + extra);
     EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find(extra.empty() ? "projected points' descriptors: from the nearest observing camera"
+                                          : "projected points' descriptors: from a random observation"),
+              std::string::npos)
+        << r.output;
     const synth::Workspace ws = synth::read_workspace(dir.file("sharded"));
     std::vector<std::pair<uint32_t, uint32_t>> obs;
     for (const synth::SyntheticView& v : synth::read_synthetic_views(dir.file("sharded/synth.views"), ws.map))
