@@ -11,14 +11,18 @@ constexpr uint32_t kBindings = 13;
 constexpr uint32_t kImageBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, weights and dy: vec4 texels
 
 const char* shader_name(int v) {
-  static const char* names[] = {"bn_stats_partial", "bn_stats_final", "bn_apply",        "bn_grad_partial",
-                                "bn_grad_final",    "bn_grad_apply",  "bn_infer_affine", "bn_stats_local"};
+  static const char* names[] = {"bn_stats_partial", "bn_stats_final",  "bn_apply",        "bn_grad_partial",
+                                "bn_grad_final",    "bn_grad_apply",   "bn_infer_affine", "bn_stats_local",
+                                "bn_apply_wide",    "bn_grad_apply_wide"};
   return names[v];
 }
 
 uint32_t chunks_of(uint32_t rows) { return (rows + kChunk - 1) / kChunk; }
 constexpr uint32_t kRowsPerInvocation = 128;  // ROWS_PER_INVOCATION of the apply variants
-uint64_t row_blocks(uint32_t rows) { return (rows + kRowsPerInvocation - 1) / kRowsPerInvocation; }
+// Invocations of an apply variant: blocks of rows × blocks of channel groups (two vec4 groups when wide: G).
+uint64_t apply_invocations(uint32_t rows, uint32_t stride, bool wide) {
+  return uint64_t((rows + kRowsPerInvocation - 1) / kRowsPerInvocation) * (stride / 4 / (wide ? 2 : 1));
+}
 
 void require(const rt::Buffer* b, uint64_t floats, const char* what) {
   if (!b) throw std::invalid_argument(std::string("batchnorm: no ") + what + " buffer");
@@ -57,13 +61,17 @@ uint64_t BatchNorm::scratch_floats(const BatchNormLayer& layer, std::span<const 
 
 BatchNorm::BatchNorm(rt::Context& ctx) : ctx_(ctx), dummy_(ctx, 16, "batchnorm-unused") {}
 
+bool BatchNorm::stores_wide(const BatchNormLayer& layer) const { return ctx_.info().int64 && layer.stride() % 8 == 0; }
+
 const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool flag) {
   auto& slot = kernels_[v][weighted][flag];
   if (!slot)
     slot = std::make_unique<rt::Kernel>(
         ctx_, rt::KernelDesc{shader_name(v), kBindings, 0, sizeof(Push),
-                             {{0, uint32_t(weighted)}, {1, uint32_t(v == Apply && flag)}, {2, kChunk},
-                              {3, uint32_t(v == GradApply && flag)}},
+                             {{0, uint32_t(weighted)},
+                              {1, uint32_t((v == Apply || v == ApplyWide) && flag)},
+                              {2, kChunk},
+                              {3, uint32_t((v == GradApply || v == GradApplyWide) && flag)}},
                              kImageBindings});
   return *slot;
 }
@@ -109,12 +117,13 @@ void BatchNorm::stats_final(rt::Recording& rec, const BatchNormLayer& l, std::sp
 }
 
 void BatchNorm::apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push) {
+  const bool wide = stores_wide(l);
   for (const BatchNormPart& p : parts) {
     require(p.y, uint64_t(p.rows) * l.stride(), "output");
     push.rows = p.rows;
-    dispatch(rec, Apply, parts[0].weight, false, push, {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr,
-                                                        nullptr, nullptr, p.y},
-             row_blocks(p.rows) * (l.stride() / 4));
+    dispatch(rec, wide ? ApplyWide : Apply, parts[0].weight, false, push,
+             {p.x, nullptr, l.params, l.params, l.mean, l.invstd, nullptr, nullptr, nullptr, p.y},
+             apply_invocations(p.rows, l.stride(), wide));
   }
 }
 
@@ -149,13 +158,14 @@ void BatchNorm::apply_moments(rt::Recording& rec, const BatchNormLayer& l, std::
 
 void BatchNorm::forward_infer(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts) {
   check_layer(l, parts);
+  const bool wide = stores_wide(l);
   Push push{0, l.ch, l.stride(), 0, 0, 0, l.eps, l.momentum, 0, l.gamma_off, l.beta_off, 0, 0, l.stat_off};
   for (const BatchNormPart& p : parts) {
     require(p.y, uint64_t(p.rows) * l.stride(), "output");
     push.rows = p.rows;
-    dispatch(rec, Apply, false, true, push, {p.x, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean,
-                                             l.running_var, nullptr, p.y},
-             row_blocks(p.rows) * (l.stride() / 4));
+    dispatch(rec, wide ? ApplyWide : Apply, false, true, push,
+             {p.x, nullptr, l.params, l.params, nullptr, nullptr, l.running_mean, l.running_var, nullptr, p.y},
+             apply_invocations(p.rows, l.stride(), wide));
   }
 }
 
@@ -206,12 +216,13 @@ void BatchNorm::grad_partial_final(rt::Recording& rec, const BatchNormLayer& l, 
 
 void BatchNorm::grad_apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
                            bool relu_mask) {
+  const bool wide = stores_wide(l);
   for (const BatchNormPart& p : parts) {
     require(p.dx, uint64_t(p.rows) * l.stride(), "input-gradient");
     push.rows = p.rows;
-    dispatch(rec, GradApply, parts[0].weight, relu_mask, push, {p.x, p.weight, l.params, nullptr, l.mean, l.invstd,
-                                                                nullptr, nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
-             row_blocks(p.rows) * (l.stride() / 4));
+    dispatch(rec, wide ? GradApplyWide : GradApply, parts[0].weight, relu_mask, push,
+             {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr, nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
+             apply_invocations(p.rows, l.stride(), wide));
   }
 }
 

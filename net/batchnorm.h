@@ -87,11 +87,18 @@ class BatchNorm {
                     const rt::Buffer& running_var, const rt::Buffer& table, uint32_t count, float eps,
                     const rt::Buffer& affine, uint32_t shift_base);
 
+  // Whether the apply passes of `layer` store two channel groups at once (32 bytes; the device has shaderInt64 and
+  // the row stride is a multiple of 8), which llvmpipe runs faster.
+  bool stores_wide(const BatchNormLayer& layer) const;
+
  private:
-  enum Variant { StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, StatsLocal, Variants };
+  enum Variant {
+    StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, StatsLocal,
+    ApplyWide, GradApplyWide, Variants
+  };
   struct Push;
   const rt::Kernel& kernel(Variant v, bool weighted, bool flag);
-  // flag: INFER for Apply, RELU_MASK for GradApply
+  // flag: INFER for Apply (and ApplyWide), RELU_MASK for GradApply (and GradApplyWide)
   void dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
                 std::vector<const rt::Buffer*> bindings, uint64_t invocations);
   // The passes forward_train and backward are made of (each ends with a barrier unless said otherwise).

@@ -149,6 +149,9 @@ DeviceInfo describe(VkPhysicalDevice pd, uint32_t index) {
   info.max_workgroup_count_x = lim.maxComputeWorkGroupCount[0];
   info.timestamp_period_ns = lim.timestampPeriod;
   info.timestamps = lim.timestampComputeAndGraphics;
+  VkPhysicalDeviceFeatures features{};
+  vkGetPhysicalDeviceFeatures(pd, &features);
+  info.int64 = features.shaderInt64;
 
   VkPhysicalDeviceMemoryProperties mem{};
   vkGetPhysicalDeviceMemoryProperties(pd, &mem);
@@ -262,6 +265,9 @@ Context::Context(const ContextOptions& options)
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;
+    VkPhysicalDeviceFeatures enabled{};
+    enabled.shaderInt64 = info_.int64;
+    dci.pEnabledFeatures = &enabled;
     // The driver's memory budget, where it reports one (GPUs do; lavapipe does not).
     const char* budget_extension = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
     get_memory_properties2_ = reinterpret_cast<PFN_vkGetPhysicalDeviceMemoryProperties2>(

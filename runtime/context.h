@@ -29,6 +29,7 @@ struct DeviceInfo {
   uint32_t max_workgroup_count_x = 0;
   float timestamp_period_ns = 0;
   bool timestamps = false;
+  bool int64 = false;  // shaderInt64 (enabled when there): batch norm's apply passes then store 32 bytes at once
   bool is_cpu() const { return type == "CPU"; }
 };
 

@@ -16,6 +16,7 @@
   X(vkEnumeratePhysicalDevices)                 \
   X(vkGetPhysicalDeviceProperties)              \
   X(vkGetPhysicalDeviceProperties2)             \
+  X(vkGetPhysicalDeviceFeatures)                \
   X(vkGetPhysicalDeviceMemoryProperties)        \
   X(vkGetPhysicalDeviceQueueFamilyProperties)   \
   X(vkEnumerateDeviceExtensionProperties)       \

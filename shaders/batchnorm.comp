@@ -12,10 +12,15 @@
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
 //   BN_GRAD_APPLY      per (128 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
+// With WIDE_STORES as well (BN_APPLY, BN_GRAD_APPLY; needs shaderInt64 and ld % 8 == 0): each invocation takes two
+// channel groups and stores both as one 32-byte u64vec4.
 //   BN_INFER_AFFINE    per statistics entry i < rows, of every layer at once (entry i's γ and β are
 //                      params[table[i]]): the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
 //                      written to out[i] and out[shift_base + i] (shift_base in chunk_base), for the GEMM epilogue
 #extension GL_GOOGLE_include_directive : require
+#if defined(WIDE_STORES)
+#extension GL_ARB_gpu_shader_int64 : require
+#endif
 #include "common.glsl"
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const bool WEIGHTED = false;
@@ -52,7 +57,13 @@ layout(std430, binding = 8) readonly buffer Table { uvec2 table[]; };  // (γ, �
 #else
 layout(std430, binding = 8) buffer Partial { vec4 part[]; };
 #endif
+#if defined(WIDE_STORES)
+// llvmpipe runs a storage-buffer store as a loop over the lanes whatever its width, so four 64-bit words (two vec4)
+// cost what one vec4 does (BENCHMARKS.md: the pass about a third faster).
+layout(std430, binding = 9) writeonly buffer Out { u64vec4 out8[]; };
+#else
 layout(std430, binding = 9) writeonly buffer Out { vec4 out4[]; };
+#endif
 layout(binding = 10, rgba32f) uniform readonly imageBuffer dy4;
 layout(std430, binding = 11) buffer DGamma { float dgamma[]; };
 layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
@@ -66,6 +77,19 @@ layout(std430, binding = 12) buffer DBeta { float dbeta[]; };
 // stores, which it runs faster than imageStore.
 vec4 row_weights(uint r) { return WEIGHTED ? imageLoad(weight4, int(r / 4)) : vec4(1.0); }
 vec4 load4(uint r, uint g) { return imageLoad(x4, int(r * (p.ld / 4) + g)); }
+#if defined(BN_APPLY) || defined(BN_GRAD_APPLY)
+#if defined(WIDE_STORES)
+const uint G = 2;  // vec4 channel groups per invocation
+// v[0], v[1] to vec4 slots at and at + 1 (at even: ld % 8 == 0), as one store; little-endian, like the floats.
+void store_groups(uint at, vec4 v[G]) {
+  const uvec4 a = floatBitsToUint(v[0]), b = floatBitsToUint(v[1]);
+  out8[at / 2] = u64vec4(packUint2x32(a.xy), packUint2x32(a.zw), packUint2x32(b.xy), packUint2x32(b.zw));
+}
+#else
+const uint G = 1;
+void store_groups(uint at, vec4 v[G]) { out4[at] = v[0]; }
+#endif
+#endif
 vec4 param4(uint g, bool is_gamma) {  // γ or β of channels 4g..4g+3 (past ch: unused lanes of the vec4)
   vec4 v;
   for (uint k = 0; k < 4; ++k) {
@@ -165,31 +189,44 @@ void main() {
   out4[shift_at / 4][shift_at % 4] = beta[at.y] - run_mean[i] * s;
 #else  // BN_APPLY, BN_GRAD_APPLY
   // Per-channel values are storage-buffer loads (a loop over the lanes each on lavapipe): load them once and
-  // apply them to a block of rows.
-  const uint id = flat_invocation(), g = id % groups, r0 = (id / groups) * ROWS_PER_INVOCATION;
+  // apply them to a block of rows, G channel groups at a time.
+  const uint group_blocks = groups / G;  // WIDE_STORES: groups is even
+  const uint id = flat_invocation(), g0 = (id % group_blocks) * G, r0 = (id / group_blocks) * ROWS_PER_INVOCATION;
   if (r0 >= p.rows) return;
   const uint r1 = min(p.rows, r0 + ROWS_PER_INVOCATION);
-  vec4 m = stat4(g, true), is = stat4(g, false), gam = param4(g, true);
+  vec4 m[G], is[G], gam[G];
+  [[unroll]] for (uint j = 0; j < G; ++j)
+    m[j] = stat4(g0 + j, true), is[j] = stat4(g0 + j, false), gam[j] = param4(g0 + j, true);
 #if defined(BN_APPLY)
-  vec4 scale = gam * is, shift = param4(g, false) - m * scale;
-  for (uint r = r0; r < r1; ++r) out4[r * groups + g] = load4(r, g) * scale + shift;
-#else
-  vec4 db, dg;
-  for (uint k = 0; k < 4; ++k) {
-    uint c = min(4 * g + k, p.ch - 1);
-    db[k] = dbeta[p.dbeta_off + c];
-    dg[k] = dgamma[p.dgamma_off + c];
+  vec4 scale[G], shift[G];
+  [[unroll]] for (uint j = 0; j < G; ++j) scale[j] = gam[j] * is[j], shift[j] = param4(g0 + j, false) - m[j] * scale[j];
+  for (uint r = r0; r < r1; ++r) {
+    vec4 y[G];
+    [[unroll]] for (uint j = 0; j < G; ++j) y[j] = load4(r, g0 + j) * scale[j] + shift[j];
+    store_groups(r * groups + g0, y);
   }
-  const vec4 coef = gam * is / p.total;
+#else
+  vec4 db[G], dg[G], coef[G];
+  [[unroll]] for (uint j = 0; j < G; ++j) {
+    for (uint k = 0; k < 4; ++k) {
+      uint c = min(4 * (g0 + j) + k, p.ch - 1);
+      db[j][k] = dbeta[p.dbeta_off + c];
+      dg[j][k] = dgamma[p.dgamma_off + c];
+    }
+    coef[j] = gam[j] * is[j] / p.total;
+  }
   for (uint r4 = r0; r4 < r1; r4 += 4) {
     const vec4 wr = row_weights(r4);
     [[unroll]] for (uint q = 0; q < 4; ++q) {
       const uint r = r4 + q;
       if (r < r1) {
-        vec4 x = load4(r, g), dy = imageLoad(dy4, int(r * groups + g));
-        vec4 dx = coef * (p.total * dy - wr[q] * db - wr[q] * (x - m) * is * dg);
-        if (RELU_MASK) dx = mix(vec4(0.0), dx, greaterThan(x, vec4(0.0)));
-        out4[r * groups + g] = dx;
+        vec4 dx[G];
+        [[unroll]] for (uint j = 0; j < G; ++j) {
+          vec4 x = load4(r, g0 + j), dy = imageLoad(dy4, int(r * groups + g0 + j));
+          dx[j] = coef[j] * (p.total * dy - wr[q] * db[j] - wr[q] * (x - m[j]) * is[j] * dg[j]);
+          if (RELU_MASK) dx[j] = mix(vec4(0.0), dx[j], greaterThan(x, vec4(0.0)));
+        }
+        store_groups(r * groups + g0, dx);
       }
     }
   }

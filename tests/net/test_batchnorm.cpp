@@ -126,6 +126,9 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   net::BatchNormLayer layer{ch, ld, 1e-5f, 0.1f, &P, off, off + ld, &GR, off + ld, off, &M, &IS, &RM, &RV, off};
   rt::Buffer scratch(ctx, net::BatchNorm::scratch_floats(layer, parts) * 4, "scratch");
   net::BatchNorm bn(ctx);
+  // Strides that are multiples of 8 take the apply passes' wide stores where the device has 64-bit integers
+  // (lavapipe does); the others the plain ones: both against the same twin.
+  EXPECT_EQ(bn.stores_wide(layer), ctx.info().int64 && ld % 8 == 0) << "ld " << ld;
   rt::Recording rec(ctx);
   bn.forward_train(rec, layer, parts, scratch, float(total));
   rec.barrier();
@@ -344,9 +347,11 @@ TEST(BatchMoments, CombiningSplitsGivesTheMomentsOfTheWhole) {
 }
 
 TEST_F(BatchNormKernels, DenseMatchesTwinAcrossChunks) {
-  check(ctx, 1000, 12, false, 1);  // four row chunks, the last one partial
-  check(ctx, 3, 7, false, 2);      // fewer rows than a chunk, padded rows
+  check(ctx, 1000, 12, false, 1);  // four row chunks, the last one partial; stride 12: plain stores
+  check(ctx, 3, 7, false, 2);      // fewer rows than a chunk, padded rows; stride 8: wide stores
   check(ctx, 4097, 32, false, 3);
+  check(ctx, 300, 21, false, 6);   // stride 24: three pairs of channel groups, the last one padded
+  EXPECT_TRUE(!ctx.info().is_cpu() || ctx.info().int64) << "lavapipe has shaderInt64, so CI tests the wide stores";
 }
 
 TEST_F(BatchNormKernels, WeightedRowsMatchTwin) {
