@@ -136,6 +136,7 @@ synth::SynthesisOptions effective_synthesis_options(const SynthRequest& r, const
   const synth::SynthesisOptions scene = synth::synthesis_options_for(ws.scene.kind == synth::SceneKind::outdoor,
                                                                      ws.scene.metres_per_unit);
   o.augmentation.outdoor = scene.augmentation.outdoor || r.indoor_ground_turns;
+  if (r.indoor_no_outliers && ws.scene.kind == synth::SceneKind::indoor) o.realism.outliers = false;
   o.augmentation.shift_m = r.shift_m >= 0 ? r.shift_m : scene.augmentation.shift_m;
   o.metres_per_unit = scene.metres_per_unit;
   if (r.scale_window == "detector") {
@@ -290,6 +291,9 @@ void bind_synth_options(CLI::App& cmd, SynthRequest& r) {
              "how an indoor scene's candidates are drawn: any (shifted along every axis, turned about a random axis: "
              "the paper's) or ground (as outdoors: along the plane fitted to the training cameras and about its "
              "normal, so never rolled; the indoor shift range; not in the paper)");
+  add_choice(cmd, "--indoor-outliers", r.indoor_no_outliers, {"paper", "none"}, "none",
+             "an indoor scene's outliers: paper (random pixels with map descriptors and homography keypoints, 0.25 "
+             "per projected point each) or none (outdoor scenes keep them; not in the paper)");
   cmd.add_option("--scale-window", r.scale_window,
                  "which projected points a view keeps by their scale: paper ([1.25, 120] px, VisualSFM's SIFT) or "
                  "detector (the 0.5th to 99.5th percentile of the training keypoints' own scales; not in the paper)")

@@ -22,6 +22,9 @@ struct SynthRequest {
   // and turned about its normal (no roll or pitch), with the indoor shift range (`synth --indoor-turns ground`;
   // not in the paper, which turns indoor views about any axis).
   bool indoor_ground_turns = false;
+  // An indoor scene's views without the paper's outliers (no random pixels with map descriptors, no homography
+  // keypoints; `synth --indoor-outliers none`, not in the paper): outdoors they stay.
+  bool indoor_no_outliers = false;
   bool quiet = false;               // no progress bar or summary lines
   std::string shard;                // "I/N": make shard I of N only (empty: all, or the MPI rank's under mpirun)
   bool merge = false;               // merge the workspace's shard files into synth.views

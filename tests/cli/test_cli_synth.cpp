@@ -155,6 +155,40 @@ TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
   EXPECT_NE(bad.output.find("--indoor-turns"), std::string::npos) << bad.output;
 }
 
+// --indoor-outliers none: an indoor scene's views hold only projected points; an outdoor scene's keep the paper's
+// outliers (CliSynth's workspace is outdoor).
+TEST(CliSynthIndoor, LeavesOutTheOutliersIndoorsOnlyWithTheOption) {
+  TempDir dir;
+  const KnownPoseScene scene(dir.file("scene"), 6, 2);  // an indoor scene
+  ASSERT_EQ(sppnet("map '" + dir.file("scene") + "' -o '" + dir.file("ws") + "' --max-features 600").status, 0);
+  const auto non_projected = [&] {
+    const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+    size_t n = 0, all = 0;
+    for (const synth::SyntheticView& v : synth::read_synthetic_views(dir.file("ws/synth.views"), ws.map))
+      for (const synth::SynthKeypoint& k : v.keypoints) n += k.kind != synth::SynthKeypointKind::projected, ++all;
+    EXPECT_GT(all, 0u);
+    return n;
+  };
+  const std::string synth = "synth '" + dir.file("ws") + "' --per-pose 10 --seed 3 --threads 1";
+  const RunResult paper = sppnet(synth);
+  ASSERT_EQ(paper.status, 0) << paper.output;
+  EXPECT_NE(paper.output.find("outliers on"), std::string::npos) << paper.output;
+  EXPECT_GT(non_projected(), 0u);
+  const RunResult none = sppnet(synth + " --indoor-outliers none");
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NE(none.output.find("outliers off"), std::string::npos) << none.output;
+  EXPECT_EQ(non_projected(), 0u);
+  std::ifstream scene_json(dir.file("ws") + "/scene.json");
+  EXPECT_EQ(nlohmann::json::parse(scene_json)["synthesis"]["options"].value("indoor-outliers", ""), "none");
+  expect_bad_input(sppnet(synth + " --indoor-outliers some"), "--indoor-outliers");
+}
+
+TEST_F(CliSynth, AnOutdoorSceneKeepsItsOutliersUnderTheIndoorOption) {
+  const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --indoor-outliers none");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("outliers on"), std::string::npos) << r.output;
+}
+
 TEST_F(CliSynth, UncoveredCellsAreFilledCountedAndShardedLikeOneProcess) {
   auto line_of = [](const std::string& out, const std::string& start) {
     const size_t at = out.find(start);
