@@ -120,18 +120,29 @@ TEST_F(CliSynth, DescriptorsFromARandomObservationAreRecordedAndChangeTheObserva
   expect_bad_input(sppnet("synth " + q("sharded") + " --descriptor-from any"), "--descriptor-from");
 }
 
+// An indoor scene mapped into WS, the synth command line for it, and its synthetic views as read back.
+class CliSynthIndoor : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(sppnet("map '" + dir.file("scene") + "' -o '" + dir.file("ws") + "' --max-features 600").status, 0);
+  }
+  synth::Workspace workspace() const { return synth::read_workspace(dir.file("ws")); }
+  std::vector<synth::SyntheticView> views(const synth::Workspace& ws) const {
+    return synth::read_synthetic_views(dir.file("ws/synth.views"), ws.map);
+  }
+  TempDir dir;
+  const KnownPoseScene scene{dir.file("scene"), 6, 2};
+  const std::string synth = "synth '" + dir.file("ws") + "' --per-pose 10 --seed 3 --threads 1";
+};
+
 // --indoor-turns ground draws an indoor scene's candidates as outdoor ones: each turned about one axis (the
 // normal of the plane fitted to the training cameras), where the paper's indoor turns take a random axis each.
-TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
-  TempDir dir;
-  const KnownPoseScene scene(dir.file("scene"), 6, 2);  // an indoor scene
-  ASSERT_EQ(sppnet("map '" + dir.file("scene") + "' -o '" + dir.file("ws") + "' --max-features 600").status, 0);
+TEST_F(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
   // The largest angle between two views' turn axes (q_source⁻¹ q_view is the turn about a world axis).
   const auto axis_spread_deg = [&] {
-    const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
-    const auto views = synth::read_synthetic_views(dir.file("ws/synth.views"), ws.map);
+    const synth::Workspace ws = workspace();
     std::vector<Eigen::Vector3d> axes;
-    for (const synth::SyntheticView& v : views) {
+    for (const synth::SyntheticView& v : views(ws)) {
       const Eigen::AngleAxisd turn(ws.map.views[v.source].pose.q.conjugate() * v.pose.q);
       if (turn.angle() > 1e-3) axes.push_back(turn.axis());
     }
@@ -141,7 +152,6 @@ TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
       spread = std::max(spread, std::acos(std::min(1.0, std::abs(a.dot(axes.front())))) * 180 / M_PI);
     return spread;
   };
-  const std::string synth = "synth '" + dir.file("ws") + "' --per-pose 10 --seed 3 --threads 1";
   const RunResult paper = sppnet(synth);
   ASSERT_EQ(paper.status, 0) << paper.output;
   EXPECT_NE(paper.output.find("indoor ranges"), std::string::npos) << paper.output;
@@ -157,19 +167,15 @@ TEST(CliSynthIndoor, TurnsAboutTheGroundNormalOnlyWithTheOption) {
 
 // --indoor-outliers none: an indoor scene's views hold only projected points; an outdoor scene's keep the paper's
 // outliers (CliSynth's workspace is outdoor).
-TEST(CliSynthIndoor, LeavesOutTheOutliersIndoorsOnlyWithTheOption) {
-  TempDir dir;
-  const KnownPoseScene scene(dir.file("scene"), 6, 2);  // an indoor scene
-  ASSERT_EQ(sppnet("map '" + dir.file("scene") + "' -o '" + dir.file("ws") + "' --max-features 600").status, 0);
+TEST_F(CliSynthIndoor, LeavesOutTheOutliersIndoorsOnlyWithTheOption) {
   const auto non_projected = [&] {
-    const synth::Workspace ws = synth::read_workspace(dir.file("ws"));
+    const synth::Workspace ws = workspace();
     size_t n = 0, all = 0;
-    for (const synth::SyntheticView& v : synth::read_synthetic_views(dir.file("ws/synth.views"), ws.map))
+    for (const synth::SyntheticView& v : views(ws))
       for (const synth::SynthKeypoint& k : v.keypoints) n += k.kind != synth::SynthKeypointKind::projected, ++all;
     EXPECT_GT(all, 0u);
     return n;
   };
-  const std::string synth = "synth '" + dir.file("ws") + "' --per-pose 10 --seed 3 --threads 1";
   const RunResult paper = sppnet(synth);
   ASSERT_EQ(paper.status, 0) << paper.output;
   EXPECT_NE(paper.output.find("outliers on"), std::string::npos) << paper.output;
