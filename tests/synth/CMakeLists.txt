@@ -15,7 +15,7 @@ sppnet_gtest(test_synth_image_file test_image_file.cpp LIBS sppnet_sift)
 sppnet_gtest(test_synth_colmap_database test_colmap_database.cpp LIBS sppnet_io SQLite::SQLite3)
 sppnet_gtest(test_synth_seven_scenes test_seven_scenes.cpp ../support/colmap_writer.cpp LIBS sppnet_io)
 sppnet_gtest(test_synth_view_lookup test_view_lookup.cpp LIBS sppnet_io)
-sppnet_gtest(test_synth_synthesis test_synthesis_poses.cpp test_synthesis_views.cpp test_synthesis_store.cpp
+sppnet_gtest(test_synth_synthesis test_synthesis_poses.cpp test_synthesis_views.cpp test_synthesis_realism.cpp test_synthesis_store.cpp
   test_synthesis_shards.cpp test_synthesis_at_poses.cpp test_scale_window.cpp test_surface_transfer.cpp
   LIBS sppnet_synthesis)
 # Map building from known poses: pairs, matching (against OpenCV's brute force), epipolar checks, tracks,

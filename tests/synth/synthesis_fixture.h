@@ -125,6 +125,14 @@ inline synth::Map corridor() {
   return b.map;
 }
 
+// No noise and no outliers, one thread: every number of a view is known.
+inline synth::SynthesisOptions exact_options() {
+  synth::SynthesisOptions o;
+  o.realism.descriptor_noise = o.realism.pixel_noise = o.realism.outliers = false;
+  o.threads = 1;
+  return o;
+}
+
 inline synth::SynthesisOptions small_run(unsigned threads) {
   synth::SynthesisOptions o;
   o.augmentation.per_pose = 12;
