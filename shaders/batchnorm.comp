@@ -12,11 +12,11 @@
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
 //   BN_GRAD_APPLY      per (128 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
-// With WIDE_STORES as well (BN_APPLY, BN_GRAD_APPLY; needs shaderInt64 and ld % 8 == 0): each invocation takes two
-// channel groups and stores both as one 32-byte u64vec4.
 //   BN_INFER_AFFINE    per statistics entry i < rows, of every layer at once (entry i's γ and β are
 //                      params[table[i]]): the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
 //                      written to out[i] and out[shift_base + i] (shift_base in chunk_base), for the GEMM epilogue
+// With WIDE_STORES as well (BN_APPLY, BN_GRAD_APPLY; needs shaderInt64 and ld % 8 == 0): each invocation takes two
+// channel groups and stores both as one 32-byte u64vec4.
 #extension GL_GOOGLE_include_directive : require
 #if defined(WIDE_STORES)
 #extension GL_ARB_gpu_shader_int64 : require
@@ -59,7 +59,7 @@ layout(std430, binding = 8) buffer Partial { vec4 part[]; };
 #endif
 #if defined(WIDE_STORES)
 // llvmpipe runs a storage-buffer store as a loop over the lanes whatever its width, so four 64-bit words (two vec4)
-// cost what one vec4 does (BENCHMARKS.md: the pass about a third faster).
+// cost what one vec4 does (BENCHMARKS.md: the passes a sixth to a third faster).
 layout(std430, binding = 9) writeonly buffer Out { u64vec4 out8[]; };
 #else
 layout(std430, binding = 9) writeonly buffer Out { vec4 out4[]; };

@@ -134,8 +134,9 @@ std::vector<VisiblePoint> MapVisibility::visible(const Intrinsics& K, const Pose
       const Eigen::Vector3f dir = (c - X).normalized();
       int best = -1;
       float best_d2 = INFINITY, best_scale = 0;
+      // random_observation: a reservoir of one over the passing observations, its stream seeded only then.
       uint32_t passing = 0;
-      SynthRandom pick(mix_seed(seed, i));  // random_observation: a reservoir of one over the passing observations
+      SynthRandom pick(opt_.random_observation ? mix_seed(seed, i) : 0);
       for (uint32_t o = obs_begin_[i]; o < obs_begin_[i + 1]; ++o) {
         const Obs& ob = obs_[o];
         if (ob.dir.dot(dir) < cos_max) continue;
