@@ -339,7 +339,8 @@ void add_eval_command(CLI::App& app) {
     EvalRequest r = a->request;
     r.notes = a->json ? stderr : stdout;  // --json keeps stdout one JSON document
     r.print_table = !a->json;
-    apply_verb_recipe(a->recipe, "eval", *cmd, [&](CLI::App& c) { bind_eval_options(c, r); }, r.notes);
+    apply_verb_recipe(a->recipe, "eval", r.workspace, *cmd, [&](CLI::App& c) { bind_eval_options(c, r); },
+                      r.notes);
     const nlohmann::json doc = run_eval(r);
     if (a->json) std::printf("%s\n", doc.dump(2).c_str());
   }));

@@ -203,7 +203,7 @@ json run_fit(const FitRequest& f) {
   // The recipe: the one asked for, or the device's.
   RecipeChoice choice{f.recipe, "asked for"};
   if (f.recipe.empty()) choice = default_recipe_for_device(device.is_cpu(), device.name);
-  Recipe recipe = load_recipe(choice.name);
+  Recipe recipe = load_recipe(choice.name).for_scene(ws.scene.kind);  // what fit.json records: resolved
   std::printf("recipe: %s (%s): %s\n", recipe.name.c_str(), choice.why.c_str(), recipe.when.c_str());
   if (f.seed) recipe.synth["seed"] = recipe.train["seed"] = f.seed;
   // Each model's budget on its own: the real-only model keeps its schedule when the other's steps change.

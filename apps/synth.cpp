@@ -371,7 +371,8 @@ void add_synth_command(CLI::App& app) {
   cmd->add_flag("--merge", r->merge, "merge the workspace's shard files into synth.views");
   cmd->callback(as_bad_input<synth::FormatError>([a, cmd] {
     SynthRequest& r = a->request;
-    r.recipe = apply_verb_recipe(a->recipe, "synth", *cmd, [&](CLI::App& c) { bind_synth_options(c, r); }, stdout);
+    r.recipe = apply_verb_recipe(a->recipe, "synth", r.workspace, *cmd,
+                                 [&](CLI::App& c) { bind_synth_options(c, r); }, stdout);
     r.options_used = r.recipe.is_null() ? section_as_used(nlohmann::json::object(), *cmd) : r.recipe["synth"];
     run_synth(r);
   }));

@@ -459,7 +459,8 @@ void add_train_command(CLI::App& app) {
     TrainRequest& r = a->request;
     r.settings_from_checkpoint = true;
     r.given = given_options(*cmd);
-    r.recipe = apply_verb_recipe(a->recipe, "train", *cmd, [&](CLI::App& c) { bind_train_options(c, r); }, stdout);
+    r.recipe = apply_verb_recipe(a->recipe, "train", r.workspace, *cmd,
+                                 [&](CLI::App& c) { bind_train_options(c, r); }, stdout);
     run_train(r);
   }));
 }

@@ -61,7 +61,26 @@ json field_value(const CLI::Option& o) {
   return text;
 }
 
-void check_sections(const Recipe& r) {
+// A section's own fields with those of its `kind` object (if any) in their place, and no kind objects.
+json resolved_section(const json& section, const char* kind) {
+  json out = json::object();
+  for (const auto& [key, value] : section.items())
+    if (std::find_if(std::begin(kSceneKindFields), std::end(kSceneKindFields),
+                     [&](const char* k) { return key == k; }) == std::end(kSceneKindFields))
+      out[key] = value;
+  if (kind && section.contains(kind))
+    for (const auto& [key, value] : section[kind].items()) out[key] = value;
+  return out;
+}
+
+bool has_kind_fields(const Recipe& r) {
+  for (const char* name : kRecipeSections)
+    for (const char* kind : kSceneKindFields)
+      if (r.section(name).contains(kind)) return true;
+  return false;
+}
+
+void check_resolved_sections(const Recipe& r) {
   SynthRequest s;
   apply_recipe_section(r.synth, r.origin, "synth", [&](CLI::App& c) { bind_synth_options(c, s); });
   TrainRequest t;
@@ -71,10 +90,29 @@ void check_sections(const Recipe& r) {
   apply_recipe_section(r.eval, r.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, e); });
 }
 
+// Each section as a workspace of either kind resolves it, so that a bad field in an "indoor" object is found on an
+// outdoor workspace too. A kind object must be an object of the section's own fields.
+void check_sections(const Recipe& r) {
+  for (const char* name : kRecipeSections)
+    for (const char* kind : kSceneKindFields)
+      if (r.section(name).contains(kind) && !r.section(name)[kind].is_object())
+        bad_field(r.origin, "\"" + std::string(name) + "\": \"" + kind + "\"",
+                  "an object of the section's fields for " + std::string(kind) + " scenes",
+                  r.section(name)[kind].type_name());
+  check_resolved_sections(r.for_scene(synth::SceneKind::indoor));
+  check_resolved_sections(r.for_scene(synth::SceneKind::outdoor));
+}
+
 }  // namespace
 
 json Recipe::json() const {
   return {{"name", name}, {"when", when}, {"synth", synth}, {"train", train}, {"real-only", real_only}, {"eval", eval}};
+}
+
+Recipe Recipe::for_scene(synth::SceneKind kind) const {
+  Recipe r = *this;
+  for (const char* name : kRecipeSections) r.section(name) = resolved_section(section(name), synth::scene_kind_name(kind));
+  return r;
 }
 
 const json& Recipe::section(const std::string& s) const {
@@ -201,10 +239,12 @@ json section_as_used(const json& section, const CLI::App& cmd) {
   return used;
 }
 
-nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section, const CLI::App& cmd,
-                                 const OptionBinder& bind, std::FILE* out) {
+nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section,
+                                 const std::string& workspace, const CLI::App& cmd, const OptionBinder& bind,
+                                 std::FILE* out) {
   if (name_or_file.empty()) return nullptr;
   Recipe recipe = load_recipe(name_or_file);
+  if (has_kind_fields(recipe)) recipe = recipe.for_scene(synth::read_scene_info(workspace).kind);
   apply_recipe_section(recipe.section(section), recipe.origin, section, bind, given_options(cmd));
   recipe.section(section) = section_as_used(recipe.section(section), cmd);
   if (out) std::fprintf(out, "recipe: %s (%s)\n", recipe.name.c_str(), recipe.origin.c_str());

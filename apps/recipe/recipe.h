@@ -9,6 +9,11 @@
 //    "real-only": {"steps": 600},                              what the real-only model of `fit --compare` changes
 //    "eval":      {"encodings": 16, "baseline": "pnp"}}         options of `sppnet eval`
 //
+// A section may also hold "indoor" and "outdoor": objects of its own fields that replace the section's on a
+// workspace of that kind of scene (scene.json's kind), e.g. "synth": {"per-pose": 50, "indoor": {"per-pose": 25}}.
+// A verb resolves the recipe for its workspace's kind before it applies anything (Recipe::for_scene); what a run
+// records is that resolved recipe, so a rerun from the record on the same workspace needs no kind.
+//
 // A field is an option of its verb: a number, a string, or true for a flag. The verb declares its options once
 // (bind_*_options), and a recipe is applied through those declarations, so a recipe's value is checked exactly as
 // the same value on the command line. Options that name files or runs (the workspace, -o, --resume, --shard, …)
@@ -22,9 +27,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "synth/io/workspace.h"
+
 namespace sppnet::apps {
 
 inline constexpr const char* kRecipeSections[] = {"synth", "train", "real-only", "eval"};
+inline constexpr const char* kSceneKindFields[] = {"indoor", "outdoor"};  // a section's fields by the kind of scene
 
 struct Recipe {
   std::string name, when;
@@ -33,6 +41,8 @@ struct Recipe {
   std::string origin;  // "the built-in recipe cpu" or the file's path: where errors point
 
   nlohmann::json json() const;  // the document, as a file holds it
+  // Every section with the fields of its `kind` object in place of its own, and no kind objects left.
+  Recipe for_scene(synth::SceneKind kind) const;
   const nlohmann::json& section(const std::string& name) const;
   nlohmann::json& section(const std::string& name);
 };
@@ -74,11 +84,13 @@ std::set<std::string> given_options(const CLI::App& cmd);
 // Whether a long option name is a recipe field (not a file or run option such as --resume or -o).
 bool is_recipe_field(const std::string& long_name);
 
-// What a verb's callback does with its --recipe: applies the recipe `name_or_file` to the options `cmd` was not
-// given (through `bind`), prints "recipe: NAME (ORIGIN)" to `out`, and returns the recipe with `section` as used
-// (section_as_used), to be recorded; null when `name_or_file` is empty.
-nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section, const CLI::App& cmd,
-                                 const OptionBinder& bind, std::FILE* out);
+// What a verb's callback does with its --recipe: resolves the recipe `name_or_file` for the kind of scene of
+// `workspace` (Recipe::for_scene; a section without kind objects needs no workspace), applies it to the options
+// `cmd` was not given (through `bind`), prints "recipe: NAME (ORIGIN)" to `out`, and returns the resolved recipe
+// with `section` as used (section_as_used), to be recorded; null when `name_or_file` is empty.
+nlohmann::json apply_verb_recipe(const std::string& name_or_file, const std::string& section,
+                                 const std::string& workspace, const CLI::App& cmd, const OptionBinder& bind,
+                                 std::FILE* out);
 
 // What a verb's command line fills: its request and the --recipe it names.
 template <typename Request>

@@ -178,11 +178,16 @@ void write_scene_info(const std::string& dir, const Workspace& ws) {
   write_file_atomically((fs::path(dir) / kSceneFile).string(), text);
 }
 
-Workspace read_workspace(const std::string& dir) {
+SceneInfo read_scene_info(const std::string& dir) {
   const fs::path d(dir);
   if (!is_workspace(d)) throw FormatError::whole_file(dir, "a workspace folder (with scene.json)", "none");
+  return parse_scene_json((d / kSceneFile).string());
+}
+
+Workspace read_workspace(const std::string& dir) {
+  const fs::path d(dir);
   Workspace ws;
-  ws.scene = parse_scene_json((d / kSceneFile).string());
+  ws.scene = read_scene_info(dir);
   const std::string map_path = (d / kMapFile).string();
   ws.map.points = read_map_points(map_path);
   ws.map.views = read_view_store((d / kTrainViewsFile).string());

@@ -68,6 +68,9 @@ void write_scene_info(const std::string& dir, const Workspace& ws);
 // Reads and checks every file; FormatError naming the file that is wrong.
 Workspace read_workspace(const std::string& dir);
 
+// Only the workspace's scene.json (its kind, grid, camera, …), without the stores; FormatError as read_workspace.
+SceneInfo read_scene_info(const std::string& dir);
+
 struct WorkspaceCounts {
   std::size_t cameras = 0;  // distinct intrinsics among all views
   std::size_t points = 0, observations = 0;

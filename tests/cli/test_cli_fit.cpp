@@ -174,6 +174,9 @@ TEST(CliRecipe, ListsShowsAndRefusesBadRecipes) {
   refused(R"({"name": "x", "train": {"output": "m.sppc"}})", "\"train\": \"output\": expected an option");
   refused(R"({"name": "x", "synth": {"per-pose": 0}})", "\"synth\": expected values its options take");
   refused(R"({"name": "x", "steps": 5})", "\"steps\": expected one of name, when, synth");
+  // Fields by the kind of scene are checked on every workspace, whichever kind it is.
+  refused(R"({"name": "x", "synth": {"indoor": 3}})", "\"synth\": \"indoor\": expected an object of the section's");
+  refused(R"({"name": "x", "train": {"outdoor": {"speed": 1}}})", "\"train\": \"speed\": expected an option of");
   refused(R"({"train": {}})", "\"name\": expected the recipe's name");
   refused("{", "byte 2: expected a JSON recipe");
   const RunResult unknown = sppnet("recipe show fast");

@@ -189,6 +189,46 @@ TEST_F(CliSynthIndoor, LeavesOutTheOutliersIndoorsOnlyWithTheOption) {
   expect_bad_input(sppnet(synth + " --indoor-outliers some"), "--indoor-outliers");
 }
 
+// A recipe's "indoor" and "outdoor" objects replace its section's fields on a workspace of that kind only; what
+// scene.json records is the recipe resolved for the workspace, without kind objects, and a flag still wins.
+TEST_F(CliSynthIndoor, ARecipesFieldsByKindOfSceneActOnThatKindOnly) {
+  dir.write("kinds.json", R"({"name": "kinds", "when": "a test",
+    "synth": {"per-pose": 10, "seed": 3, "indoor": {"per-pose": 4}, "outdoor": {"per-pose": 7, "seed": 5}}})");
+  const std::string ws = dir.file("ws");
+  const auto recorded = [&] {
+    std::ifstream in(ws + "/scene.json");
+    return nlohmann::json::parse(in)["synthesis"];
+  };
+  const std::string run = "synth '" + ws + "' --recipe '" + dir.file("kinds.json") + "' --threads 1";
+  const RunResult indoor = sppnet(run);
+  ASSERT_EQ(indoor.status, 0) << indoor.output;
+  nlohmann::json record = recorded();
+  EXPECT_EQ(record["options"]["per-pose"], 4) << record.dump();
+  EXPECT_EQ(record["options"]["seed"], 3) << record.dump();
+  EXPECT_EQ(record["recipe"]["synth"], record["options"]) << record.dump();  // resolved: no kind objects left
+  const RunResult flag = sppnet(run + " --per-pose 6");
+  ASSERT_EQ(flag.status, 0) << flag.output;
+  EXPECT_EQ(recorded()["options"]["per-pose"], 6);
+
+  // The same workspace said to be outdoor takes the outdoor fields.
+  nlohmann::json scene;
+  {
+    std::ifstream in(ws + "/scene.json");
+    scene = nlohmann::json::parse(in);
+  }
+  scene["kind"] = "outdoor";
+  std::ofstream(ws + "/scene.json") << scene.dump(2);
+  const RunResult outdoor = sppnet(run);
+  ASSERT_EQ(outdoor.status, 0) << outdoor.output;
+  record = recorded();
+  EXPECT_EQ(record["options"]["per-pose"], 7) << record.dump();
+  EXPECT_EQ(record["options"]["seed"], 5) << record.dump();
+
+  // A recipe with kind objects needs the workspace's kind: a missing workspace is named.
+  expect_bad_input(sppnet("synth '" + dir.file("none") + "' --recipe '" + dir.file("kinds.json") + "'"),
+                   dir.file("none") + ": expected a workspace folder");
+}
+
 TEST_F(CliSynth, AnOutdoorSceneKeepsItsOutliersUnderTheIndoorOption) {
   const RunResult r = sppnet("synth " + q("sharded") + kSynth + " --indoor-outliers none");
   ASSERT_EQ(r.status, 0) << r.output;
