@@ -11,6 +11,7 @@
 #include "apps/bad_input.h"
 #include "apps/comparison/real_vs_synthetic.h"
 #include "apps/eval.h"
+#include "apps/evaluation/map_matcher.h"
 #include "apps/evaluation/realism_report.h"
 #include "apps/recipe/recipe.h"
 #include "apps/report/eval_table.h"
@@ -339,7 +340,7 @@ json run_fit(const FitRequest& f) {
                                 {"synthetic", pair_medians(single)["synthetic"]},
                                 {"median_position_reduction", number_or_null(dm1)},
                                 {"median_rotation_reduction", number_or_null(dd1)}};
-      doc["diagnosis"] = diagnose(e, e.encodings, reports, doc["evaluation"]);
+      doc["diagnosis"] = diagnose(e, e.encodings, reports, doc["evaluation"], map_has_descriptors(ws.map));
       const SeedComparison seeds = compare_seeds(
           e, training_seeds,
           [&](const char* name, uint64_t t) {

@@ -64,14 +64,23 @@ nlohmann::json quiet_eval(const EvalRequest& e, const std::string& views, uint32
 }
 
 nlohmann::json diagnose(const EvalRequest& e, uint32_t encodings, const fs::path& reports,
-                        const nlohmann::json& test_doc) {
+                        const nlohmann::json& test_doc, bool map_descriptors) {
   const nlohmann::json at_test_poses = quiet_eval(e, kViewsSyntheticTest, encodings, reports / "eval_synthetic-test.csv");
   EvalRequest sample = e;
   sample.max_views = kDiagnosisSyntheticViews;
+  // What the keypoints that no map point explains cost each model: a synthetic-trained one is misled by them where
+  // a real-only one is not (BENCHMARKS.md, 2026-12-24).
+  nlohmann::json map_matched = nullptr;
+  if (map_descriptors) {
+    EvalRequest matched = e;
+    matched.keypoints = kKeypointsMapMatched;
+    map_matched = pair_medians(quiet_eval(matched, "test", encodings, reports / "eval_map-matched.csv"));
+  }
   return {{"train", pair_medians(quiet_eval(e, "train", encodings, reports / "eval_train.csv"))},
           {"synthetic_train", pair_medians(quiet_eval(sample, kViewsSynthetic, encodings, reports / "eval_synthetic.csv"))},
           {"synthetic_test", pair_medians(at_test_poses)},
           {"test", pair_medians(test_doc)},
+          {"test_map_matched", map_matched},
           {"realism", at_test_poses.value("realism", nlohmann::json())}};
 }
 
@@ -81,7 +90,9 @@ void print_diagnosis(const nlohmann::json& diagnosis) {
   for (const auto& [key, what] : {std::pair{"train", "real training images (the fit)"},
                                   {"synthetic_train", "synthetic training views (the fit on them)"},
                                   {"synthetic_test", "synthetic views at the test poses"},
-                                  {"test", "real test images (the table)"}}) {
+                                  {"test", "real test images (the table)"},
+                                  {"test_map_matched", "real test images, map-matched keypoints only"}}) {
+    if (diagnosis[key].is_null()) continue;  // no map descriptors to match
     std::printf("  %-48s %-18s %s\n", what, median_text(diagnosis[key]["real"]).c_str(),
                 median_text(diagnosis[key]["synthetic"]).c_str());
   }

@@ -33,13 +33,14 @@ std::string median_text(const nlohmann::json& medians);
 nlohmann::json quiet_eval(const EvalRequest& request, const std::string& views, uint32_t encodings,
                           const std::filesystem::path& csv);
 
-// Where the error comes from: {"train", "synthetic_train", "synthetic_test", "test"}, each pair_medians of the pair
-// in `request.models` (real-only first) on those views (synthetic_train: a sample of the workspace's synthetic
-// training views, eval --views synthetic), and "realism": how much the synthetic views at the test poses
-// look like the real images there (apps/evaluation/realism_report.h); `test_doc` is the pair's evaluation on the
-// test views.
+// Where the error comes from: {"train", "synthetic_train", "synthetic_test", "test", "test_map_matched"}, each
+// pair_medians of the pair in `request.models` (real-only first) on those views (synthetic_train: a sample of the
+// workspace's synthetic training views, eval --views synthetic; test_map_matched: the real test images with only
+// their keypoints that match a map point, eval --keypoints map-matched, null unless `map_descriptors`), and
+// "realism": how much the synthetic views at the test poses look like the real images there
+// (apps/evaluation/realism_report.h); `test_doc` is the pair's evaluation on the test views.
 nlohmann::json diagnose(const EvalRequest& request, uint32_t encodings, const std::filesystem::path& reports,
-                        const nlohmann::json& test_doc);
+                        const nlohmann::json& test_doc, bool map_descriptors);
 void print_diagnosis(const nlohmann::json& diagnosis);
 
 // The pair of every training seed on the test path. `model_of(name, seed)` is the model file of "real" or

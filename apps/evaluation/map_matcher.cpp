@@ -23,6 +23,15 @@ bool has_descriptor(const synth::Keypoint& k) {
   return std::any_of(k.descriptor.begin(), k.descriptor.end(), [](uint8_t v) { return v != 0; });
 }
 
+bool map_has_descriptors(const synth::Map& map) {
+  for (const synth::MapPoint& p : map.points)
+    for (const synth::Observation& o : p.track)
+      if (o.view < map.views.size() && o.keypoint < map.views[o.view].keypoints.size() &&
+          has_descriptor(map.views[o.view].keypoints[o.keypoint]))
+        return true;
+  return false;
+}
+
 MapMatcher::MapMatcher(const synth::Map& map, const MatcherOptions& options) : opt_(options) {
   if (!(options.ratio > 0 && options.ratio <= 1) || options.trees < 1 || options.checks < 1 ||
       options.neighbours < 2) {

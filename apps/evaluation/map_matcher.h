@@ -60,4 +60,7 @@ class MapMatcher {
 // Whether a keypoint carries a SIFT descriptor (not all zeros).
 bool has_descriptor(const synth::Keypoint& k);
 
+// Whether any map point has an observation with a descriptor: what a MapMatcher needs to be built.
+bool map_has_descriptors(const synth::Map& map);
+
 }  // namespace sppnet::apps

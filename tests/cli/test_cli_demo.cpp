@@ -77,10 +77,11 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_LT(nearest, 2.5 * std::sqrt(2.0));
   EXPECT_NE(r.output.find("from the nearest training camera"), std::string::npos) << r.output;
   // Where the error comes from: both models on their real training images, on a sample of the synthetic training
-  // views, on synthetic views at the test poses and on the real test images (the table's medians again). The
+  // views, on synthetic views at the test poses, on the real test images (the table's medians again) and on them
+  // with only their keypoints that match a map point. The
   // real-only model fits the 24 images it was trained on better than it places the test path's.
   const nlohmann::json& diagnosis = doc["demo"]["diagnosis"];
-  for (const char* set : {"train", "synthetic_train", "synthetic_test", "test"}) {
+  for (const char* set : {"train", "synthetic_train", "synthetic_test", "test", "test_map_matched"}) {
     for (const char* name : {"real", "synthetic"}) {
       EXPECT_TRUE(diagnosis[set][name]["median_m"].is_number()) << set << " " << name << " " << diagnosis.dump();
       EXPECT_TRUE(diagnosis[set][name]["median_deg"].is_number()) << set << " " << name << " " << diagnosis.dump();
@@ -91,6 +92,10 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_NE(r.output.find("where the error comes from"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("real training images (the fit)"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("synthetic training views (the fit on them)"), std::string::npos) << r.output;
+  // The test images again with only their map-matched keypoints: fewer keypoints, other poses.
+  EXPECT_NE(r.output.find("real test images, map-matched keypoints only"), std::string::npos) << r.output;
+  EXPECT_NE(diagnosis["test_map_matched"]["synthetic"]["median_m"], diagnosis["test"]["synthetic"]["median_m"]);
+  EXPECT_TRUE(fs::exists(out + "/reports/eval_map-matched_real+synthetic.csv"));
   EXPECT_TRUE(fs::exists(out + "/reports/eval_synthetic_real+synthetic.csv"));
   // How much the synthetic views at the test poses look like the real images there, made with the training's
   // synthesis options (scene.json records them).
