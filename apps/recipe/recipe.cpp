@@ -61,14 +61,16 @@ json field_value(const CLI::Option& o) {
   return text;
 }
 
+bool is_kind_field(const std::string& key) {
+  return std::any_of(std::begin(kSceneKindFields), std::end(kSceneKindFields), [&](const char* k) { return key == k; });
+}
+
 // A section's own fields with those of its `kind` object (if any) in their place, and no kind objects.
-json resolved_section(const json& section, const char* kind) {
+json resolved_section(const json& section, const std::string& kind) {
   json out = json::object();
   for (const auto& [key, value] : section.items())
-    if (std::find_if(std::begin(kSceneKindFields), std::end(kSceneKindFields),
-                     [&](const char* k) { return key == k; }) == std::end(kSceneKindFields))
-      out[key] = value;
-  if (kind && section.contains(kind))
+    if (!is_kind_field(key)) out[key] = value;
+  if (section.contains(kind))
     for (const auto& [key, value] : section[kind].items()) out[key] = value;
   return out;
 }
