@@ -23,6 +23,7 @@ struct TrainRequest {
   int grid = 0;                  // 0: the workspace's
   double width = 1.0;
   std::string pooling = "spp";
+  std::string bin_pooling = "max";  // --bin-pooling: max (the paper's) or mean
   // Budget, whichever ends first; all 0: 100 epochs. Epochs and steps count from the start of training.
   uint32_t epochs = 0;
   uint64_t steps = 0;

@@ -47,6 +47,11 @@ uint32_t pooling_code(Pooling p) {
   return 0;
 }
 
+// The pooling word: the levels' code, plus 3 for mean bins (files from before mean bins hold 0-2 and read as max).
+uint32_t pooling_word(const ModelConfig& c) {
+  return pooling_code(c.pooling) + (c.bin_pooling == BinPooling::Mean ? 3 : 0);
+}
+
 void check_size(const std::string& path, const char* name, std::size_t got, std::size_t want) {
   if (got != want) {
     throw CheckpointError(path, std::string(name) + " of " + std::to_string(want) + " floats (the configuration's)",
@@ -62,7 +67,8 @@ CheckpointError::CheckpointError(const std::string& path, const std::string& exp
 std::string describe_config(const ModelConfig& c) {
   char w[32];
   std::snprintf(w, sizeof w, "%g", c.parameter_multiplier);
-  return "grid " + std::to_string(c.grid) + ", width " + w + ", pooling " + pooling_name(c.pooling);
+  return "grid " + std::to_string(c.grid) + ", width " + w + ", pooling " + pooling_name(c.pooling) +
+         (c.bin_pooling == BinPooling::Mean ? " (mean bins)" : "");
 }
 
 namespace {
@@ -84,7 +90,7 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   kind.version = recipe ? kCheckpointVersionWithRecipe : partial ? kCheckpointVersionWithPartialLog : kCheckpointVersion;
   synth::ByteWriter w = synth::begin_checked_file(kind);
   w.u32(static_cast<uint32_t>(c.config.grid));
-  w.u32(pooling_code(c.config.pooling));
+  w.u32(pooling_word(c.config));
   w.f64(c.config.parameter_multiplier);
   w.u32(layout.floats);
   w.u32(layout.stat_floats);
@@ -141,8 +147,9 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   c.config.grid = static_cast<int32_t>(in.u32("the grid"));
   const uint32_t pooling = in.u32("the pooling");
   c.config.parameter_multiplier = in.f64("the width");
-  if (pooling > 2) throw CheckpointError(path, "pooling 0, 1 or 2", std::to_string(pooling));
-  c.config.pooling = pooling == 0 ? Pooling::Spp : pooling == 1 ? Pooling::Single : Pooling::Multi;
+  if (pooling > 5) throw CheckpointError(path, "pooling 0 to 5", std::to_string(pooling));
+  c.config.pooling = pooling % 3 == 0 ? Pooling::Spp : pooling % 3 == 1 ? Pooling::Single : Pooling::Multi;
+  c.config.bin_pooling = pooling >= 3 ? BinPooling::Mean : BinPooling::Max;
   try {
     c.config.validate();
   } catch (const std::invalid_argument& e) {
@@ -262,7 +269,7 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path) {
-  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling) {
+  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling || c.config.bin_pooling != expected.bin_pooling) {
     throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
   }
 }

@@ -7,7 +7,7 @@
 //          4   uint32    format version (kCheckpointVersion, or kCheckpointVersionWithPartialLog)
 //          8   uint64    size of the whole file in bytes, checksum included (tells truncation from corruption)
 //         16   int32     grid
-//         20   uint32    pooling (0 spp, 1 single, 2 multi)
+//         20   uint32    pooling (0 spp, 1 single, 2 multi), plus 3 for mean bins (BinPooling::Mean)
 //         24   float64   width (ModelConfig::parameter_multiplier)
 //         32   uint32    parameter floats P (ParameterLayout::floats)
 //         36   uint32    statistics floats S (ParameterLayout::stat_floats)

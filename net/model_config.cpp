@@ -31,6 +31,14 @@ const char* pooling_name(Pooling p) {
   return "?";
 }
 
+BinPooling parse_bin_pooling(const std::string& name) {
+  if (name == "max") return BinPooling::Max;
+  if (name == "mean") return BinPooling::Mean;
+  throw std::invalid_argument("bin pooling '" + name + "': expected max or mean");
+}
+
+const char* bin_pooling_name(BinPooling p) { return p == BinPooling::Mean ? "mean" : "max"; }
+
 void ModelConfig::validate() const {
   if (grid != 16 && grid != 32) throw std::invalid_argument("grid " + std::to_string(grid) + ": expected 16 or 32");
   if (!(parameter_multiplier > 0) || parameter_multiplier > 16)

@@ -1,6 +1,6 @@
 #pragma once
 // The shape of an SPP-Net (paper §3, Table 1): three branches of four 1×1 convolutions (Linear → ReLU → BatchNorm
-// per cell), max pooling at pyramid levels 0/1/2, fc6/fc7, two 40-D heads, translation (3) and quaternion (4).
+// per cell), max (or mean) pooling at pyramid levels 0/1/2, fc6/fc7, two 40-D heads, translation (3) and quaternion (4).
 // One source of truth for layer sizes: the trainer, the parameter count and the benchmarks all read it.
 #include <cstdint>
 #include <string>
@@ -17,6 +17,12 @@ enum class Pooling {
 Pooling parse_pooling(const std::string& name);  // "spp" | "single" | "multi"; throws std::invalid_argument
 const char* pooling_name(Pooling p);
 
+// What a pyramid bin keeps of its cells: their maximum (the paper's), or their mean (not in the paper): one cell
+// decides a maximum, so a keypoint the map cannot explain can set a unit; a mean gives each cell 1/n of it.
+enum class BinPooling { Max, Mean };
+BinPooling parse_bin_pooling(const std::string& name);  // "max" | "mean"; throws std::invalid_argument
+const char* bin_pooling_name(BinPooling p);
+
 constexpr int kInputChannels = 133;  // 128-D descriptor + in-cell position (2) + sin θ, cos θ + log(1+s)
 constexpr int kConvsPerBranch = 4;   // 1×1 convolutions of each branch, before its pyramid level is pooled
 
@@ -28,6 +34,7 @@ struct ModelConfig {
   // JSON's "width" field hold it.
   double parameter_multiplier = 1.0;
   Pooling pooling = Pooling::Spp;
+  BinPooling bin_pooling = BinPooling::Max;
 
   void validate() const;  // throws std::invalid_argument naming the bad field
 };

@@ -57,7 +57,8 @@ SppLevelShape NetworkRecorder::level_shape(const PartBuffers& p, size_t branch) 
           .y_ld = layout_.layer("fc6").ld_in,
           .y_off = layout_.feature_column(branch),
           .view_base = p.first_view,
-          .map_rows = p.rows};
+          .map_rows = p.rows,
+          .mean = opt_.config.bin_pooling == BinPooling::Mean};
 }
 
 void NetworkRecorder::record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x,

@@ -21,8 +21,8 @@ void require(const rt::Buffer& b, uint64_t elems, const char* what) {
 }
 
 // `images`: the bindings read as storage texel buffers (imageLoad).
-rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t images, bool indexed) {
-  return {shader, buffers, 0, sizeof(SppPush), {{0, uint32_t(indexed)}}, images};
+rt::KernelDesc desc(const char* shader, uint32_t buffers, uint32_t images, bool indexed, bool mean = false) {
+  return {shader, buffers, 0, sizeof(SppPush), {{0, uint32_t(indexed)}, {1, uint32_t(mean)}}, images};
 }
 
 }  // namespace
@@ -42,9 +42,13 @@ SppLevelShape SppLevelShape::resolved() const {
 
 SppPool::SppPool(rt::Context& ctx)
     : dummy_(ctx, 16, "spp-unused"),
-      forward_{{ctx, desc("spp_pool_forward", 4, 0b0001, false)}, {ctx, desc("spp_pool_forward", 4, 0b0001, true)}},
-      backward_{{ctx, desc("spp_pool_backward", 4, 0, false)}, {ctx, desc("spp_pool_backward", 4, 0, true)}},
-      shared_grad_(ctx, desc("spp_shared_grad", 4, 0, true)),
+      forward_{{{ctx, desc("spp_pool_forward", 4, 0b0001, false, false)},
+                {ctx, desc("spp_pool_forward", 4, 0b0001, false, true)}},
+               {{ctx, desc("spp_pool_forward", 4, 0b0001, true, false)},
+                {ctx, desc("spp_pool_forward", 4, 0b0001, true, true)}}},
+      backward_{{{ctx, desc("spp_pool_backward", 4, 0, false, false)}, {ctx, desc("spp_pool_backward", 4, 0, false, true)}},
+                {{ctx, desc("spp_pool_backward", 4, 0, true, false)}, {ctx, desc("spp_pool_backward", 4, 0, true, true)}}},
+      shared_grad_{{ctx, desc("spp_shared_grad", 4, 0, true, false)}, {ctx, desc("spp_shared_grad", 4, 0, true, true)}},
       contributions_(ctx, desc("spp_contributions", 2, 0, false)) {}
 
 void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::Buffer& x, const rt::Buffer& y,
@@ -54,7 +58,7 @@ void SppPool::forward(rt::Recording& rec, const SppLevelShape& shape, const rt::
   require(y, uint64_t(s.view_base + s.batch) * s.y_ld, "output");
   require(argmax, s.units(), "argmax");
   if (cell_row) require(*cell_row, s.cells(), "cell-row");
-  rec.dispatch(forward_[cell_row != nullptr], {&x, &y, &argmax, cell_row ? cell_row : &dummy_}, push_of(s),
+  rec.dispatch(forward_[cell_row != nullptr][s.mean], {&x, &y, &argmax, cell_row ? cell_row : &dummy_}, push_of(s),
                rt::groups_for(uint64_t(s.batch) * s.bins() * ((s.ch + 3) / 4), 64),
                "spp_pool_forward L" + std::to_string(s.level));
 }
@@ -68,11 +72,13 @@ void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt:
   if (cell_row) require(*cell_row, s.cells(), "cell-row");
   rec.fill(dx, 0, uint64_t(s.map_rows) * s.ld * 4);  // the map's rows only: a part may compute fewer than it holds
   const rt::Buffer* row = cell_row ? cell_row : &dummy_;
-  rec.dispatch(backward_[cell_row != nullptr], {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.units(), 64),
+  // The maximum's backward runs per unit, the mean's per (cell, channel).
+  rec.dispatch(backward_[cell_row != nullptr][s.mean], {&dy, &argmax, &dx, row}, push_of(s),
+               rt::groups_for(s.mean ? uint64_t(s.cells()) * s.ch : s.units(), 64),
                "spp_pool_backward L" + std::to_string(s.level));
   // The shared row's sum writes only row 0, which the scatter above leaves alone: no barrier between them.
   if (cell_row)
-    rec.dispatch(shared_grad_, {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.ch, 64),
+    rec.dispatch(shared_grad_[s.mean], {&dy, &argmax, &dx, row}, push_of(s), rt::groups_for(s.ch, 64),
                  "spp_pool_backward shared L" + std::to_string(s.level));
 }
 

@@ -1,21 +1,24 @@
 #version 450
-// One level of the spatial pyramid: max pooling of a channels-last (batch·G·G × ch, row stride ld) map into
+// One level of the spatial pyramid: max (or, MEAN, mean) pooling of a channels-last (batch·G·G × ch, row stride ld) map into
 // 2^level × 2^level bins per view, written straight into its columns of the concatenated fc6 input (row stride
 // y_ld, first column y_off), with the winning input row of every unit kept for the backward pass and the
 // per-feature contribution maps. CPU twin: net/reference/spp_pool.h.
 // INDEXED (empty-cell skipping): the map is compacted, grid cell i reads map row cell_row[i]; row 0 is the one
 // row several cells may share (the batch's empty cells), every other row belongs to one cell. Winners are cells.
 //   SPP_FORWARD       one invocation per (view, bin, 4 channels): scan the bin's cells in ascending order, strict >
+//                     (MEAN: the bin's mean, the winners still kept: the contribution maps count the largest cells)
 //   SPP_BACKWARD      one invocation per unit: dx[row of winner, c] = dy[unit] (dx zeroed before; a level's winners
 //                     of one channel are distinct cells, so no two units write the same element; INDEXED: units
 //                     won by the shared row 0 are left to SPP_SHARED_GRAD)
+//                     MEAN: one invocation per (cell, channel): dx[row of cell, c] = dy[its bin] / cells per bin
 //   SPP_SHARED_GRAD   INDEXED only, one invocation per channel: dx[0, c] = Σ dy of the units row 0 wins, summed in
-//                     a fixed order (no float atomics: a seed reproduces a run)
+//                     a fixed order (no float atomics: a seed reproduces a run); MEAN: Σ over the empty cells
 //   SPP_CONTRIBUTIONS one invocation per unit: counts[winner] += 1
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 layout(local_size_x = 64) in;
 layout(constant_id = 0) const bool INDEXED = false;
+layout(constant_id = 1) const bool MEAN = false;
 
 layout(push_constant) uniform Push {
   uint batch, grid, ch, ld;  // input map
@@ -43,14 +46,17 @@ void main() {
   const uint first = view * p.grid * p.grid + by * cell * p.grid + bx * cell;
   vec4 best = imageLoad(x4, int((row_of(first) * p.ld) / 4 + g));
   uvec4 arg = uvec4(first);
+  vec4 sum = vec4(0.0);
   for (uint cy = 0; cy < cell; ++cy)
     for (uint cx = 0; cx < cell; ++cx) {
       uint at = first + cy * p.grid + cx;
       vec4 v = imageLoad(x4, int((row_of(at) * p.ld) / 4 + g));
+      sum += v;
       bvec4 better = greaterThan(v, best);
       best = mix(best, v, better);
       arg = mix(arg, uvec4(at), better);
     }
+  if (MEAN) best = sum / float(cell * cell);
   for (uint k = 0; k < 4; ++k) {
     uint c = 4 * g + k;
     if (c >= p.ch) break;
@@ -63,9 +69,21 @@ layout(std430, binding = 0) readonly buffer DY { float dy[]; };
 layout(std430, binding = 1) readonly buffer Arg { int argmax[]; };
 layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
 
+// The bin (within its view) of grid cell `within` of a view.
+uint bin_of(uint within, uint b, uint cell) { return ((within / p.grid) / cell) * b + (within % p.grid) / cell; }
+
 #if defined(SPP_BACKWARD)
 void main() {
   const uint b = 1u << p.level, unit = flat_invocation();
+  if (MEAN) {  // one invocation per (cell, channel): a cell's row is its own (but row 0), so no two write one element
+    if (unit >= p.batch * p.grid * p.grid * p.ch) return;
+    const uint c = unit % p.ch, at = unit / p.ch, cell = p.grid >> p.level;
+    const uint view = at / (p.grid * p.grid), bin = bin_of(at % (p.grid * p.grid), b, cell);
+    const uint row = row_of(at);
+    if (INDEXED && row == 0) return;
+    dx[row * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + bin * p.ch + c] / float(cell * cell);
+    return;
+  }
   if (unit >= p.batch * b * b * p.ch) return;
   const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
   const uint row = row_of(uint(argmax[unit]));
@@ -77,6 +95,15 @@ void main() {
   const uint bins = 1u << (2 * p.level), c = flat_invocation();
   if (c >= p.ch) return;
   float sum = 0.0;
+  if (MEAN) {
+    const uint b = 1u << p.level, cell = p.grid >> p.level;
+    for (uint view = 0; view < p.batch; ++view)
+      for (uint within = 0; within < p.grid * p.grid; ++within)
+        if (cell_row[view * p.grid * p.grid + within] == 0)
+          sum += dy[(p.view_base + view) * p.y_ld + p.y_off + bin_of(within, b, cell) * p.ch + c];
+    dx[c] = sum / float(cell * cell);
+    return;
+  }
   for (uint view = 0; view < p.batch; ++view)
     for (uint bin = 0; bin < bins; ++bin)
       if (cell_row[argmax[(view * bins + bin) * p.ch + c]] == 0)

@@ -88,6 +88,7 @@ NetworkReferenceResult network_reference(const NetworkReferenceSettings& s, std:
                                          std::span<const float> q_gt, bool gradients) {
   const ParameterLayout L(s.config);
   const uint32_t B = s.batch, G = uint32_t(s.config.grid), rows = B * G * G;
+  const bool mean = s.config.bin_pooling == BinPooling::Mean;
   if (B == 0) throw std::invalid_argument("network reference: batch must be at least 1 view");
   require_size(w.size(), L.floats, "the parameters");
   require_size(cells.size(), size_t(rows) * kEncodedLd, "the cells");
@@ -129,7 +130,8 @@ NetworkReferenceResult network_reference(const NetworkReferenceSettings& s, std:
     const uint32_t ch = uint32_t(branches[k].channels), width = (1u << (2 * branches[k].level)) * ch;
     Vec pooled(size_t(B) * width);
     tape.argmax.resize(pooled.size());
-    spp_pool_forward<double>(B, G, ch, branches[k].level, tape.bn_out[3].data(), pooled.data(), tape.argmax.data());
+    spp_pool_forward<double>(B, G, ch, branches[k].level, tape.bn_out[3].data(), pooled.data(), tape.argmax.data(),
+                             nullptr, mean);
     for (uint32_t v = 0; v < B; ++v)
       for (uint32_t j = 0; j < width; ++j) features[size_t(v) * F + column + j] = pooled[size_t(v) * width + j];
     column += width;
@@ -178,7 +180,8 @@ NetworkReferenceResult network_reference(const NetworkReferenceSettings& s, std:
     for (uint32_t v = 0; v < B; ++v)
       for (uint32_t j = 0; j < width; ++j) d_pooled[size_t(v) * width + j] = d_features[size_t(v) * F + tape.column + j];
     Vec dy(size_t(rows) * ch);
-    spp_pool_backward<double>(B, G, ch, tape.shape->level, d_pooled.data(), tape.argmax.data(), dy.data());
+    spp_pool_backward<double>(B, G, ch, tape.shape->level, d_pooled.data(), tape.argmax.data(), dy.data(), nullptr,
+                              0, mean);
     for (int d = 3; d >= 0; --d) {
       const LayerParams& l = *tape.layers[d];
       const uint32_t c = uint32_t(l.shape.out);

@@ -371,6 +371,27 @@ TEST_F(CliTrain, ASecondRunOnALockedModelIsRefusedNamingTheHolder) {
   EXPECT_EQ(sppnet("train " + ws() + kTiny + " --epochs 2 --resume").status, 0);
 }
 
+// Mean bins are the model's: the checkpoint keeps them, a resume continues with them and refuses max bins, and
+// the model's description (eval, info) names them.
+TEST_F(CliTrain, MeanBinsAreKeptByTheModelAndAResumeCannotChangeThem) {
+  const std::string model = dir.file("mean.sppc");
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --bin-pooling mean --epochs 1 -o " + q("mean.sppc")).status, 0);
+  EXPECT_EQ(net::read_checkpoint(model).config.bin_pooling, net::BinPooling::Mean);
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume -o " + q("mean.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(net::read_checkpoint(model).config.bin_pooling, net::BinPooling::Mean);
+  r = sppnet("train " + ws() + kTiny + " --bin-pooling max --epochs 3 --resume -o " + q("mean.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("error: " + model), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("found one of grid 16, width 0.0625, pooling spp (mean bins)"), std::string::npos) << r.output;
+  r = sppnet("eval " + ws() + " --views train --model " + q("mean.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("pooling spp (mean bins)"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --bin-pooling median --epochs 1 -o " + q("other.sppc"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(dir.file("other.sppc")));
+}
+
 TEST_F(CliTrain, ModelPathAndBadResumes) {
   const std::string model = dir.file("elsewhere.sppc");
   RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 --resume -o " + q("elsewhere.sppc"));

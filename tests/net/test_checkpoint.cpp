@@ -387,6 +387,31 @@ TEST_F(Checkpoint, ArraysOfAnotherLayoutAreRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.sppc")));
 }
 
+// Mean bins ride in the pooling word (pooling + 3), so a file from before them reads as max bins; a word beyond
+// 5 is refused naming the file.
+TEST_F(Checkpoint, MeanBinsRoundTripAndAreTheirOwnConfiguration) {
+  for (const net::Pooling levels : {net::Pooling::Spp, net::Pooling::Single, net::Pooling::Multi}) {
+    net::ModelConfig mean = tiny_config();
+    mean.pooling = levels;
+    mean.bin_pooling = net::BinPooling::Mean;
+    net::write_checkpoint(path, sample(mean, 13));
+    const net::Checkpoint c = net::read_checkpoint(path);
+    EXPECT_EQ(c.config.pooling, levels);
+    EXPECT_EQ(c.config.bin_pooling, net::BinPooling::Mean);
+    EXPECT_NE(net::describe_config(c.config).find("mean bins"), std::string::npos);
+    net::ModelConfig max = mean;
+    max.bin_pooling = net::BinPooling::Max;
+    const std::string msg = refusal([&] { net::require_config(c, max, path); });
+    EXPECT_NE(msg.find("one of grid"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("(mean bins)"), std::string::npos) << msg;
+  }
+  auto d = bytes_of(path);
+  d[20] = 6;
+  reseal(d);
+  put(path, d);
+  expect_refused("pooling 0 to 5");
+}
+
 TEST_F(Checkpoint, ACheckpointOfAnotherConfigurationIsRefused) {
   const net::Checkpoint c = net::read_checkpoint(path);
   EXPECT_NO_THROW(net::require_config(c, tiny_config(), path));

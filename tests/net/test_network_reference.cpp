@@ -149,6 +149,7 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
     uint32_t part_views;  // 0: one part
     net::LossNorm norm;
     net::Pooling pooling;
+    net::BinPooling bins = net::BinPooling::Max;
   };
   const Case cases[] = {
       {"skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp},
@@ -156,11 +157,15 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
       {"L1 pose loss", true, 0, net::LossNorm::L1, net::Pooling::Spp},
       {"single pooling level (global max)", true, 0, net::LossNorm::L2, net::Pooling::Single},
       {"multi pooling level (4 x 4 bins)", true, 0, net::LossNorm::L2, net::Pooling::Multi},
+      {"mean bins, skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp,
+       net::BinPooling::Mean},
+      {"mean bins, dense", false, 0, net::LossNorm::L2, net::Pooling::Spp, net::BinPooling::Mean},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     auto s = reference_settings(0.5f, 3);
     s.config.pooling = c.pooling;
+    s.config.bin_pooling = c.bins;
     s.norm = c.norm == net::LossNorm::L1 ? ref::PoseNorm::L1 : ref::PoseNorm::L2;
     const FixtureBatch b = fixture_batch(s.config, s.batch, fixture_fill());
     const std::vector<double> w = fixture_parameters(s.config);

@@ -70,9 +70,11 @@ TEST(ReferenceSppPool, HandMadeBackwardRoutesToWinners) {
   EXPECT_EQ(dx[2 * 2 + 0], 3.0f);
 }
 
-// Σ over levels 0–2 of r·y, against central differences. Inputs are distinct and at least 1e-2 apart, so no step
-// of 1e-5 changes a winner.
+// Σ over levels 0–2 of r·y, against central differences, for max and mean bins. Inputs are distinct and at least
+// 1e-2 apart, so no step of 1e-5 changes a winner.
 TEST(ReferenceSppPool, BackwardMatchesFiniteDifferences) {
+  for (const bool mean : {false, true}) {
+  SCOPED_TRACE(mean ? "mean bins" : "max bins");
   const size_t batch = 2, grid = 8, ch = 3, rows = batch * grid * grid;
   std::vector<double> x(rows * ch);
   std::iota(x.begin(), x.end(), 0.0);
@@ -89,7 +91,7 @@ TEST(ReferenceSppPool, BackwardMatchesFiniteDifferences) {
   auto objective = [&] {
     double s = 0;
     for (int level = 0; level < 3; ++level) {
-      ref::spp_pool_forward(batch, grid, ch, level, x.data(), y[level].data(), argmax[level].data());
+      ref::spp_pool_forward(batch, grid, ch, level, x.data(), y[level].data(), argmax[level].data(), nullptr, mean);
       for (size_t i = 0; i < y[level].size(); ++i) s += r[level][i] * y[level][i];
     }
     return s;
@@ -97,29 +99,32 @@ TEST(ReferenceSppPool, BackwardMatchesFiniteDifferences) {
   objective();
   std::vector<double> dx(rows * ch, 0.0), part(rows * ch);
   for (int level = 0; level < 3; ++level) {
-    ref::spp_pool_backward(batch, grid, ch, level, r[level].data(), argmax[level].data(), part.data());
+    ref::spp_pool_backward(batch, grid, ch, level, r[level].data(), argmax[level].data(), part.data(), nullptr, 0,
+                           mean);
     for (size_t i = 0; i < dx.size(); ++i) dx[i] += part[i];
   }
   expect_gradient_near(dx, numeric_gradient(x, objective), "dx");
+  }
 }
 
 // A compacted map (empty cells sharing row 0) pools exactly as its dense expansion, ties included, and its
 // backward gives every row the sum of the dense gradients of the cells that read it.
 TEST(ReferenceSppPool, CompactedMapEqualsItsDenseExpansion) {
   const size_t batch = 3, grid = 8, ch = 5, cells = batch * grid * grid;
+  for (const bool mean : {false, true})
   for (int level = 0; level < 3; ++level) {
     auto m = compacted_map<double>(cells, ch, 0.5, 3, 40 + level, /*values=*/4);
     const size_t units = batch * (size_t(1) << (2 * level)) * ch;
     std::vector<double> y_dense(units), y(units), dy = random_vector<double>(units, 50 + level);
     std::vector<int32_t> a_dense(units), a(units);
-    ref::spp_pool_forward(batch, grid, ch, level, m.dense.data(), y_dense.data(), a_dense.data());
-    ref::spp_pool_forward(batch, grid, ch, level, m.compact.data(), y.data(), a.data(), m.cell_row.data());
+    ref::spp_pool_forward(batch, grid, ch, level, m.dense.data(), y_dense.data(), a_dense.data(), nullptr, mean);
+    ref::spp_pool_forward(batch, grid, ch, level, m.compact.data(), y.data(), a.data(), m.cell_row.data(), mean);
     EXPECT_EQ(y, y_dense) << "level " << level;
     EXPECT_EQ(a, a_dense) << "level " << level;
 
     std::vector<double> dx_dense(cells * ch), dx(m.rows * ch, 7.0), want(m.rows * ch, 0.0);
-    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a_dense.data(), dx_dense.data());
-    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a.data(), dx.data(), m.cell_row.data(), m.rows);
+    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a_dense.data(), dx_dense.data(), nullptr, 0, mean);
+    ref::spp_pool_backward(batch, grid, ch, level, dy.data(), a.data(), dx.data(), m.cell_row.data(), m.rows, mean);
     for (size_t i = 0; i < cells; ++i)
       for (size_t c = 0; c < ch; ++c) want[m.cell_row[i] * ch + c] += dx_dense[i * ch + c];
     for (size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(dx[i], want[i], 1e-12) << "level " << level << " at " << i;
