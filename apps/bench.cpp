@@ -37,6 +37,8 @@ void add_bench_commands(CLI::App& app, BenchTrainFromWorkspace train_from_worksp
     cmd->add_option("--fill", t->fill, "fraction of filled grid cells")->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--width", t->width, "the paper's \"width\": a multiplier of the parameter count (0.25, 1, 4)")
         ->check(CLI::Range(0.01, 16.0));
+    cmd->add_option("--bin-pooling", t->bin_pooling, "each pyramid bin's max or mean over its cells (train --bin-pooling)")
+        ->check(CLI::IsMember({"max", "mean"}));
     cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
     cmd->add_option("--peer", t->peer, "path of the PyTorch reference (default scripts/torch_reference.py)");
     cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");

@@ -46,6 +46,7 @@ net::TrainOptions train_options(const BenchTrainOptions& o, const WorkspaceViews
   net::TrainOptions t;
   t.config.grid = o.grid;
   t.config.parameter_multiplier = o.width;
+  t.config.bin_pooling = net::parse_bin_pooling(o.bin_pooling);
   t.batch = uint32_t(o.batch);
   t.epochs = 0;
   t.max_steps = steps;

@@ -46,8 +46,8 @@ SppPool::SppPool(rt::Context& ctx)
                 {ctx, desc("spp_pool_forward", 4, 0b0001, false, true)}},
                {{ctx, desc("spp_pool_forward", 4, 0b0001, true, false)},
                 {ctx, desc("spp_pool_forward", 4, 0b0001, true, true)}}},
-      backward_{{{ctx, desc("spp_pool_backward", 4, 0, false, false)}, {ctx, desc("spp_pool_backward", 4, 0, false, true)}},
-                {{ctx, desc("spp_pool_backward", 4, 0, true, false)}, {ctx, desc("spp_pool_backward", 4, 0, true, true)}}},
+      backward_{{{ctx, desc("spp_pool_backward", 4, 0, false)}, {ctx, desc("spp_pool_backward_mean", 4, 0, false)}},
+                {{ctx, desc("spp_pool_backward", 4, 0, true)}, {ctx, desc("spp_pool_backward_mean", 4, 0, true)}}},
       shared_grad_{{ctx, desc("spp_shared_grad", 4, 0, true, false)}, {ctx, desc("spp_shared_grad", 4, 0, true, true)}},
       contributions_(ctx, desc("spp_contributions", 2, 0, false)) {}
 
@@ -70,11 +70,13 @@ void SppPool::backward(rt::Recording& rec, const SppLevelShape& shape, const rt:
   require(dy, uint64_t(s.view_base + s.batch) * s.y_ld, "output-gradient");
   require(argmax, s.units(), "argmax");
   if (cell_row) require(*cell_row, s.cells(), "cell-row");
+  if (cell_row && s.mean && s.grid > 32)
+    throw std::invalid_argument("spp_pool: mean bins over a compacted map need a grid of at most 32");
   rec.fill(dx, 0, uint64_t(s.map_rows) * s.ld * 4);  // the map's rows only: a part may compute fewer than it holds
   const rt::Buffer* row = cell_row ? cell_row : &dummy_;
-  // The maximum's backward runs per unit, the mean's per (cell, channel).
+  // The maximum's backward runs per unit, the mean's per (view, bin, 4 channels of the row stride).
   rec.dispatch(backward_[cell_row != nullptr][s.mean], {&dy, &argmax, &dx, row}, push_of(s),
-               rt::groups_for(s.mean ? uint64_t(s.cells()) * s.ch : s.units(), 64),
+               rt::groups_for(s.mean ? uint64_t(s.batch) * s.bins() * (s.ld / 4) : s.units(), 64),
                "spp_pool_backward L" + std::to_string(s.level));
   // The shared row's sum writes only row 0, which the scatter above leaves alone: no barrier between them.
   if (cell_row)

@@ -10,9 +10,13 @@
 //   SPP_BACKWARD      one invocation per unit: dx[row of winner, c] = dy[unit] (dx zeroed before; a level's winners
 //                     of one channel are distinct cells, so no two units write the same element; INDEXED: units
 //                     won by the shared row 0 are left to SPP_SHARED_GRAD)
-//                     MEAN: one invocation per (cell, channel): dx[row of cell, c] = dy[its bin] / cells per bin
+//   SPP_BACKWARD_MEAN the mean's backward, one invocation per (view, bin, 4 channels): dx[row of every cell of the
+//                     bin, 4 channels] = dy[bin] / cells per bin, one vec4 store a cell (llvmpipe runs a store as
+//                     a loop over its lanes whatever its width, so a float a store cost 40× the maximum's backward;
+//                     dy's four values are loaded once a bin); the row stride's padding channels get 0
 //   SPP_SHARED_GRAD   INDEXED only, one invocation per channel: dx[0, c] = Σ dy of the units row 0 wins, summed in
-//                     a fixed order (no float atomics: a seed reproduces a run); MEAN: Σ over the empty cells
+//                     a fixed order (no float atomics: a seed reproduces a run); MEAN: Σ over the bins of their
+//                     empty cells' count × dy / cells per bin (grid ≤ 32)
 //   SPP_CONTRIBUTIONS one invocation per unit: counts[winner] += 1
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -64,26 +68,38 @@ void main() {
     argmax[(view * b * b + bin) * p.ch + c] = int(arg[k]);
   }
 }
-#elif defined(SPP_BACKWARD) || defined(SPP_SHARED_GRAD)
+#elif defined(SPP_BACKWARD) || defined(SPP_SHARED_GRAD) || defined(SPP_BACKWARD_MEAN)
 layout(std430, binding = 0) readonly buffer DY { float dy[]; };
 layout(std430, binding = 1) readonly buffer Arg { int argmax[]; };
+#if defined(SPP_BACKWARD_MEAN)
+layout(std430, binding = 2) writeonly buffer DX { vec4 dx4[]; };  // ld % 4 == 0
+#else
 layout(std430, binding = 2) writeonly buffer DX { float dx[]; };
+#endif
 
 // The bin (within its view) of grid cell `within` of a view.
 uint bin_of(uint within, uint b, uint cell) { return ((within / p.grid) / cell) * b + (within % p.grid) / cell; }
 
-#if defined(SPP_BACKWARD)
+#if defined(SPP_BACKWARD_MEAN)
+void main() {
+  const uint b = 1u << p.level, cell = p.grid >> p.level, groups = p.ld / 4, id = flat_invocation();
+  if (id >= p.batch * b * b * groups) return;
+  const uint g = id % groups, bin = (id / groups) % (b * b), view = id / (groups * b * b);
+  const uint at_dy = (p.view_base + view) * p.y_ld + p.y_off + bin * p.ch;
+  vec4 v = vec4(0.0);
+  for (uint k = 0; k < 4; ++k)
+    if (4 * g + k < p.ch) v[k] = dy[at_dy + 4 * g + k];
+  v /= float(cell * cell);
+  const uint first = view * p.grid * p.grid + (bin / b) * cell * p.grid + (bin % b) * cell;
+  for (uint cy = 0; cy < cell; ++cy)
+    for (uint cx = 0; cx < cell; ++cx) {
+      const uint row = row_of(first + cy * p.grid + cx);  // a cell's own row (INDEXED: but the shared row 0)
+      if (!INDEXED || row != 0) dx4[row * groups + g] = v;
+    }
+}
+#elif defined(SPP_BACKWARD)
 void main() {
   const uint b = 1u << p.level, unit = flat_invocation();
-  if (MEAN) {  // one invocation per (cell, channel): a cell's row is its own (but row 0), so no two write one element
-    if (unit >= p.batch * p.grid * p.grid * p.ch) return;
-    const uint c = unit % p.ch, at = unit / p.ch, cell = p.grid >> p.level;
-    const uint view = at / (p.grid * p.grid), bin = bin_of(at % (p.grid * p.grid), b, cell);
-    const uint row = row_of(at);
-    if (INDEXED && row == 0) return;
-    dx[row * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + bin * p.ch + c] / float(cell * cell);
-    return;
-  }
   if (unit >= p.batch * b * b * p.ch) return;
   const uint view = unit / (b * b * p.ch), within = unit % (b * b * p.ch), c = unit % p.ch;
   const uint row = row_of(uint(argmax[unit]));
@@ -91,19 +107,32 @@ void main() {
   dx[row * p.ld + c] = dy[(p.view_base + view) * p.y_ld + p.y_off + within];
 }
 #else
+shared uint empty_cells[1024];  // MEAN: of each bin of the current view (bins ≤ grid² ≤ 32²)
+
 void main() {
   const uint bins = 1u << (2 * p.level), c = flat_invocation();
-  if (c >= p.ch) return;
   float sum = 0.0;
   if (MEAN) {
-    const uint b = 1u << p.level, cell = p.grid >> p.level;
-    for (uint view = 0; view < p.batch; ++view)
-      for (uint within = 0; within < p.grid * p.grid; ++within)
-        if (cell_row[view * p.grid * p.grid + within] == 0)
-          sum += dy[(p.view_base + view) * p.y_ld + p.y_off + bin_of(within, b, cell) * p.ch + c];
-    dx[c] = sum / float(cell * cell);
+    // The empty cells of each bin are counted once a view by the whole workgroup (a channel an invocation), so the
+    // sum over a view's cells costs its bins, not its cells, per channel. Integer counts and a fixed order of views
+    // and bins: a seed reproduces a run.
+    const uint b = 1u << p.level, cell = p.grid >> p.level, lid = gl_LocalInvocationIndex;
+    for (uint view = 0; view < p.batch; ++view) {
+      for (uint i = lid; i < bins; i += gl_WorkGroupSize.x) empty_cells[i] = 0;
+      barrier();
+      for (uint i = lid; i < p.grid * p.grid; i += gl_WorkGroupSize.x)
+        if (cell_row[view * p.grid * p.grid + i] == 0) atomicAdd(empty_cells[bin_of(i, b, cell)], 1u);
+      barrier();
+      if (c < p.ch)
+        for (uint bin = 0; bin < bins; ++bin)
+          if (empty_cells[bin] != 0)
+            sum += float(empty_cells[bin]) * dy[(p.view_base + view) * p.y_ld + p.y_off + bin * p.ch + c];
+      barrier();
+    }
+    if (c < p.ch) dx[c] = sum / float(cell * cell);
     return;
   }
+  if (c >= p.ch) return;
   for (uint view = 0; view < p.batch; ++view)
     for (uint bin = 0; bin < bins; ++bin)
       if (cell_row[argmax[(view * bins + bin) * p.ch + c]] == 0)

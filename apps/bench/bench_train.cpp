@@ -44,6 +44,7 @@ net::NetworkOptions network_options(const BenchTrainOptions& o, uint32_t batch, 
   net::NetworkOptions n;
   n.config.grid = o.grid;
   n.config.parameter_multiplier = o.width;
+  n.config.bin_pooling = net::parse_bin_pooling(o.bin_pooling);
   n.batch = batch;
   n.skip_empty_cells = skip_empty_cells;
   return n;
@@ -165,6 +166,7 @@ int bench_train(const BenchTrainOptions& o) {
   r["batch"] = o.batch;
   r["fill"] = o.fill;
   r["width"] = o.width;
+  r["bin_pooling"] = o.bin_pooling;  // the peer pools by the maximum whatever this says
   r["params"] = net::parameter_count(network_options(o, 1, true).config);
   r["step_ms"] = skip.seconds * 1e3;
   r["step_cpu_ms"] = skip.cpu_seconds * 1e3;

@@ -12,6 +12,7 @@ struct BenchTrainOptions {
   int batch = 300;
   double fill = 1.0;     // fraction of grid cells holding a feature (real views: 0.4–0.7)
   double width = 1.0;
+  std::string bin_pooling = "max";  // each pyramid bin's max or mean over its cells (train --bin-pooling)
   int steps = 5;         // timed steps (median), after one warm-up
   std::string peer;      // path of torch_reference.py; empty: $SPPNET_TORCH_REFERENCE, then scripts/
   bool no_peer = false;
