@@ -64,11 +64,12 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   const nlohmann::json doc = read_json(dir.file("ws/reports/fit.json"));
   EXPECT_EQ(doc["recipe"]["name"], "cpu");
-  // An outdoor workspace: the recipe's outdoor fields resolved (mean bins, for both models), recorded as used.
+  // An outdoor workspace: the recipe's outdoor fields resolved (mean bins), recorded as used; the real-only
+  // section's own field (the maximum) replaces the train section's for the real-only model.
   EXPECT_EQ(doc["recipe"]["train"]["bin-pooling"], "mean") << doc["recipe"].dump();
   EXPECT_FALSE(doc["recipe"]["train"].contains("outdoor")) << doc["recipe"].dump();
-  for (const char* m : {"real-only.sppc", "real+synthetic.sppc"})
-    EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/") + m).config.bin_pooling, net::BinPooling::Mean) << m;
+  EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/real+synthetic.sppc")).config.bin_pooling, net::BinPooling::Mean);
+  EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/real-only.sppc")).config.bin_pooling, net::BinPooling::Max);
   // The budget fitted to the minutes is the recipe's now, with the schedule scaled alike (drop at two thirds).
   const uint64_t steps = doc["recipe"]["train"]["steps"];
   EXPECT_GE(steps, 10u);
