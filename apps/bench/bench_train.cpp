@@ -194,8 +194,9 @@ int bench_train(const BenchTrainOptions& o) {
     std::cout << r.dump(2) << "\n";
     return 0;
   }
-  std::printf("device: %s\nSPP-Net grid %d, width %g, %lld parameters, batch %d, fill %.2f\n", ctx.info().name.c_str(),
-              o.grid, o.width, (long long)r["params"].get<int64_t>(), o.batch, o.fill);
+  std::printf("device: %s\nSPP-Net grid %d, width %g%s, %lld parameters, batch %d, fill %.2f\n", ctx.info().name.c_str(),
+              o.grid, o.width, o.bin_pooling == "mean" ? " (mean bins; the peer's take the maximum)" : "",
+              (long long)r["params"].get<int64_t>(), o.batch, o.fill);
   std::printf("sppnet (Vulkan): %.1f ms per step, %.2f samples/s (%llu of %llu cell rows computed)\n",
               skip.seconds * 1e3, sps, (unsigned long long)r["rows_computed"].get<uint64_t>(),
               (unsigned long long)r["cells"].get<uint64_t>());
