@@ -73,8 +73,13 @@ std::string describe_config(const ModelConfig& c) {
 
 namespace {
 
+// Files keep every tensor layer by layer, the order of every version so far, so that builds before and after the
+// engine grouped its first convolutions (net/parameters.h) read each other's checkpoints; the arrays move between
+// the two orders here.
+ParameterLayout file_layout(const ModelConfig& c) { return ParameterLayout(c, LayoutOrder::LayerByLayer); }
+
 void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
-  const ParameterLayout layout(c.config);
+  const ParameterLayout layout(c.config), file = file_layout(c.config);
   const NetworkState& s = c.state;
   check_size(path, "params", s.params.size(), layout.floats);
   check_size(path, "adam_m", s.adam_m.size(), layout.floats);
@@ -92,8 +97,8 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   w.u32(static_cast<uint32_t>(c.config.grid));
   w.u32(pooling_word(c.config));
   w.f64(c.config.parameter_multiplier);
-  w.u32(layout.floats);
-  w.u32(layout.stat_floats);
+  w.u32(file.floats);
+  w.u32(file.stat_floats);
   w.u32(c.epoch);
   w.u32(c.step);
   w.u64(c.seed);
@@ -127,7 +132,8 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
     w.u32(static_cast<uint32_t>(c.recipe.size()));
     w.bytes(reinterpret_cast<const unsigned char*>(c.recipe.data()), c.recipe.size());
   }
-  for (const auto* v : {&s.params, &s.adam_m, &s.adam_v, &s.running_mean, &s.running_var}) w.f32s(*v);
+  for (const auto* v : {&s.params, &s.adam_m, &s.adam_v}) w.f32s(relayout_parameters(*v, layout, file));
+  for (const auto* v : {&s.running_mean, &s.running_var}) w.f32s(relayout_statistics(*v, layout, file));
   synth::finish_checked_file(w, path);
 }
 
@@ -156,7 +162,7 @@ Checkpoint read_checkpoint_file(const std::string& path) {
     throw CheckpointError(path, "a valid model configuration", e.what());
   }
   const uint32_t floats = in.u32("the parameter count"), stat_floats = in.u32("the statistics count");
-  const ParameterLayout layout(c.config);
+  const ParameterLayout layout = file_layout(c.config);
   if (floats != layout.floats || stat_floats != layout.stat_floats) {
     throw CheckpointError(path,
                           std::to_string(layout.floats) + " parameters and " + std::to_string(layout.stat_floats) +
@@ -237,11 +243,12 @@ Checkpoint read_checkpoint_file(const std::string& path) {
     c.recipe.resize(recipe_bytes);
     in.bytes(reinterpret_cast<unsigned char*>(c.recipe.data()), recipe_bytes, "the recipe record");
   }
-  c.state.params = in.f32s(floats, "parameters");
-  c.state.adam_m = in.f32s(floats, "first moments");
-  c.state.adam_v = in.f32s(floats, "second moments");
-  c.state.running_mean = in.f32s(stat_floats, "running means");
-  c.state.running_var = in.f32s(stat_floats, "running variances");
+  const ParameterLayout memory(c.config);
+  c.state.params = relayout_parameters(in.f32s(floats, "parameters"), layout, memory);
+  c.state.adam_m = relayout_parameters(in.f32s(floats, "first moments"), layout, memory);
+  c.state.adam_v = relayout_parameters(in.f32s(floats, "second moments"), layout, memory);
+  c.state.running_mean = relayout_statistics(in.f32s(stat_floats, "running means"), layout, memory);
+  c.state.running_var = relayout_statistics(in.f32s(stat_floats, "running variances"), layout, memory);
   return c;
 }
 

@@ -9,7 +9,7 @@
 //         16   int32     grid
 //         20   uint32    pooling (0 spp, 1 single, 2 multi), plus 3 for mean bins (BinPooling::Mean)
 //         24   float64   width (ModelConfig::parameter_multiplier)
-//         32   uint32    parameter floats P (ParameterLayout::floats)
+//         32   uint32    parameter floats P (ParameterLayout::floats of the layer-by-layer order)
 //         36   uint32    statistics floats S (ParameterLayout::stat_floats)
 //         40   uint32    epoch (completed epochs)
 //         44   uint32    step (completed optimizer steps)
@@ -22,7 +22,8 @@
 //              and q term over those steps, float64 seconds
 //          …   (version 5, flag 16 set) the recipe record: uint32 bytes, then that many bytes of JSON (the recipe a
 //              run was made with, apps/recipe/recipe.h; the engine keeps it, never reads it)
-//          …   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S]
+//          …   float32   params[P], adam_m[P], adam_v[P], running_mean[S], running_var[S], every tensor layer by
+//              layer (LayoutOrder::LayerByLayer; in memory the first convolutions are grouped, net/parameters.h)
 //   size − 4   uint32    CRC-32 (zlib) of every byte before it
 #include <cstdint>
 #include <stdexcept>

@@ -25,9 +25,17 @@ GemmDims GemmDims::resolved(GemmOp op, uint32_t align) const {
   return d;
 }
 
-uint64_t GemmDims::a_extent(GemmOp op) const { return a_off + uint64_t(op == GemmOp::TN ? k : m) * lda; }
-uint64_t GemmDims::b_extent(GemmOp op) const { return b_off + uint64_t(op == GemmOp::NT ? n : k) * ldb; }
-uint64_t GemmDims::c_extent() const { return c_off + uint64_t(m) * ldc; }
+namespace {
+// rows × cols at `off` with leading dimension ld: the last row ends at its last whole vec4 of the columns (the
+// kernels read no further), so an operand may be some columns of a wider map.
+uint64_t extent(uint32_t off, uint32_t rows, uint32_t cols, uint32_t ld) {
+  return rows == 0 ? off : off + uint64_t(rows - 1) * ld + (cols + 3) / 4 * 4;
+}
+}  // namespace
+
+uint64_t GemmDims::a_extent(GemmOp op) const { return op == GemmOp::TN ? extent(a_off, k, m, lda) : extent(a_off, m, k, lda); }
+uint64_t GemmDims::b_extent(GemmOp op) const { return op == GemmOp::NT ? extent(b_off, n, k, ldb) : extent(b_off, k, n, ldb); }
+uint64_t GemmDims::c_extent() const { return extent(c_off, m, n, ldc); }
 
 double gemm_relative_error(const float* got, const float* want, const GemmDims& d) {
   double num = 0, den = 0;

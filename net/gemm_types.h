@@ -18,7 +18,7 @@ struct GemmDims {
 
   // Fills zero leading dimensions with their tight values (rounded up to `align`).
   GemmDims resolved(GemmOp op, uint32_t align = 1) const;
-  // Elements of each operand's storage that the product touches (offset + rows·ld).
+  // Elements of each operand's storage that the product touches: to the last row's last vec4 of its columns.
   uint64_t a_extent(GemmOp op) const;
   uint64_t b_extent(GemmOp op) const;
   uint64_t c_extent() const;

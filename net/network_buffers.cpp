@@ -39,7 +39,7 @@ class BufferFactory {
 
 // Row length of the widest per-cell tensor: the input or a convolution's output.
 uint32_t widest_per_cell_row(const ParameterLayout& layout) {
-  uint32_t widest = kEncodedLd;
+  uint32_t widest = std::max(kEncodedLd, layout.first_layers().ld_out);
   for (const LayerParams& l : layout.layers)
     if (l.shape.per_cell) widest = std::max(widest, l.ld_out);
   return widest;
@@ -60,10 +60,11 @@ std::vector<PartBuffers> make_parts(BufferFactory& make, rt::Context& ctx, const
   for (uint32_t first = 0; first < batch; first += per_part) {
     const uint32_t views = std::min(per_part, batch - first), part_cells = views * cells;
     const uint64_t rows = part_rows(views);
+    const LayerParams grouped = layout.first_layers();
     std::vector<std::vector<ConvActivations>> convs(layout.branches.size());
     std::vector<rt::Buffer> argmax;
     for (size_t k = 0; k < layout.branches.size(); ++k) {
-      for (uint32_t depth = 0; depth < uint32_t(kConvsPerBranch); ++depth) {
+      for (uint32_t depth = 1; depth < uint32_t(kConvsPerBranch); ++depth) {
         const LayerParams& l = layout.conv_layer(k, depth);
         convs[k].push_back({.relu_out = make.zeroed(rows * l.ld_out, l.shape.name + " relu"),
                             .bn_out = make.zeroed(rows * l.ld_out, l.shape.name + " bn")});
@@ -77,10 +78,14 @@ std::vector<PartBuffers> make_parts(BufferFactory& make, rt::Context& ctx, const
         .cells = part_cells,
         .capacity = uint32_t(rows),
         .rows = uint32_t(rows),
+        .first_ld = grouped.ld_out,
         .input = make.zeroed(rows * kEncodedLd, "input"),
+        .first = {.relu_out = make.zeroed(rows * grouped.ld_out, grouped.shape.name + " relu"),
+                  .bn_out = make.zeroed(rows * grouped.ld_out, grouped.shape.name + " bn")},
         .convs = std::move(convs),
         .d_bn_out = make.zeroed(rows * widest, "d bn out"),
         .d_linear_out = make.zeroed(rows * widest, "d linear out"),
+        .d_first_bn_out = make.zeroed(rows * grouped.ld_out, "d first bn out"),
         .pool_argmax = std::move(argmax),
         .contributions = make.unfilled(part_cells, "contributions"),
         .cell_row = opt.skip_empty_cells ? std::make_unique<rt::Buffer>(make.zeroed(part_cells, "cell rows")) : nullptr,

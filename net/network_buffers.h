@@ -38,29 +38,43 @@ struct ConvActivations {
   rt::Buffer bn_out;    // the batch-norm output: the next convolution's input, or what the branch pools
 };
 
+// Columns [col, col + the layer's width) of a rows × ld map: what one convolution reads or writes (a branch's share
+// of the grouped first convolutions, or a whole map).
+struct MapColumns {
+  const rt::Buffer& map;
+  uint32_t col = 0;
+  uint32_t ld = 0;
+};
+
 // One part of the batch: consecutive whole views and every per-cell tensor of them.
 struct PartBuffers {
   uint32_t first_view = 0, views = 0;
   uint32_t cells = 0;     // views · G²
   uint32_t capacity = 0;  // rows allocated (every cell, plus the shared empty row when skipping)
   uint32_t rows = 0;      // rows the uploaded batch computes (its row plan)
+  uint32_t first_ld = 0;  // row length of `first`: ParameterLayout::first_layers().ld_out
   rt::Buffer input;       // rows × Network::kInputStride, compacted when skipping empty cells
-  std::vector<std::vector<ConvActivations>> convs;  // [branch][depth]; read through conv()
+  ConvActivations first;  // every branch's first convolution side by side (ParameterLayout::first_layers)
+  std::vector<std::vector<ConvActivations>> convs;  // [branch][depth − 1], depth ≥ 1; read through conv()
   // The backward pass of a branch, convolution by convolution from the top, rows × the widest layer:
   // d_bn_out holds ∂L/∂(the layer's batch-norm output), batch-norm backward writes ∂L/∂(its linear output, before
   // the ReLU) into d_linear_out, and the linear backward writes ∂L/∂(its input) — the batch-norm output of the
   // convolution below — back into d_bn_out.
-  rt::Buffer d_bn_out, d_linear_out;
+  // The grouped first convolutions' ∂L/∂(batch-norm output) gathers every branch's share before their one
+  // backward pass: rows × first_ld.
+  rt::Buffer d_bn_out, d_linear_out, d_first_bn_out;
   std::vector<rt::Buffer> pool_argmax;  // per branch: the winning row of every max-pool unit
   rt::Buffer contributions;             // cells int32: max-pool units each cell wins
   // Only when skipping empty cells (null otherwise): the row each cell reads (int32), the cells each row stands for.
   std::unique_ptr<rt::Buffer> cell_row, row_weight;
 
-  // Convolution `depth` of branch `branch`, as ParameterLayout::conv_layer counts them.
-  const ConvActivations& conv(size_t branch, uint32_t depth) const { return convs.at(branch).at(depth); }
-  // What that convolution reads: the part's input, or the batch-norm output of the convolution below.
-  const rt::Buffer& conv_input(size_t branch, uint32_t depth) const {
-    return depth == 0 ? input : conv(branch, depth - 1).bn_out;
+  // Convolution `depth` ≥ 1 of branch `branch`, as ParameterLayout::conv_layer counts them (depth 0 is `first`).
+  const ConvActivations& conv(size_t branch, uint32_t depth) const { return convs.at(branch).at(depth - 1); }
+  // What convolution depth ≥ 1 reads: the batch-norm output of the one below, for depth 1 branch `branch`'s columns
+  // of the grouped first convolutions (`first_column`: ParameterLayout::first_layer_column).
+  MapColumns conv_input(size_t branch, uint32_t depth, uint32_t first_column) const {
+    if (depth == 1) return {first.bn_out, first_column, first_ld};
+    return {conv(branch, depth - 1).bn_out, 0, 0};
   }
 };
 

@@ -11,7 +11,7 @@ namespace sppnet::net {
 
 NetworkRecorder::NetworkRecorder(rt::Context& ctx, const NetworkOptions& options, const ParameterLayout& layout,
                                  NetworkBuffers& buffers)
-    : opt_(options), layout_(layout), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), adam_(ctx), loss_(ctx) {
+    : opt_(options), layout_(layout), first_layers_(layout.first_layers()), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), adam_(ctx), loss_(ctx) {
   if (!opt_.ranks || opt_.ranks->size() < 2) return;
   exchange_ = std::make_unique<distributed::StepExchange>(*opt_.ranks);
   uint32_t widest = 0;
@@ -61,27 +61,27 @@ SppLevelShape NetworkRecorder::level_shape(const PartBuffers& p, size_t branch) 
           .mean = opt_.config.bin_pooling == BinPooling::Mean};
 }
 
-void NetworkRecorder::record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x,
+void NetworkRecorder::record_linear_forward(rt::Recording& rec, const LayerParams& l, MapColumns x,
                                             const rt::Buffer& y, uint32_t rows, bool relu, bool affine) {
   const rt::Buffer& params = buf_.parameters.params;
   GemmDims d;
   d.m = rows, d.n = uint32_t(l.shape.out), d.k = uint32_t(l.shape.in);
-  d.lda = l.ld_in, d.ldb = l.ld_in, d.ldc = l.ld_out;
-  d.b_off = l.weight, d.bias_off = l.bias;
+  d.lda = x.ld ? x.ld : l.ld_in, d.ldb = l.ld_in, d.ldc = l.ld_out;
+  d.a_off = x.col, d.b_off = l.weight, d.bias_off = l.bias;
   d.scale_off = l.stat, d.shift_off = layout_.stat_floats + l.stat;
-  gemm_.record(rec, GemmOp::NT, d, x, params, y, &params, {true, false, relu, affine}, l.shape.name + " fwd",
+  gemm_.record(rec, GemmOp::NT, d, x.map, params, y, &params, {true, false, relu, affine}, l.shape.name + " fwd",
                affine ? &buf_.batch_norm.inference_affine : nullptr);
 }
 
 void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy,
-                                             const rt::Buffer& x, uint32_t rows, const rt::Buffer* dx,
+                                             MapColumns x, uint32_t rows, std::optional<MapColumns> dx,
                                              bool accumulate_dx, bool accumulate_dw) {
   const rt::Buffer &params = buf_.parameters.params, &grads = buf_.parameters.grads;
   const uint32_t in = uint32_t(l.shape.in), out = uint32_t(l.shape.out);
   GemmDims dw;  // dW (out × in) = dyᵀ · x
   dw.m = out, dw.n = in, dw.k = rows;
-  dw.lda = l.ld_out, dw.ldb = l.ld_in, dw.ldc = l.ld_in, dw.c_off = l.weight;
-  gemm_.record(rec, GemmOp::TN, dw, dy, x, grads, nullptr, {false, accumulate_dw, false}, l.shape.name + " dW");
+  dw.lda = l.ld_out, dw.ldb = x.ld ? x.ld : l.ld_in, dw.ldc = l.ld_in, dw.b_off = x.col, dw.c_off = l.weight;
+  gemm_.record(rec, GemmOp::TN, dw, dy, x.map, grads, nullptr, {false, accumulate_dw, false}, l.shape.name + " dW");
   GemmDims db;  // db (1 × out) = 1ᵀ · dy
   db.m = 1, db.n = out, db.k = rows;
   db.lda = 4, db.ldb = l.ld_out, db.ldc = l.ld_out, db.c_off = l.bias;
@@ -90,8 +90,9 @@ void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerPara
   if (dx) {
     GemmDims dd;  // dx (rows × in) = dy · W
     dd.m = rows, dd.n = in, dd.k = out;
-    dd.lda = l.ld_out, dd.ldb = l.ld_in, dd.ldc = l.ld_in, dd.b_off = l.weight;
-    gemm_.record(rec, GemmOp::NN, dd, dy, params, *dx, nullptr, {false, accumulate_dx, false}, l.shape.name + " dx");
+    dd.lda = l.ld_out, dd.ldb = l.ld_in, dd.ldc = dx->ld ? dx->ld : l.ld_in, dd.b_off = l.weight, dd.c_off = dx->col;
+    gemm_.record(rec, GemmOp::NN, dd, dy, params, dx->map, nullptr, {false, accumulate_dx, false},
+                 l.shape.name + " dx");
   }
 }
 
@@ -101,22 +102,37 @@ void NetworkRecorder::record_dropout(rt::Recording& rec, int layer, const rt::Bu
               opt_.dropout, opt_.first_view * l.ld_out);  // the mask of these views' place in the global batch
 }
 
+const LayerParams& NetworkRecorder::conv_params(size_t branch, uint32_t depth) const {
+  return depth == 0 ? first_layers_ : layout_.conv_layer(branch, depth);
+}
+
+const ConvActivations& NetworkRecorder::conv_activations(const PartBuffers& p, size_t branch, uint32_t depth) const {
+  return depth == 0 ? p.first : p.conv(branch, depth);
+}
+
+MapColumns NetworkRecorder::conv_input(const PartBuffers& p, size_t branch, uint32_t depth) const {
+  if (depth == 0) return {p.input, 0, 0};
+  return p.conv_input(branch, depth, layout_.first_layer_column(branch));
+}
+
 void NetworkRecorder::record_conv_forward(rt::RecordingChain& chain, size_t branch, uint32_t depth, bool train,
                                           bool fused) {
-  const LayerParams& l = layout_.conv_layer(branch, depth);
+  const LayerParams& l = conv_params(branch, depth);
   rt::Recording& rec = chain.current();
   if (fused) {  // linear → ReLU → batch norm in one pass, straight into the batch-norm output
     for (const PartBuffers& p : buf_.parts)
-      record_linear_forward(rec, l, p.conv_input(branch, depth), p.conv(branch, depth).bn_out, p.rows, true, true);
+      record_linear_forward(rec, l, conv_input(p, branch, depth), conv_activations(p, branch, depth).bn_out, p.rows,
+                            true, true);
     rec.barrier();
     return;
   }
   for (const PartBuffers& p : buf_.parts)
-    record_linear_forward(rec, l, p.conv_input(branch, depth), p.conv(branch, depth).relu_out, p.rows, true);
+    record_linear_forward(rec, l, conv_input(p, branch, depth), conv_activations(p, branch, depth).relu_out, p.rows,
+                          true);
   rec.barrier();
   std::vector<BatchNormPart> bn_parts;
   for (const PartBuffers& p : buf_.parts) {
-    const ConvActivations& a = p.conv(branch, depth);
+    const ConvActivations& a = conv_activations(p, branch, depth);
     bn_parts.push_back({p.rows, &a.relu_out, &a.bn_out, nullptr, nullptr, p.row_weight.get()});
   }
   const BatchNormLayer layer = buf_.batch_norm_layer(l);
@@ -141,8 +157,9 @@ void NetworkRecorder::record_forward(rt::RecordingChain& chain, bool train) {
                      layout_.stat_floats, BatchNormLayer{}.eps, bn.inference_affine, layout_.stat_floats);
     rec.barrier();
   }
+  record_conv_forward(chain, 0, 0, train, fused);  // every branch's first convolution
   for (size_t k = 0; k < layout_.branches.size(); ++k) {
-    for (uint32_t depth = 0; depth < uint32_t(kConvsPerBranch); ++depth)
+    for (uint32_t depth = 1; depth < uint32_t(kConvsPerBranch); ++depth)
       record_conv_forward(chain, k, depth, train, fused);
     for (const PartBuffers& p : buf_.parts)
       pool_.forward(chain.current(), level_shape(p, k), p.conv(k, kConvsPerBranch - 1).bn_out,
@@ -155,24 +172,24 @@ void NetworkRecorder::record_forward(rt::RecordingChain& chain, bool train) {
 void NetworkRecorder::record_head_forward(rt::Recording& rec, bool train) {
   const BatchActivations& a = buf_.activations;
   const uint32_t B = opt_.batch;
-  record_linear_forward(rec, layout_.layer("fc6"), a.features, a.fc6_out, B, true);
+  record_linear_forward(rec, layout_.layer("fc6"), {a.features}, a.fc6_out, B, true);
   rec.barrier();
   if (train) {
     record_dropout(rec, 6, a.fc6_out, a.fc6_dropped);
     rec.barrier();
   }
-  record_linear_forward(rec, layout_.layer("fc7"), train ? a.fc6_dropped : a.fc6_out, a.fc7_out, B, true);
+  record_linear_forward(rec, layout_.layer("fc7"), {train ? a.fc6_dropped : a.fc6_out}, a.fc7_out, B, true);
   rec.barrier();
   if (train) {
     record_dropout(rec, 7, a.fc7_out, a.fc7_dropped);
     rec.barrier();
   }
   const rt::Buffer& fc8_in = train ? a.fc7_dropped : a.fc7_out;
-  record_linear_forward(rec, layout_.layer("fc8_t"), fc8_in, a.fc8_t_out, B, true);
-  record_linear_forward(rec, layout_.layer("fc8_q"), fc8_in, a.fc8_q_out, B, true);
+  record_linear_forward(rec, layout_.layer("fc8_t"), {fc8_in}, a.fc8_t_out, B, true);
+  record_linear_forward(rec, layout_.layer("fc8_q"), {fc8_in}, a.fc8_q_out, B, true);
   rec.barrier();
-  record_linear_forward(rec, layout_.layer("pose_t"), a.fc8_t_out, a.pose_t, B, false);
-  record_linear_forward(rec, layout_.layer("pose_q"), a.fc8_q_out, a.pose_q, B, false);
+  record_linear_forward(rec, layout_.layer("pose_t"), {a.fc8_t_out}, a.pose_t, B, false);
+  record_linear_forward(rec, layout_.layer("pose_q"), {a.fc8_q_out}, a.pose_q, B, false);
   rec.barrier();
   if (train) {
     const BatchGradients& g = buf_.gradients;
@@ -195,23 +212,28 @@ void NetworkRecorder::record_backward(rt::RecordingChain& chain) {
       pool_.backward(rec, level_shape(p, k), buf_.gradients.d_features, p.pool_argmax[k], p.d_bn_out,
                      p.cell_row.get());
     rec.barrier();
-    for (int depth = kConvsPerBranch - 1; depth >= 0; --depth) record_conv_backward(chain, k, uint32_t(depth));
+    for (uint32_t depth = kConvsPerBranch - 1; depth >= 1; --depth) record_conv_backward(chain, k, depth);
   }
+  record_conv_backward(chain, 0, 0);  // every branch's first convolution, from all their columns of d_first_bn_out
 }
 
 void NetworkRecorder::record_head_backward(rt::Recording& rec) {
   const BatchActivations& a = buf_.activations;
   const BatchGradients& g = buf_.gradients;
   const uint32_t B = opt_.batch;
-  record_linear_backward(rec, layout_.layer("pose_t"), g.d_pose_t, a.fc8_t_out, B, &g.d_fc8_t_out, false, false);
-  record_linear_backward(rec, layout_.layer("pose_q"), g.d_pose_q, a.fc8_q_out, B, &g.d_fc8_q_out, false, false);
+  record_linear_backward(rec, layout_.layer("pose_t"), g.d_pose_t, {a.fc8_t_out}, B, MapColumns{g.d_fc8_t_out},
+                         false, false);
+  record_linear_backward(rec, layout_.layer("pose_q"), g.d_pose_q, {a.fc8_q_out}, B, MapColumns{g.d_fc8_q_out},
+                         false, false);
   rec.barrier();
   ew_.relu_backward(rec, B * layout_.layer("fc8_t").ld_out, a.fc8_t_out, g.d_fc8_t_out, g.d_fc8_t_out);
   ew_.relu_backward(rec, B * layout_.layer("fc8_q").ld_out, a.fc8_q_out, g.d_fc8_q_out, g.d_fc8_q_out);
   rec.barrier();
-  record_linear_backward(rec, layout_.layer("fc8_t"), g.d_fc8_t_out, a.fc7_dropped, B, &g.d_fc7_dropped, false, false);
+  record_linear_backward(rec, layout_.layer("fc8_t"), g.d_fc8_t_out, {a.fc7_dropped}, B,
+                         MapColumns{g.d_fc7_dropped}, false, false);
   rec.barrier();  // both heads write d_fc7_dropped: the second accumulates
-  record_linear_backward(rec, layout_.layer("fc8_q"), g.d_fc8_q_out, a.fc7_dropped, B, &g.d_fc7_dropped, true, false);
+  record_linear_backward(rec, layout_.layer("fc8_q"), g.d_fc8_q_out, {a.fc7_dropped}, B,
+                         MapColumns{g.d_fc7_dropped}, true, false);
   rec.barrier();
   record_fc_backward(rec, 7, g.d_fc7_dropped, a.fc7_out, g.d_fc7_out, a.fc6_dropped, g.d_fc6_dropped);
   record_fc_backward(rec, 6, g.d_fc6_dropped, a.fc6_out, g.d_fc6_out, a.features, g.d_features);
@@ -225,16 +247,16 @@ void NetworkRecorder::record_fc_backward(rt::Recording& rec, int layer, const rt
   rec.barrier();
   ew_.relu_backward(rec, opt_.batch * l.ld_out, out, d_out, d_out);
   rec.barrier();
-  record_linear_backward(rec, l, d_out, input, opt_.batch, &d_input, false, false);
+  record_linear_backward(rec, l, d_out, {input}, opt_.batch, MapColumns{d_input}, false, false);
   rec.barrier();
 }
 
 void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t branch, uint32_t depth) {
-  const LayerParams& l = layout_.conv_layer(branch, depth);
+  const LayerParams& l = conv_params(branch, depth);
   std::vector<BatchNormPart> bn_parts;
   for (const PartBuffers& p : buf_.parts)
-    bn_parts.push_back({p.rows, &p.conv(branch, depth).relu_out, nullptr, &p.d_bn_out, &p.d_linear_out,
-                        p.row_weight.get()});
+    bn_parts.push_back({p.rows, &conv_activations(p, branch, depth).relu_out, nullptr,
+                        depth == 0 ? &p.d_first_bn_out : &p.d_bn_out, &p.d_linear_out, p.row_weight.get()});
   // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it.
   const BatchNormLayer layer = buf_.batch_norm_layer(l);
   if (exchange_) {  // dβ, dγ over every rank's rows
@@ -250,8 +272,10 @@ void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t bra
   rec.barrier();
   for (size_t pi = 0; pi < buf_.parts.size(); ++pi) {
     const PartBuffers& p = buf_.parts[pi];
-    record_linear_backward(rec, l, p.d_linear_out, p.conv_input(branch, depth), p.rows,
-                           depth == 0 ? nullptr : &p.d_bn_out, false, pi > 0);
+    const MapColumns dx = depth == 1 ? MapColumns{p.d_first_bn_out, layout_.first_layer_column(branch), p.first_ld}
+                                     : MapColumns{p.d_bn_out, 0, 0};
+    record_linear_backward(rec, l, p.d_linear_out, conv_input(p, branch, depth), p.rows,
+                           depth == 0 ? std::optional<MapColumns>() : dx, false, pi > 0);
     rec.barrier();  // the next part accumulates into the same dW, db
   }
 }

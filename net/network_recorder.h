@@ -17,6 +17,7 @@
 // this rank's share of the global batch's (LossShare), so the sums are the one-process values.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "net/adam.h"
@@ -55,7 +56,8 @@ class NetworkRecorder {
 
  private:
   // One per-cell convolution over every part: linear + ReLU, then batch norm (fused into the GEMM's epilogue for
-  // `fused` inference).
+  // `fused` inference). Depth 0 is every branch's first convolution at once (ParameterLayout::first_layers; `branch`
+  // is not read), one product over the shared input instead of one per branch.
   void record_conv_forward(rt::RecordingChain& chain, size_t branch, uint32_t depth, bool train, bool fused);
   // fc6 … the pose outputs, then the loss when training.
   void record_head_forward(rt::Recording& rec, bool train);
@@ -65,14 +67,22 @@ class NetworkRecorder {
   void record_fc_backward(rt::Recording& rec, int layer, const rt::Buffer& d_dropped, const rt::Buffer& out,
                           const rt::Buffer& d_out, const rt::Buffer& input, const rt::Buffer& d_input);
   // One per-cell convolution's backward over every part: batch norm (and the ReLU before it) from d_bn_out into
-  // d_linear_out, then the linear layer's dW and db and, above depth 0, ∂L/∂(its input) back into d_bn_out.
+  // d_linear_out, then the linear layer's dW and db and, above depth 0, ∂L/∂(its input) back into d_bn_out (at
+  // depth 1 into the branch's columns of d_first_bn_out). Depth 0 as in record_conv_forward, once every branch
+  // has written its columns of d_first_bn_out.
   void record_conv_backward(rt::RecordingChain& chain, size_t branch, uint32_t depth);
+  // Convolution `depth` of `branch` (depth 0: the grouped first convolutions), its activations in part `p` and what
+  // it reads there.
+  const LayerParams& conv_params(size_t branch, uint32_t depth) const;
+  const ConvActivations& conv_activations(const PartBuffers& p, size_t branch, uint32_t depth) const;
+  MapColumns conv_input(const PartBuffers& p, size_t branch, uint32_t depth) const;
   // With `affine` (inference), the layer's batch norm is applied in the epilogue (BatchNormBuffers::inference_affine).
-  void record_linear_forward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& x, const rt::Buffer& y,
+  // A map's ld 0 is the layer's own (ld_in for x, ld_out for y).
+  void record_linear_forward(rt::Recording& rec, const LayerParams& l, MapColumns x, const rt::Buffer& y,
                              uint32_t rows, bool relu, bool affine = false);
   // dW (+)= dyᵀ·x, db (+)= Σ dy, and dx = dy·W when dx is given.
-  void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, const rt::Buffer& x,
-                              uint32_t rows, const rt::Buffer* dx, bool accumulate_dx, bool accumulate_dw);
+  void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, MapColumns x,
+                              uint32_t rows, std::optional<MapColumns> dx, bool accumulate_dx, bool accumulate_dw);
   // Dropout forward, or its backward (the same mask applied to the gradient), of fc6 (layer 6) or fc7 (layer 7).
   void record_dropout(rt::Recording& rec, int layer, const rt::Buffer& x, const rt::Buffer& y);
   float bn_total() const;  // rows the batch statistics cover: every cell of the (global) batch
@@ -80,6 +90,7 @@ class NetworkRecorder {
 
   const NetworkOptions& opt_;
   const ParameterLayout& layout_;
+  const LayerParams first_layers_;  // layout_.first_layers()
   NetworkBuffers& buf_;
   Gemm gemm_;
   BatchNorm bn_;

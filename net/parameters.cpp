@@ -1,5 +1,6 @@
 #include "net/parameters.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -7,7 +8,7 @@
 
 namespace sppnet::net {
 
-ParameterLayout::ParameterLayout(const ModelConfig& c) {
+ParameterLayout::ParameterLayout(const ModelConfig& c, LayoutOrder o) : order(o) {
   uint32_t at = 0, stat = 0;
   auto take = [&](uint32_t n) {
     uint32_t off = at;
@@ -19,17 +20,34 @@ ParameterLayout::ParameterLayout(const ModelConfig& c) {
     p.shape = s;
     p.ld_in = round_up4(uint32_t(s.in));
     p.ld_out = round_up4(uint32_t(s.out));
-    p.weight = take(uint32_t(s.out) * p.ld_in);
-    p.bias = take(uint32_t(s.out));
-    if (s.per_cell) {
-      p.gamma = take(uint32_t(s.out));
-      p.beta = take(uint32_t(s.out));
-      p.stat = stat;
-      stat += p.ld_out;
-    }
     layers.push_back(p);
   }
   branches = model_branches(c);
+  const auto first = [&](const LayerParams& l) {
+    return order == LayoutOrder::FirstLayersGrouped && is_first_layer(size_t(&l - layers.data()));
+  };
+  // The first convolutions' tensors kind by kind (each kind's rows end to end), then every other layer's in turn.
+  for (LayerParams& p : layers)  // padding rows too: the next branch's rows continue the product's columns
+    if (first(p)) p.weight = take(p.ld_out * p.ld_in);
+  for (LayerParams& p : layers)
+    if (first(p)) p.bias = take(uint32_t(p.shape.out));
+  for (LayerParams& p : layers)
+    if (first(p)) p.gamma = take(uint32_t(p.shape.out));
+  for (LayerParams& p : layers)
+    if (first(p)) p.beta = take(uint32_t(p.shape.out));
+  for (LayerParams& p : layers)
+    if (first(p)) p.stat = stat, stat += p.ld_out;
+  for (LayerParams& p : layers) {
+    if (first(p)) continue;
+    p.weight = take(uint32_t(p.shape.out) * p.ld_in);
+    p.bias = take(uint32_t(p.shape.out));
+    if (p.shape.per_cell) {
+      p.gamma = take(uint32_t(p.shape.out));
+      p.beta = take(uint32_t(p.shape.out));
+      p.stat = stat;
+      stat += p.ld_out;
+    }
+  }
   log_vars = take(2);
   floats = at;
   stat_floats = stat;
@@ -52,6 +70,67 @@ uint32_t ParameterLayout::feature_column(size_t branch) const {
   uint32_t column = 0;
   for (size_t k = 0; k < branch; ++k) column += (1u << (2 * branches[k].level)) * uint32_t(branches[k].channels);
   return column;
+}
+
+LayerParams ParameterLayout::first_layers() const {
+  if (order != LayoutOrder::FirstLayersGrouped) throw std::logic_error("first_layers: a layer-by-layer layout");
+  LayerParams g = conv_layer(0, 0);
+  uint32_t width = 0;
+  for (size_t k = 0; k < branches.size(); ++k) width += conv_layer(k, 0).ld_out;
+  g.shape.name = "conv*/1";
+  g.shape.out = int(width);
+  g.ld_out = width;
+  return g;
+}
+
+uint32_t ParameterLayout::first_layer_column(size_t branch) const {
+  uint32_t column = 0;
+  for (size_t k = 0; k < branch; ++k) column += conv_layer(k, 0).ld_out;
+  conv_layer(branch, 0);  // throws for a branch the model lacks
+  return column;
+}
+
+namespace {
+
+void require_same_model(const ParameterLayout& from, const ParameterLayout& to) {
+  bool same = from.layers.size() == to.layers.size() && from.stat_floats == to.stat_floats;
+  for (size_t i = 0; same && i < from.layers.size(); ++i)
+    same = from.layers[i].shape.in == to.layers[i].shape.in && from.layers[i].shape.out == to.layers[i].shape.out;
+  if (!same) throw std::invalid_argument("relayout: the two layouts are not of the same model");
+}
+
+void move_floats(const std::vector<float>& src, uint32_t from, std::vector<float>& dst, uint32_t to, uint32_t n) {
+  std::copy_n(src.begin() + from, n, dst.begin() + to);
+}
+
+}  // namespace
+
+std::vector<float> relayout_parameters(const std::vector<float>& params, const ParameterLayout& from,
+                                       const ParameterLayout& to) {
+  require_same_model(from, to);
+  if (params.size() != from.floats) throw std::invalid_argument("relayout: parameters of another size");
+  std::vector<float> out(to.floats, 0.f);
+  for (size_t i = 0; i < from.layers.size(); ++i) {
+    const LayerParams &a = from.layers[i], &b = to.layers[i];
+    const uint32_t out_ch = uint32_t(a.shape.out);
+    move_floats(params, a.weight, out, b.weight, out_ch * a.ld_in);
+    move_floats(params, a.bias, out, b.bias, a.ld_out);
+    if (!a.shape.per_cell) continue;
+    move_floats(params, a.gamma, out, b.gamma, a.ld_out);
+    move_floats(params, a.beta, out, b.beta, a.ld_out);
+  }
+  move_floats(params, from.log_vars, out, to.log_vars, round_up4(2));  // with its padding, as every slot
+  return out;
+}
+
+std::vector<float> relayout_statistics(const std::vector<float>& stats, const ParameterLayout& from,
+                                       const ParameterLayout& to) {
+  require_same_model(from, to);
+  if (stats.size() != from.stat_floats) throw std::invalid_argument("relayout: statistics of another size");
+  std::vector<float> out(to.stat_floats, 0.f);
+  for (size_t i = 0; i < from.layers.size(); ++i)
+    if (from.layers[i].shape.per_cell) move_floats(stats, from.layers[i].stat, out, to.layers[i].stat, from.layers[i].ld_out);
+  return out;
 }
 
 std::vector<float> initial_parameters(const ParameterLayout& layout, uint64_t seed) {

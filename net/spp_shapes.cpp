@@ -1,6 +1,7 @@
 #include "net/spp_shapes.h"
 
 #include "net/model_config.h"
+#include "net/parameters.h"
 
 #include <map>
 #include <tuple>
@@ -25,7 +26,13 @@ std::vector<SppGemm> spp_training_gemms(int grid, int batch, double parameter_mu
   ModelConfig config;
   config.grid = grid;
   config.parameter_multiplier = parameter_multiplier;
-  for (const LayerShape& l : model_layers(config)) {
+  // Every branch's first convolution runs as one product over their shared input (ParameterLayout::first_layers).
+  const ParameterLayout layout(config);
+  std::vector<LayerShape> layers{layout.first_layers().shape};
+  for (size_t i = 0; i < layout.layers.size(); ++i)
+    if (!layout.is_first_layer(i))
+      layers.push_back(layout.layers[i].shape);
+  for (const LayerShape& l : layers) {
     uint32_t rows = l.per_cell ? cells : uint32_t(batch);
     // Weights stored out×in: forward x·Wᵀ, backward-data dy·W, backward-weights dyᵀ·x. The input layers need no
     // backward-data product.

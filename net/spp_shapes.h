@@ -1,6 +1,7 @@
 #pragma once
 // The matrix products of one SPP-Net training step (paper Table 1), for benchmarks: every layer's forward,
-// backward-data and backward-weights GEMM with the multiplicity it has in the network.
+// backward-data and backward-weights GEMM with the multiplicity it has in the network; the branches' first
+// convolutions as the one product the network runs ("conv*/1").
 #include <string>
 #include <vector>
 

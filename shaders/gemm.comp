@@ -62,7 +62,10 @@ void main() {
   [[unroll]] for (uint i = 0; i < TM; ++i)
     [[unroll]] for (uint j = 0; j < TNC; ++j) acc[i][j] = 0.0;
 
-  // Rows and columns past the end are clamped for loading (their results are never stored).
+  // Rows and columns past the end are clamped for loading (their results are never stored): along a row of a
+  // K-major operand to its last whole vec4 of the product's own columns, not of the leading dimension, so that an
+  // operand may be some columns of a wider map (the grouped first convolutions' outputs, net/network_buffers.h).
+  const uint last_row4 = ((p.m + 3) & ~3u) - 4, last_col4 = ((p.n + 3) & ~3u) - 4;
   uint rows[TM];
   [[unroll]] for (uint i = 0; i < TM; ++i) rows[i] = min(row0 + i, p.m - 1);
 
@@ -78,7 +81,7 @@ void main() {
     [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
       uint kr = min(k0 + kk, K - 1);
       [[unroll]] for (uint i = 0; i < TM; i += 4) {
-        vec4 v = a4((p.a_off + kr * p.lda + min(row0 + i, p.lda - 4)) / 4);
+        vec4 v = a4((p.a_off + kr * p.lda + min(row0 + i, last_row4)) / 4);
         a[i][kk] = v.x; a[i + 1][kk] = v.y; a[i + 2][kk] = v.z; a[i + 3][kk] = v.w;
       }
     }
@@ -86,7 +89,7 @@ void main() {
 #if defined(OP_NN) || defined(OP_TN)
     [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
       uint kr = min(k0 + kk, K - 1);
-      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4((p.b_off + kr * p.ldb + min(col0 + 4 * j, p.ldb - 4)) / 4);
+      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4((p.b_off + kr * p.ldb + min(col0 + 4 * j, last_col4)) / 4);
     }
 #else  // OP_NT: B is N×K, contiguous along k
     [[unroll]] for (uint j = 0; j < TN4; ++j) {

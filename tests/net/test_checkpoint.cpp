@@ -183,6 +183,34 @@ TEST_F(Checkpoint, RoundTripIsBitExact) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
 }
 
+// The file keeps every tensor layer by layer, as every build before the engine grouped the branches' first
+// convolutions did (net/parameters.h), so that older and newer builds read each other's checkpoints.
+TEST_F(Checkpoint, TheFileKeepsTheLayerByLayerOrderOfEveryVersion) {
+  net::ModelConfig spp = tiny_config();
+  spp.pooling = net::Pooling::Spp;
+  const net::ParameterLayout memory(spp), file(spp, net::LayoutOrder::LayerByLayer);
+  ASSERT_NE(memory.layer("conv2/1").weight, file.layer("conv2/1").weight);
+  net::Checkpoint a = sample(spp, 13);
+  for (const net::LayerParams& l : memory.layers)  // the padding of a real model: zero
+    for (uint32_t i = uint32_t(l.shape.out) * l.ld_in; i < l.ld_out * l.ld_in; ++i) a.state.params[l.weight + i] = 0;
+  net::write_checkpoint(path, a);
+  const std::vector<unsigned char> d = bytes_of(path);
+  const size_t params_at = d.size() - 4 - (3 * size_t(file.floats) + 2 * file.stat_floats) * 4;
+  auto file_float = [&](size_t i) {
+    float v;
+    std::memcpy(&v, &d[params_at + 4 * i], 4);
+    return v;
+  };
+  for (const char* name : {"conv0/1", "conv1/1", "conv2/1", "conv2/2", "fc6"}) {
+    EXPECT_EQ(file_float(file.layer(name).weight + 7), a.state.params[memory.layer(name).weight + 7]) << name;
+    EXPECT_EQ(file_float(file.layer(name).bias + 1), a.state.params[memory.layer(name).bias + 1]) << name;
+  }
+  const net::Checkpoint b = net::read_checkpoint(path);
+  EXPECT_EQ(b.state.params, a.state.params);
+  EXPECT_EQ(b.state.adam_v, a.state.adam_v);
+  EXPECT_EQ(b.state.running_var, a.state.running_var);
+}
+
 // Version 1 (no training settings, raw targets): the version 2 file without its settings block (bytes 64–127).
 std::vector<unsigned char> as_version_1(std::vector<unsigned char> d) {
   d.erase(d.begin() + 64, d.begin() + 128);

@@ -134,7 +134,8 @@ using NetworkMatchesReference = VulkanTest;
 // Network (float32 on the device) against the reference (double, at the same float32 parameters) for one training
 // step's loss and every parameter's gradient, with dropout on: with empty-cell skipping over a batch split into
 // parts of 2 and 1 views, with the dense computation in one part, with the L1 pose loss and with each single-level
-// pooling of the paper's ablation.
+// pooling of the paper's ablation, and at a width whose channel counts leave padding between the branches' grouped
+// first convolutions.
 //
 // Bound, for every group relative to its largest gradient: 5e-5. The device sums in float32 (ε = 6e-8) over the
 // 768 cells of the batch, through four per-cell layers and four fc layers, and the worst group measured on
@@ -150,6 +151,7 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
     net::LossNorm norm;
     net::Pooling pooling;
     net::BinPooling bins = net::BinPooling::Max;
+    double width = 0;  // 0: the fixture's
   };
   const Case cases[] = {
       {"skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp},
@@ -160,12 +162,16 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
       {"mean bins, skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp,
        net::BinPooling::Mean},
       {"mean bins, dense", false, 0, net::LossNorm::L2, net::Pooling::Spp, net::BinPooling::Mean},
+      // 18, 18 and 18 channels in the first convolutions: the grouped product's padding columns between branches.
+      {"channels not a multiple of 4, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp,
+       net::BinPooling::Max, 0.02},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     auto s = reference_settings(0.5f, 3);
     s.config.pooling = c.pooling;
     s.config.bin_pooling = c.bins;
+    if (c.width) s.config.parameter_multiplier = c.width;
     s.norm = c.norm == net::LossNorm::L1 ? ref::PoseNorm::L1 : ref::PoseNorm::L2;
     const FixtureBatch b = fixture_batch(s.config, s.batch, fixture_fill());
     const std::vector<double> w = fixture_parameters(s.config);
