@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 namespace sppnet::net {
 namespace {
@@ -64,6 +65,25 @@ GemmTile default_gemm_tile(const rt::DeviceInfo& device, GemmOp op, const GemmDi
     t.lx = 8;
   }
   while (tn && groups(t) < min_groups && t.tm > 4) t.tm /= 2;  // the rows the lanes now stack
+  // A product wider than 32 columns that the workgroup's columns do not divide (the grouped first convolutions'
+  // 96, the weight gradients' 133 input channels) takes, of a few tiles of the same size, the one that leaves the
+  // fewest columns idle; ties keep the tile above. Measured (BENCHMARKS.md): the 96-column product 1.6× faster on
+  // 8 invocations of 12 columns, its 133-column weight gradient 1.7× on 4 lanes of 12 columns.
+  if (d.n > 32) {
+    auto idle = [&](const GemmTile& c) {
+      const uint64_t cols = uint64_t(c.cols_per_row()) * 4 * c.tn4;
+      return (d.n + cols - 1) / cols * cols - d.n;
+    };
+    const uint32_t tm = t.tm;
+    for (uint32_t tn4 = 2; tn4 <= (tn ? 3u : 4u); ++tn4) {
+      // 16 invocations on columns; 8 (stacked twice on rows, as the narrowing above does; OP_TN keeps one row
+      // of invocations); OP_TN also 4 lanes on columns and 2 on rows.
+      std::vector<GemmTile> candidates{{16, 1, tm, tn4}, {8, tn ? 1u : 2u, tm, tn4}};
+      if (tn) candidates.push_back({8, 1, tm, tn4, 4});
+      for (const GemmTile& c : candidates)
+        if (idle(c) < idle(t)) t = c;
+    }
+  }
   return t;
 }
 

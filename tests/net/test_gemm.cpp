@@ -128,6 +128,12 @@ std::vector<GemmCase> shapes() {
   v.push_back({GemmOp::TN, 512, 256, 512});     // conv0/4 backward-weights
   v.push_back({GemmOp::TN, 32, 64, 512});       // conv2/4 backward-weights
   v.push_back({GemmOp::NT, 300, 1024, 1536});   // fc6 forward at batch 300
+  v.push_back({GemmOp::NT, 512, 96, 133});      // the three first convolutions as one, forward (width 1/16)
+  v.push_back({GemmOp::TN, 96, 133, 512});      // … and their weight gradient
+  // conv1/2 backward-data into columns 32-63 of the first convolutions' 96-wide gradient map, and its weight
+  // gradient from those columns of their output: an operand that is some columns of a wider map.
+  v.push_back({GemmOp::NN, 512, 32, 32, 64, 32});
+  v.push_back({GemmOp::TN, 32, 32, 512, 64, 32});
   return v;
 }
 
@@ -139,7 +145,8 @@ using GemmTiles = VulkanTest;
 TEST_F(GemmTiles, EveryTileGivesTheSameProduct) {
   // The tiles a GPU or a tuning sweep may choose, on shapes that leave ragged edges for each.
   for (GemmTile t : {GemmTile{8, 1, 4, 1}, GemmTile{8, 1, 8, 2}, GemmTile{4, 2, 4, 4}, GemmTile{16, 16, 4, 1},
-                     GemmTile{8, 8, 8, 1}, GemmTile{8, 2, 4, 2, 4}, GemmTile{8, 1, 4, 1, 1}, GemmTile{8, 2, 16, 2, 2}})
+                     GemmTile{8, 8, 8, 1}, GemmTile{8, 2, 4, 2, 4}, GemmTile{8, 1, 4, 1, 1}, GemmTile{8, 2, 16, 2, 2},
+                     GemmTile{8, 2, 16, 3}, GemmTile{8, 1, 16, 3, 4}})
     for (GemmOp op : {GemmOp::NN, GemmOp::NT, GemmOp::TN})
       EXPECT_LE(run_case(ctx, {op, 45, 71, 38}, {true, true, true}, t, 5), 1e-5) << t.str() << " " << net::gemm_op_name(op);
 }
