@@ -8,7 +8,7 @@ set_tests_properties(cli_bench_gemm_json PROPERTIES PASS_REGULAR_EXPRESSION "\"w
 add_test(NAME cli_bench_train_json
   COMMAND sppnet bench train --json --batch 2 --steps 1 --fill 0.5 --width 0.0625 --no-peer)
 set_tests_properties(cli_bench_train_json PROPERTIES PASS_REGULAR_EXPRESSION
-  "\"layer_ms\"[^~]*\"conv0/1\"[^~]*\"params\": 217737[^~]*\"samples_per_s\"[^~]*\"skip_speedup\"")
+  "\"layer_ms\"[^~]*\"conv[*]/1\"[^~]*\"params\": 217737[^~]*\"samples_per_s\"[^~]*\"skip_speedup\"")
 # The step's accounting: dispatches and submits, the GEMMs' FLOPs and rate against Eigen's measured in the same run.
 add_test(NAME cli_bench_train_flops_json
   COMMAND sppnet bench train --json --batch 2 --steps 1 --width 0.0625 --no-peer)

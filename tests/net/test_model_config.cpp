@@ -52,10 +52,16 @@ TEST(ModelConfig, PoolingAblationsKeepOneBranch) {
 }
 
 TEST(SppShapes, TrainingStepProductsAreComplete) {
-  // 18 layers × fwd + bwd-weights, plus bwd-data for all but the 3 input layers; repeated shapes merged.
+  // 18 layers, the three first convolutions run as one: 16 × fwd + bwd-weights, plus bwd-data for all but that
+  // input layer; repeated shapes merged.
   int products = 0;
-  for (const SppGemm& g : spp_training_gemms(16, 300)) products += g.count;
-  EXPECT_EQ(products, 18 * 2 + 15);
+  bool grouped = false;
+  for (const SppGemm& g : spp_training_gemms(16, 300)) {
+    products += g.count;
+    grouped |= g.layer == "conv*/1 fwd" && g.dims.n == 3 * 128 && g.dims.k == uint32_t(kInputChannels);
+  }
+  EXPECT_EQ(products, 16 * 2 + 15);
+  EXPECT_TRUE(grouped);
 }
 
 }  // namespace
