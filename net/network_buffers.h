@@ -43,7 +43,7 @@ struct ConvActivations {
 struct MapColumns {
   const rt::Buffer& map;
   uint32_t col = 0;
-  uint32_t ld = 0;
+  uint32_t ld = 0;  // 0: the row length of the layer that reads or writes it (its ld_in or ld_out)
 };
 
 // One part of the batch: consecutive whole views and every per-cell tensor of them.

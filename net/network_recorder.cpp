@@ -11,7 +11,8 @@ namespace sppnet::net {
 
 NetworkRecorder::NetworkRecorder(rt::Context& ctx, const NetworkOptions& options, const ParameterLayout& layout,
                                  NetworkBuffers& buffers)
-    : opt_(options), layout_(layout), first_layers_(layout.first_layers()), buf_(buffers), gemm_(ctx), bn_(ctx), pool_(ctx), ew_(ctx), adam_(ctx), loss_(ctx) {
+    : opt_(options), layout_(layout), first_layers_(layout.first_layers()), buf_(buffers), gemm_(ctx), bn_(ctx),
+      pool_(ctx), ew_(ctx), adam_(ctx), loss_(ctx) {
   if (!opt_.ranks || opt_.ranks->size() < 2) return;
   exchange_ = std::make_unique<distributed::StepExchange>(*opt_.ranks);
   uint32_t widest = 0;
