@@ -13,7 +13,7 @@ constexpr uint32_t kImageBindings = (1u << 0) | (1u << 1) | (1u << 10);  // x, w
 const char* shader_name(int v) {
   static const char* names[] = {"bn_stats_partial", "bn_stats_final",  "bn_apply",        "bn_grad_partial",
                                 "bn_grad_final",    "bn_grad_apply",   "bn_infer_affine", "bn_stats_local",
-                                "bn_apply_wide",    "bn_grad_apply_wide"};
+                                "bn_apply_wide",    "bn_grad_apply_wide", "bn_bias_final"};
   return names[v];
 }
 
@@ -51,6 +51,7 @@ struct BatchNorm::Push {
   uint32_t rows, ch, ld, chunks, chunk_base, total_chunks;
   float eps, momentum, total;
   uint32_t gamma_off, beta_off, dgamma_off, dbeta_off, stat_off;
+  uint32_t dbias_off = 0;
 };
 
 uint64_t BatchNorm::scratch_floats(const BatchNormLayer& layer, std::span<const BatchNormPart> parts) {
@@ -63,25 +64,26 @@ BatchNorm::BatchNorm(rt::Context& ctx) : ctx_(ctx), dummy_(ctx, 16, "batchnorm-u
 
 bool BatchNorm::stores_wide(const BatchNormLayer& layer) const { return ctx_.info().int64 && layer.stride() % 8 == 0; }
 
-const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool flag) {
-  auto& slot = kernels_[v][weighted][flag];
+const rt::Kernel& BatchNorm::kernel(Variant v, bool weighted, bool flag, bool bias_sums) {
+  auto& slot = kernels_[v][weighted][flag][bias_sums];
   if (!slot)
     slot = std::make_unique<rt::Kernel>(
         ctx_, rt::KernelDesc{shader_name(v), kBindings, 0, sizeof(Push),
                              {{0, uint32_t(weighted)},
                               {1, uint32_t((v == Apply || v == ApplyWide) && flag)},
                               {2, kChunk},
-                              {3, uint32_t((v == GradApply || v == GradApplyWide) && flag)}},
+                              {3, uint32_t((v == GradApply || v == GradApplyWide) && flag)},
+                              {4, uint32_t((v == GradApply || v == GradApplyWide) && bias_sums)}},
                              kImageBindings});
   return *slot;
 }
 
 void BatchNorm::dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
-                         std::vector<const rt::Buffer*> bindings, uint64_t invocations) {
+                         std::vector<const rt::Buffer*> bindings, uint64_t invocations, bool bias_sums) {
   bindings.resize(kBindings, nullptr);
   for (const rt::Buffer*& b : bindings)
     if (!b) b = &dummy_;
-  rec.dispatch(kernel(v, weighted, flag), std::span<const rt::Buffer* const>(bindings), push,
+  rec.dispatch(kernel(v, weighted, flag, bias_sums), std::span<const rt::Buffer* const>(bindings), push,
                rt::groups_for(invocations, 64), shader_name(v));
 }
 
@@ -215,24 +217,38 @@ void BatchNorm::grad_partial_final(rt::Recording& rec, const BatchNormLayer& l, 
 }
 
 void BatchNorm::grad_apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
-                           bool relu_mask) {
+                           bool relu_mask, const std::optional<BiasGradient>& bias) {
   const bool wide = stores_wide(l);
+  if (bias) {
+    require(bias->scratch, scratch_floats(l, parts), "scratch");
+    require(l.grads, uint64_t(bias->offset) + l.ch, "gradient");
+  }
+  uint32_t base = 0;  // with `bias`: the part's first block of rows among every part's (BiasFinal sums them all)
   for (const BatchNormPart& p : parts) {
     require(p.dx, uint64_t(p.rows) * l.stride(), "input-gradient");
-    push.rows = p.rows;
+    push.rows = p.rows, push.chunk_base = base;
     dispatch(rec, wide ? GradApplyWide : GradApply, parts[0].weight, relu_mask, push,
-             {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr, nullptr, nullptr, p.dx, p.dy, l.grads, l.grads},
-             apply_invocations(p.rows, l.stride(), wide));
+             {p.x, p.weight, l.params, nullptr, l.mean, l.invstd, nullptr, nullptr, bias ? bias->scratch : nullptr,
+              p.dx, p.dy, l.grads, l.grads},
+             apply_invocations(p.rows, l.stride(), wide), bias.has_value());
+    base += (p.rows + kRowsPerInvocation - 1) / kRowsPerInvocation;
   }
+  if (!bias) return;
+  rec.barrier();
+  push.total_chunks = base, push.dbias_off = bias->offset;
+  dispatch(rec, BiasFinal, false, false, push,
+           {parts[0].x, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, bias->scratch, nullptr,
+            parts[0].dy, l.grads, l.grads},
+           l.ch);
 }
 
 void BatchNorm::backward(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
-                         const rt::Buffer& scratch, float total, bool relu_mask) {
+                         const rt::Buffer& scratch, float total, bool relu_mask, std::optional<BiasGradient> bias) {
   check_layer(l, parts);
   const Push push = push_for(l, parts, total);
   grad_partial_final(rec, l, parts, push, scratch);
   rec.barrier();
-  grad_apply(rec, l, parts, push, relu_mask);
+  grad_apply(rec, l, parts, push, relu_mask, bias);
 }
 
 void BatchNorm::gradient_sums(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
@@ -242,9 +258,9 @@ void BatchNorm::gradient_sums(rt::Recording& rec, const BatchNormLayer& l, std::
 }
 
 void BatchNorm::apply_gradients(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
-                                float total, bool relu_mask) {
+                                float total, bool relu_mask, std::optional<BiasGradient> bias) {
   check_layer(l, parts);
-  grad_apply(rec, l, parts, push_for(l, parts, total), relu_mask);
+  grad_apply(rec, l, parts, push_for(l, parts, total), relu_mask, bias);
 }
 
 }  // namespace sppnet::net

@@ -5,6 +5,7 @@
 // stand for several identical rows (empty grid cells computed once).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -59,8 +60,17 @@ class BatchNorm {
   void forward_train(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
                      const rt::Buffer& scratch, float total = 0);
   void forward_infer(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts);
+  // With `bias`, backward (and apply_gradients) also write Σ dx over every part's rows at bias->offset in
+  // layer.grads: the gradient of the bias of the linear layer whose ReLU output x is (each row of dx already stands
+  // for its weight's rows), as partial sums of the pass that writes dx instead of a product over dx. `scratch`:
+  // scratch_floats(layer, parts) floats, free once dβ and dγ are in layer.grads.
+  struct BiasGradient {
+    uint32_t offset = 0;
+    const rt::Buffer* scratch = nullptr;
+  };
   void backward(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
-                const rt::Buffer& scratch, float total = 0, bool relu_mask = false);
+                const rt::Buffer& scratch, float total = 0, bool relu_mask = false,
+                std::optional<BiasGradient> bias = {});
 
   // forward_train and backward in halves, for a data-parallel rank whose rows are part of a global batch: the
   // host combines every rank's sums between the halves (net/distributed/batch_moments.h), so only ~3 floats per
@@ -78,7 +88,7 @@ class BatchNorm {
                      const rt::Buffer& scratch);
   // dx, once layer.grads holds the whole batch's dβ and dγ, as backward.
   void apply_gradients(rt::Recording& rec, const BatchNormLayer& layer, std::span<const BatchNormPart> parts,
-                       float total, bool relu_mask = false);
+                       float total, bool relu_mask = false, std::optional<BiasGradient> bias = {});
   // The inference maps of many layers in one dispatch, as per-channel scale and shift (net/reference:
   // batchnorm_infer_affine): for every statistics entry i < count, with γ = params[table[2i]] and
   // β = params[table[2i + 1]] (uint32 pairs; see infer_affine_table), affine[i] = scale and
@@ -94,13 +104,14 @@ class BatchNorm {
  private:
   enum Variant {
     StatsPartial, StatsFinal, Apply, GradPartial, GradFinal, GradApply, InferAffine, StatsLocal,
-    ApplyWide, GradApplyWide, Variants
+    ApplyWide, GradApplyWide, BiasFinal, Variants
   };
   struct Push;
-  const rt::Kernel& kernel(Variant v, bool weighted, bool flag);
-  // flag: INFER for Apply (and ApplyWide), RELU_MASK for GradApply (and GradApplyWide)
+  const rt::Kernel& kernel(Variant v, bool weighted, bool flag, bool bias_sums);
+  // flag: INFER for Apply (and ApplyWide), RELU_MASK for GradApply (and GradApplyWide); bias_sums: BIAS_SUMS for
+  // GradApply (and GradApplyWide)
   void dispatch(rt::Recording& rec, Variant v, bool weighted, bool flag, const Push& push,
-                std::vector<const rt::Buffer*> bindings, uint64_t invocations);
+                std::vector<const rt::Buffer*> bindings, uint64_t invocations, bool bias_sums = false);
   // The passes forward_train and backward are made of (each ends with a barrier unless said otherwise).
   Push push_for(const BatchNormLayer& l, std::span<const BatchNormPart> parts, float total) const;
   void stats_partial(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
@@ -111,11 +122,11 @@ class BatchNorm {
   void grad_partial_final(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts,
                           Push push, const rt::Buffer& scratch);
   void grad_apply(rt::Recording& rec, const BatchNormLayer& l, std::span<const BatchNormPart> parts, Push push,
-                  bool relu_mask);  // none
+                  bool relu_mask, const std::optional<BiasGradient>& bias);  // none, unless with `bias`
 
   rt::Context& ctx_;
   rt::Buffer dummy_;  // bound where a variant reads nothing
-  std::unique_ptr<rt::Kernel> kernels_[Variants][2][2];
+  std::unique_ptr<rt::Kernel> kernels_[Variants][2][2][2];
 };
 
 }  // namespace sppnet::net

@@ -76,18 +76,20 @@ void NetworkRecorder::record_linear_forward(rt::Recording& rec, const LayerParam
 
 void NetworkRecorder::record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy,
                                              MapColumns x, uint32_t rows, std::optional<MapColumns> dx,
-                                             bool accumulate_dx, bool accumulate_dw) {
+                                             bool accumulate_dx, bool accumulate_dw, bool bias_gradient) {
   const rt::Buffer &params = buf_.parameters.params, &grads = buf_.parameters.grads;
   const uint32_t in = uint32_t(l.shape.in), out = uint32_t(l.shape.out);
   GemmDims dw;  // dW (out × in) = dyᵀ · x
   dw.m = out, dw.n = in, dw.k = rows;
   dw.lda = l.ld_out, dw.ldb = x.ld ? x.ld : l.ld_in, dw.ldc = l.ld_in, dw.b_off = x.col, dw.c_off = l.weight;
   gemm_.record(rec, GemmOp::TN, dw, dy, x.map, grads, nullptr, {false, accumulate_dw, false}, l.shape.name + " dW");
-  GemmDims db;  // db (1 × out) = 1ᵀ · dy
-  db.m = 1, db.n = out, db.k = rows;
-  db.lda = 4, db.ldb = l.ld_out, db.ldc = l.ld_out, db.c_off = l.bias;
-  gemm_.record(rec, GemmOp::TN, db, buf_.ones, dy, grads, nullptr, {false, accumulate_dw, false},
-               l.shape.name + " db");
+  if (bias_gradient) {
+    GemmDims db;  // db (1 × out) = 1ᵀ · dy
+    db.m = 1, db.n = out, db.k = rows;
+    db.lda = 4, db.ldb = l.ld_out, db.ldc = l.ld_out, db.c_off = l.bias;
+    gemm_.record(rec, GemmOp::TN, db, buf_.ones, dy, grads, nullptr, {false, accumulate_dw, false},
+                 l.shape.name + " db");
+  }
   if (dx) {
     GemmDims dd;  // dx (rows × in) = dy · W
     dd.m = rows, dd.n = in, dd.k = out;
@@ -258,16 +260,18 @@ void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t bra
   for (const PartBuffers& p : buf_.parts)
     bn_parts.push_back({p.rows, &conv_activations(p, branch, depth).relu_out, nullptr,
                         depth == 0 ? &p.d_first_bn_out : &p.d_bn_out, &p.d_linear_out, p.row_weight.get()});
-  // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it.
+  // relu_mask: relu_out is a ReLU's output, so d_linear_out is taken through it. The pass that writes d_linear_out
+  // also sums it over the rows into the linear layer's bias gradient (cheaper than a product over every cell).
   const BatchNormLayer layer = buf_.batch_norm_layer(l);
+  const BatchNorm::BiasGradient bias{l.bias, &buf_.batch_norm.scratch};
   if (exchange_) {  // dβ, dγ over every rank's rows
     bn_.gradient_sums(chain.current(), layer, bn_parts, buf_.batch_norm.scratch);
     chain.cut([this, layer] {
       exchange_->sum_ranges(buf_.parameters.grads, {{layer.dbeta_off, layer.ch}, {layer.dgamma_off, layer.ch}});
     });
-    bn_.apply_gradients(chain.current(), layer, bn_parts, bn_total(), /*relu_mask=*/true);
+    bn_.apply_gradients(chain.current(), layer, bn_parts, bn_total(), /*relu_mask=*/true, bias);
   } else {
-    bn_.backward(chain.current(), layer, bn_parts, buf_.batch_norm.scratch, bn_total(), /*relu_mask=*/true);
+    bn_.backward(chain.current(), layer, bn_parts, buf_.batch_norm.scratch, bn_total(), /*relu_mask=*/true, bias);
   }
   rt::Recording& rec = chain.current();
   rec.barrier();
@@ -276,7 +280,7 @@ void NetworkRecorder::record_conv_backward(rt::RecordingChain& chain, size_t bra
     const MapColumns dx = depth == 1 ? MapColumns{p.d_first_bn_out, layout_.first_layer_column(branch), p.first_ld}
                                      : MapColumns{p.d_bn_out, 0, 0};
     record_linear_backward(rec, l, p.d_linear_out, conv_input(p, branch, depth), p.rows,
-                           depth == 0 ? std::optional<MapColumns>() : dx, false, pi > 0);
+                           depth == 0 ? std::optional<MapColumns>() : dx, false, pi > 0, /*bias_gradient=*/false);
     rec.barrier();  // the next part accumulates into the same dW, db
   }
 }

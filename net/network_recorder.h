@@ -80,9 +80,11 @@ class NetworkRecorder {
   // A map's ld 0 is the layer's own (ld_in for x, ld_out for y).
   void record_linear_forward(rt::Recording& rec, const LayerParams& l, MapColumns x, const rt::Buffer& y,
                              uint32_t rows, bool relu, bool affine = false);
-  // dW (+)= dyᵀ·x, db (+)= Σ dy, and dx = dy·W when dx is given.
+  // dW (+)= dyᵀ·x, db (+)= Σ dy unless the batch norm above computed it (bias_gradient false), and dx = dy·W
+  // when dx is given.
   void record_linear_backward(rt::Recording& rec, const LayerParams& l, const rt::Buffer& dy, MapColumns x,
-                              uint32_t rows, std::optional<MapColumns> dx, bool accumulate_dx, bool accumulate_dw);
+                              uint32_t rows, std::optional<MapColumns> dx, bool accumulate_dx, bool accumulate_dw,
+                              bool bias_gradient = true);
   // Dropout forward, or its backward (the same mask applied to the gradient), of fc6 (layer 6) or fc7 (layer 7).
   void record_dropout(rt::Recording& rec, int layer, const rt::Buffer& x, const rt::Buffer& y);
   float bn_total() const;  // rows the batch statistics cover: every cell of the (global) batch

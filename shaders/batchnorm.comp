@@ -11,7 +11,11 @@
 //   BN_APPLY           per (128 rows, 4 channels): y = γ (x − mean) invstd + β   (INFER: the running statistics)
 //   BN_GRAD_PARTIAL    per (chunk, 4 channels): Σ dy, Σ dy·x̂
 //   BN_GRAD_FINAL      per channel: dβ = Σ dy, dγ = Σ dy·x̂ over the chunks
-//   BN_GRAD_APPLY      per (128 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]
+//   BN_GRAD_APPLY      per (128 rows, 4 channels): dx = γ invstd / N · (N dy − w dβ − w x̂ dγ) [· (x > 0)]; with
+//                      BIAS_SUMS also Σ dx over its rows, a partial sum per (block of 128 rows, 4 channels)
+//   BN_BIAS_FINAL      per channel: Σ over the blocks of those sums → dbeta[dbias_off + c]: the gradient of the bias
+//                      of the linear layer whose ReLU output x is (each row of dx already stands for its weight's
+//                      rows), without a product over dx
 //   BN_INFER_AFFINE    per statistics entry i < rows, of every layer at once (entry i's γ and β are
 //                      params[table[i]]): the inference map as scale = γ / √(running var + ε), shift = β − mean·scale,
 //                      written to out[i] and out[shift_base + i] (shift_base in chunk_base), for the GEMM epilogue
@@ -27,6 +31,7 @@ layout(constant_id = 0) const bool WEIGHTED = false;
 layout(constant_id = 1) const bool INFER = false;
 layout(constant_id = 2) const uint CHUNK = 256;  // rows per partial reduction
 layout(constant_id = 3) const bool RELU_MASK = false;  // GRAD_APPLY: x is a ReLU output; dx = 0 where x = 0
+layout(constant_id = 4) const bool BIAS_SUMS = false;  // GRAD_APPLY: partial sums of dx (BN_BIAS_FINAL)
 const uint ROWS_PER_INVOCATION = 128;  // APPLY variants: per-channel values are loaded once for this many rows
 
 // A map too large for one buffer is split into parts (sub-batches of whole views); each part's partial sums go to
@@ -37,6 +42,7 @@ layout(push_constant) uniform Push {
   uint chunk_base, total_chunks;
   float eps, momentum, total;         // total: N = Σ weights over all parts (= all rows when not weighted)
   uint gamma_off, beta_off, dgamma_off, dbeta_off, stat_off;
+  uint dbias_off;                     // BIAS_FINAL: where the bias gradient goes in the dbeta buffer
 } p;
 
 // Binding plan shared by all variants (unused ones are simply not declared by a variant):
@@ -143,7 +149,7 @@ void main() {
   part_a(chunk * groups + g) = db;
   part_b(chunk * groups + g) = dg;
 #endif
-#elif defined(BN_STATS_FINAL) || defined(BN_STATS_LOCAL) || defined(BN_GRAD_FINAL)
+#elif defined(BN_STATS_FINAL) || defined(BN_STATS_LOCAL) || defined(BN_GRAD_FINAL) || defined(BN_BIAS_FINAL)
   const uint c = flat_invocation();
   if (c >= p.ch) return;
   const uint g = c / 4, k = c % 4;
@@ -170,6 +176,10 @@ void main() {
   run_mean[at] = (1.0 - p.momentum) * run_mean[at] + p.momentum * m;
   run_var[at] = (1.0 - p.momentum) * run_var[at] + p.momentum * unbiased;
 #endif
+#elif defined(BN_BIAS_FINAL)
+  float sum = 0.0;
+  for (uint i = 0; i < p.total_chunks; ++i) sum += part_a(i * groups + g)[k];  // blocks in order: deterministic
+  dbeta[p.dbias_off + c] = sum;
 #else
   float db = 0.0, dg = 0.0;
   for (uint i = 0; i < p.total_chunks; ++i) {
@@ -215,6 +225,8 @@ void main() {
     }
     coef[j] = gam[j] * is[j] / p.total;
   }
+  vec4 sum[G];
+  [[unroll]] for (uint j = 0; j < G; ++j) sum[j] = vec4(0.0);
   for (uint r4 = r0; r4 < r1; r4 += 4) {
     const vec4 wr = row_weights(r4);
     [[unroll]] for (uint q = 0; q < 4; ++q) {
@@ -225,11 +237,15 @@ void main() {
           vec4 x = load4(r, g0 + j), dy = imageLoad(dy4, int(r * groups + g0 + j));
           dx[j] = coef[j] * (p.total * dy - wr[q] * db[j] - wr[q] * (x - m[j]) * is[j] * dg[j]);
           if (RELU_MASK) dx[j] = mix(vec4(0.0), dx[j], greaterThan(x, vec4(0.0)));
+          sum[j] += dx[j];
         }
         store_groups(r * groups + g0, dx);
       }
     }
   }
+  // This part's blocks start at chunk_base among every part's (BN_BIAS_FINAL sums them all).
+  if (BIAS_SUMS)
+    [[unroll]] for (uint j = 0; j < G; ++j) part[(p.chunk_base + id / group_blocks) * groups + g0 + j] = sum[j];
 #endif
 #endif
 }

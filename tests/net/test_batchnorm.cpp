@@ -1,6 +1,6 @@
 // shaders/batchnorm.comp against net/reference/batchnorm.h (in double): training forward with running statistics,
-// inference, backward, and the weighted forms that stand one row for several — over several row chunks, with
-// padded rows; and the halves a data-parallel rank records, combined over emulated ranks as the network does.
+// inference, backward (with the bias gradient of the layer before), and the weighted forms that stand one row for
+// several — over several row chunks, with padded rows; and the halves a data-parallel rank records, combined over emulated ranks as the network does.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,7 +99,7 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   }
   rt::Buffer P = device_copy(ctx, params, "params"), RM = device_copy(ctx, stats_mean, "run_mean"),
              RV = device_copy(ctx, stats_var, "run_var"), M(ctx, (off + ch) * 4, "mean"), IS(ctx, (off + ch) * 4, "invstd"),
-             GR(ctx, (off + 2 * ld) * 4, "grads");
+             GR = device_copy(ctx, std::vector<float>(off + 3 * ld, 5.f), "grads");
   std::vector<std::unique_ptr<rt::Buffer>> keep;
   auto buf = [&](const std::vector<float>& v, const char* name) {
     keep.push_back(std::make_unique<rt::Buffer>(device_copy(ctx, v, name)));
@@ -134,6 +134,13 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   rec.barrier();
   bn.forward_infer(rec, layer, infer_parts);
   bn.backward(rec, layer, parts, scratch, float(total));
+  // Again through the ReLU that made x (dx = 0 where x ≤ 0), as the network runs it, with the bias gradient of the
+  // linear layer before: Σ dx over both parts' rows, at off + 2·ld of the gradients (5 there before).
+  std::vector<net::BatchNormPart> masked_parts = parts;
+  for (auto& part : masked_parts) part.dx = empty(part.rows, "dx_masked");
+  rec.barrier();
+  bn.backward(rec, layer, masked_parts, scratch, float(total), /*relu_mask=*/true,
+              net::BatchNorm::BiasGradient{off + 2 * ld, &scratch});
   const uint32_t shift_base = off + ch + 5;
   rt::Buffer Affine(ctx, (shift_base + off + ch) * 4, "affine");
   const std::vector<uint32_t> table = net::infer_affine_table(std::span(&layer, 1), off + ch);
@@ -164,6 +171,15 @@ void check(rt::Context& ctx, uint32_t rows, uint32_t ch, bool weighted, uint32_t
   EXPECT_LE(rel_err(gather(&net::BatchNormPart::dx, parts), dx), 1e-5);
   EXPECT_LE(rel_err(at_off(GR, off + ld), dgamma), 1e-5);
   EXPECT_LE(rel_err(at_off(GR, off), dbeta), 1e-5);
+  std::vector<double> masked(dx.size()), dbias(ch, 0.0), magnitude(ch, 0.0);
+  for (size_t i = 0; i < dx.size(); ++i) {
+    masked[i] = xd[i] > 0 ? dx[i] : 0.0;
+    dbias[i % ch] += masked[i], magnitude[i % ch] += std::fabs(masked[i]);
+  }
+  EXPECT_LE(rel_err(gather(&net::BatchNormPart::dx, masked_parts), masked), 1e-5);
+  // Each channel's sum held to float32's error for a sum of its terms (relative to Σ |dx|).
+  const std::vector<double> got_dbias = at_off(GR, off + 2 * ld);
+  for (uint32_t c = 0; c < ch; ++c) EXPECT_NEAR(got_dbias[c], dbias[c], 1e-5 * magnitude[c] + 1e-9) << "channel " << c;
 
   // The inference map as scale and shift: against its twin, and applied to x it is forward_infer.
   std::vector<double> scale(ch), shift(ch);
