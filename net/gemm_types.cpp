@@ -33,8 +33,12 @@ uint64_t extent(uint32_t off, uint32_t rows, uint32_t cols, uint32_t ld) {
 }
 }  // namespace
 
-uint64_t GemmDims::a_extent(GemmOp op) const { return op == GemmOp::TN ? extent(a_off, k, m, lda) : extent(a_off, m, k, lda); }
-uint64_t GemmDims::b_extent(GemmOp op) const { return op == GemmOp::NT ? extent(b_off, n, k, ldb) : extent(b_off, k, n, ldb); }
+uint64_t GemmDims::a_extent(GemmOp op) const {
+  return op == GemmOp::TN ? extent(a_off, k, m, lda) : extent(a_off, m, k, lda);
+}
+uint64_t GemmDims::b_extent(GemmOp op) const {
+  return op == GemmOp::NT ? extent(b_off, n, k, ldb) : extent(b_off, k, n, ldb);
+}
 uint64_t GemmDims::c_extent() const { return extent(c_off, m, n, ldc); }
 
 double gemm_relative_error(const float* got, const float* want, const GemmDims& d) {

@@ -70,9 +70,11 @@ struct PartBuffers {
 
   // Convolution `depth` ≥ 1 of branch `branch`, as ParameterLayout::conv_layer counts them (depth 0 is `first`).
   const ConvActivations& conv(size_t branch, uint32_t depth) const { return convs.at(branch).at(depth - 1); }
-  // What convolution depth ≥ 1 reads: the batch-norm output of the one below, for depth 1 branch `branch`'s columns
-  // of the grouped first convolutions (`first_column`: ParameterLayout::first_layer_column).
+  // What convolution `depth` reads: the part's input at depth 0 (the grouped first convolutions), the batch-norm
+  // output of the one below above it, at depth 1 branch `branch`'s columns of the grouped first convolutions'
+  // (`first_column`: ParameterLayout::first_layer_column).
   MapColumns conv_input(size_t branch, uint32_t depth, uint32_t first_column) const {
+    if (depth == 0) return {input, 0, 0};
     if (depth == 1) return {first.bn_out, first_column, first_ld};
     return {conv(branch, depth - 1).bn_out, 0, 0};
   }

@@ -114,8 +114,7 @@ const ConvActivations& NetworkRecorder::conv_activations(const PartBuffers& p, s
 }
 
 MapColumns NetworkRecorder::conv_input(const PartBuffers& p, size_t branch, uint32_t depth) const {
-  if (depth == 0) return {p.input, 0, 0};
-  return p.conv_input(branch, depth, layout_.first_layer_column(branch));
+  return p.conv_input(branch, depth, depth == 0 ? 0 : layout_.first_layer_column(branch));
 }
 
 void NetworkRecorder::record_conv_forward(rt::RecordingChain& chain, size_t branch, uint32_t depth, bool train,

@@ -27,16 +27,15 @@ ParameterLayout::ParameterLayout(const ModelConfig& c, LayoutOrder o) : order(o)
     return order == LayoutOrder::FirstLayersGrouped && is_first_layer(size_t(&l - layers.data()));
   };
   // The first convolutions' tensors kind by kind (each kind's rows end to end), then every other layer's in turn.
-  for (LayerParams& p : layers)  // padding rows too: the next branch's rows continue the product's columns
-    if (first(p)) p.weight = take(p.ld_out * p.ld_in);
-  for (LayerParams& p : layers)
-    if (first(p)) p.bias = take(uint32_t(p.shape.out));
-  for (LayerParams& p : layers)
-    if (first(p)) p.gamma = take(uint32_t(p.shape.out));
-  for (LayerParams& p : layers)
-    if (first(p)) p.beta = take(uint32_t(p.shape.out));
-  for (LayerParams& p : layers)
-    if (first(p)) p.stat = stat, stat += p.ld_out;
+  auto each_first = [&](auto assign) {
+    for (LayerParams& p : layers)
+      if (first(p)) assign(p);
+  };
+  each_first([&](LayerParams& p) { p.weight = take(p.ld_out * p.ld_in); });  // padding rows: the columns go on
+  each_first([&](LayerParams& p) { p.bias = take(uint32_t(p.shape.out)); });
+  each_first([&](LayerParams& p) { p.gamma = take(uint32_t(p.shape.out)); });
+  each_first([&](LayerParams& p) { p.beta = take(uint32_t(p.shape.out)); });
+  each_first([&](LayerParams& p) { p.stat = stat, stat += p.ld_out; });
   for (LayerParams& p : layers) {
     if (first(p)) continue;
     p.weight = take(uint32_t(p.shape.out) * p.ld_in);
@@ -128,8 +127,10 @@ std::vector<float> relayout_statistics(const std::vector<float>& stats, const Pa
   require_same_model(from, to);
   if (stats.size() != from.stat_floats) throw std::invalid_argument("relayout: statistics of another size");
   std::vector<float> out(to.stat_floats, 0.f);
-  for (size_t i = 0; i < from.layers.size(); ++i)
-    if (from.layers[i].shape.per_cell) move_floats(stats, from.layers[i].stat, out, to.layers[i].stat, from.layers[i].ld_out);
+  for (size_t i = 0; i < from.layers.size(); ++i) {
+    const LayerParams &a = from.layers[i], &b = to.layers[i];
+    if (a.shape.per_cell) move_floats(stats, a.stat, out, b.stat, a.ld_out);
+  }
   return out;
 }
 

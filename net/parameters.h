@@ -6,8 +6,9 @@
 //
 // Every branch's first convolution reads the same input, so their tensors sit side by side (weights row after row,
 // then the biases, γ, β and statistics each end to end): together they are one wider layer (first_layers()), which
-// the network runs as one product instead of one per branch. Checkpoints before that order (version 5 and older)
-// were laid out layer by layer (LayoutOrder::LayerByLayer); relayout() moves them.
+// the network runs as one product instead of one per branch. Checkpoint files keep every tensor layer by layer
+// (LayoutOrder::LayerByLayer, the order of every file version); relayout_parameters() and relayout_statistics()
+// move the arrays between the two orders.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -89,7 +89,8 @@ void main() {
 #if defined(OP_NN) || defined(OP_TN)
     [[unroll]] for (uint kk = 0; kk < 4; ++kk) {
       uint kr = min(k0 + kk, K - 1);
-      [[unroll]] for (uint j = 0; j < TN4; ++j) b[kk][j] = b4((p.b_off + kr * p.ldb + min(col0 + 4 * j, last_col4)) / 4);
+      [[unroll]] for (uint j = 0; j < TN4; ++j)
+        b[kk][j] = b4((p.b_off + kr * p.ldb + min(col0 + 4 * j, last_col4)) / 4);
     }
 #else  // OP_NT: B is N×K, contiguous along k
     [[unroll]] for (uint j = 0; j < TN4; ++j) {

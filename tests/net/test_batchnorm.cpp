@@ -1,6 +1,7 @@
 // shaders/batchnorm.comp against net/reference/batchnorm.h (in double): training forward with running statistics,
 // inference, backward (with the bias gradient of the layer before), and the weighted forms that stand one row for
-// several — over several row chunks, with padded rows; and the halves a data-parallel rank records, combined over emulated ranks as the network does.
+// several — over several row chunks, with padded rows; and the halves a data-parallel rank records, combined
+// over emulated ranks as the network does.
 #include <gtest/gtest.h>
 
 #include <cmath>
