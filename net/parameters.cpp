@@ -102,36 +102,39 @@ void move_floats(const std::vector<float>& src, uint32_t from, std::vector<float
   std::copy_n(src.begin() + from, n, dst.begin() + to);
 }
 
+// `values` (`size_from` floats, laid out by `from`) into `size_to` floats laid out by `to`, layer by layer.
+template <class MoveLayer>
+std::vector<float> relayout(const std::vector<float>& values, uint32_t size_from, uint32_t size_to, const char* what,
+                            const ParameterLayout& from, const ParameterLayout& to, MoveLayer move_layer) {
+  require_same_model(from, to);
+  if (values.size() != size_from) throw std::invalid_argument(std::string("relayout: ") + what + " of another size");
+  std::vector<float> out(size_to, 0.f);
+  for (size_t i = 0; i < from.layers.size(); ++i) move_layer(from.layers[i], to.layers[i], out);
+  return out;
+}
+
 }  // namespace
 
 std::vector<float> relayout_parameters(const std::vector<float>& params, const ParameterLayout& from,
                                        const ParameterLayout& to) {
-  require_same_model(from, to);
-  if (params.size() != from.floats) throw std::invalid_argument("relayout: parameters of another size");
-  std::vector<float> out(to.floats, 0.f);
-  for (size_t i = 0; i < from.layers.size(); ++i) {
-    const LayerParams &a = from.layers[i], &b = to.layers[i];
-    const uint32_t out_ch = uint32_t(a.shape.out);
-    move_floats(params, a.weight, out, b.weight, out_ch * a.ld_in);
-    move_floats(params, a.bias, out, b.bias, a.ld_out);
-    if (!a.shape.per_cell) continue;
-    move_floats(params, a.gamma, out, b.gamma, a.ld_out);
-    move_floats(params, a.beta, out, b.beta, a.ld_out);
-  }
+  std::vector<float> out = relayout(params, from.floats, to.floats, "parameters", from, to,
+                                    [&](const LayerParams& a, const LayerParams& b, std::vector<float>& o) {
+                                      move_floats(params, a.weight, o, b.weight, uint32_t(a.shape.out) * a.ld_in);
+                                      move_floats(params, a.bias, o, b.bias, a.ld_out);
+                                      if (!a.shape.per_cell) return;
+                                      move_floats(params, a.gamma, o, b.gamma, a.ld_out);
+                                      move_floats(params, a.beta, o, b.beta, a.ld_out);
+                                    });
   move_floats(params, from.log_vars, out, to.log_vars, round_up4(2));  // with its padding, as every slot
   return out;
 }
 
 std::vector<float> relayout_statistics(const std::vector<float>& stats, const ParameterLayout& from,
                                        const ParameterLayout& to) {
-  require_same_model(from, to);
-  if (stats.size() != from.stat_floats) throw std::invalid_argument("relayout: statistics of another size");
-  std::vector<float> out(to.stat_floats, 0.f);
-  for (size_t i = 0; i < from.layers.size(); ++i) {
-    const LayerParams &a = from.layers[i], &b = to.layers[i];
-    if (a.shape.per_cell) move_floats(stats, a.stat, out, b.stat, a.ld_out);
-  }
-  return out;
+  return relayout(stats, from.stat_floats, to.stat_floats, "statistics", from, to,
+                  [&](const LayerParams& a, const LayerParams& b, std::vector<float>& o) {
+                    if (a.shape.per_cell) move_floats(stats, a.stat, o, b.stat, a.ld_out);
+                  });
 }
 
 std::vector<float> initial_parameters(const ParameterLayout& layout, uint64_t seed) {
