@@ -95,6 +95,7 @@ std::vector<std::string> take_checkpoint_settings(TrainRequest& r, const net::Ch
        std::string("pooling ") + net::pooling_name(c.config.pooling));
   take("--bin-pooling", r.bin_pooling, std::string(net::bin_pooling_name(c.config.bin_pooling)),
        std::string("bin pooling ") + net::bin_pooling_name(c.config.bin_pooling));
+  take("--finest-level", r.finest_level, c.config.finest_level, "finest level " + std::to_string(c.config.finest_level));
   if (c.version == 1) return taken;  // a version 1 file knows only its learning rate of the settings below
   const net::TrainingSettings& t = c.training;
   take("--batch", r.batch, t.batch, "batch " + std::to_string(t.batch));
@@ -118,11 +119,12 @@ std::vector<std::string> take_checkpoint_settings(TrainRequest& r, const net::Ch
 std::string settings_text(const TrainRequest& r) {
   char b[768];
   std::snprintf(b, sizeof b,
-                "workspace %s, model %s, grid %d, width %.17g, pooling %s (%s bins), epochs %u, steps %llu, minutes %.17g, "
+                "workspace %s, model %s, grid %d, width %.17g, pooling %s (%s bins, finest level %d), epochs %u, steps %llu, minutes %.17g, "
                 "batch %u, lr %.9g, lr step %u/%u steps, lr factor %.9g, warm-up %u, dropout %.9g, weight decay "
                 "%.9g, seed %llu, synthetic %d, real share %.17g, raw targets %d, standardised %d, position weight "
                 "%.9g, resume %d, override %d, checkpoint every %.17g s",
-                r.workspace.c_str(), r.model.c_str(), r.grid, r.width, r.pooling.c_str(), r.bin_pooling.c_str(), r.epochs,
+                r.workspace.c_str(), r.model.c_str(), r.grid, r.width, r.pooling.c_str(), r.bin_pooling.c_str(),
+                r.finest_level, r.epochs,
                 (unsigned long long)r.steps, r.minutes, r.batch, double(r.lr), r.lr_step_epochs, r.lr_step_steps,
                 double(r.lr_factor), r.warmup_steps, double(r.dropout), double(r.weight_decay),
                 (unsigned long long)r.seed, r.synthetic, r.real_share, r.raw_targets, r.standardise_descriptors,
@@ -136,6 +138,7 @@ net::TrainOptions train_options(const TrainRequest& r) {
   o.config.parameter_multiplier = r.width;
   o.config.pooling = net::parse_pooling(r.pooling);
   o.config.bin_pooling = net::parse_bin_pooling(r.bin_pooling);
+  o.config.finest_level = r.finest_level;
   o.epochs = r.epochs;
   o.max_steps = r.steps;
   if (!std::isfinite(r.minutes) || r.minutes < 0) {
@@ -411,6 +414,11 @@ void bind_train_options(CLI::App& cmd, TrainRequest& r) {
                  "what each pyramid bin keeps of its cells: max (the paper's) or mean (not in the paper: one cell, "
                  "e.g. a keypoint the map cannot explain, no longer decides a unit)")
       ->check(CLI::IsMember({"max", "mean"}))
+      ->group(advanced);
+  cmd.add_option("--finest-level", r.finest_level,
+                 "the pyramid level of branch 2: 2 (the paper's 4x4 bins) or 3 (8x8 bins, not in the paper: a finer "
+                 "layout of where the features lie)")
+      ->check(CLI::IsMember({2, 3}))
       ->group(advanced);
   cmd.add_option("--batch", r.batch, "views per batch")->check(CLI::Range(1, 4096))->group(advanced);
   cmd.add_option("--lr", r.lr, "initial learning rate, in (0, 1]")->group(advanced);

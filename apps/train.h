@@ -24,6 +24,7 @@ struct TrainRequest {
   double width = 1.0;
   std::string pooling = "spp";
   std::string bin_pooling = "max";  // --bin-pooling: max (the paper's) or mean
+  int finest_level = 2;              // --finest-level: branch 2's pyramid level, 2 (the paper's) or 3
   // Budget, whichever ends first; all 0: 100 epochs. Epochs and steps count from the start of training.
   uint32_t epochs = 0;
   uint64_t steps = 0;

@@ -47,9 +47,20 @@ uint32_t pooling_code(Pooling p) {
   return 0;
 }
 
-// The pooling word: the levels' code, plus 3 for mean bins (files from before mean bins hold 0-2 and read as max).
+// The pooling word: the levels' code, plus 3 for mean bins, plus 6 for the finest level at 8×8 bins (files from
+// before mean bins hold 0-2 and read as max, files from before the finer level hold 0-5 and read as the paper's).
+constexpr uint32_t kMeanBinsWord = 3, kFinerLevelWord = 6, kLargestPoolingWord = 11;
 uint32_t pooling_word(const ModelConfig& c) {
-  return pooling_code(c.pooling) + (c.bin_pooling == BinPooling::Mean ? 3 : 0);
+  return pooling_code(c.pooling) + (c.bin_pooling == BinPooling::Mean ? kMeanBinsWord : 0) +
+         (c.finest_level == kMaxFinestLevel ? kFinerLevelWord : 0);
+}
+
+void set_pooling_from_word(uint32_t word, ModelConfig& c) {
+  c.finest_level = word >= kFinerLevelWord ? kMaxFinestLevel : kPaperFinestLevel;
+  word %= kFinerLevelWord;
+  c.bin_pooling = word >= kMeanBinsWord ? BinPooling::Mean : BinPooling::Max;
+  word %= kMeanBinsWord;
+  c.pooling = word == 0 ? Pooling::Spp : word == 1 ? Pooling::Single : Pooling::Multi;
 }
 
 void check_size(const std::string& path, const char* name, std::size_t got, std::size_t want) {
@@ -68,7 +79,8 @@ std::string describe_config(const ModelConfig& c) {
   char w[32];
   std::snprintf(w, sizeof w, "%g", c.parameter_multiplier);
   return "grid " + std::to_string(c.grid) + ", width " + w + ", pooling " + pooling_name(c.pooling) +
-         (c.bin_pooling == BinPooling::Mean ? " (mean bins)" : "");
+         (c.bin_pooling == BinPooling::Mean ? " (mean bins)" : "") +
+         (c.finest_level != kPaperFinestLevel ? ", finest level " + std::to_string(c.finest_level) : "");
 }
 
 namespace {
@@ -153,9 +165,10 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   c.config.grid = static_cast<int32_t>(in.u32("the grid"));
   const uint32_t pooling = in.u32("the pooling");
   c.config.parameter_multiplier = in.f64("the width");
-  if (pooling > 5) throw CheckpointError(path, "pooling 0 to 5", std::to_string(pooling));
-  c.config.pooling = pooling % 3 == 0 ? Pooling::Spp : pooling % 3 == 1 ? Pooling::Single : Pooling::Multi;
-  c.config.bin_pooling = pooling >= 3 ? BinPooling::Mean : BinPooling::Max;
+  if (pooling > kLargestPoolingWord) {
+    throw CheckpointError(path, "pooling 0 to " + std::to_string(kLargestPoolingWord), std::to_string(pooling));
+  }
+  set_pooling_from_word(pooling, c.config);
   try {
     c.config.validate();
   } catch (const std::invalid_argument& e) {
@@ -276,7 +289,8 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path) {
-  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling || c.config.bin_pooling != expected.bin_pooling) {
+  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling || c.config.bin_pooling != expected.bin_pooling ||
+      c.config.finest_level != expected.finest_level) {
     throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
   }
 }

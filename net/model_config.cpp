@@ -44,6 +44,12 @@ void ModelConfig::validate() const {
   if (!(parameter_multiplier > 0) || parameter_multiplier > 16)
     throw std::invalid_argument("width (parameter multiplier) " + std::to_string(parameter_multiplier) +
                                 ": expected (0, 16]");
+  if (finest_level < kPaperFinestLevel || finest_level > kMaxFinestLevel)
+    throw std::invalid_argument("finest level " + std::to_string(finest_level) + ": expected " +
+                                std::to_string(kPaperFinestLevel) + " or " + std::to_string(kMaxFinestLevel));
+  if (finest_level != kPaperFinestLevel && pooling == Pooling::Single)
+    throw std::invalid_argument("finest level " + std::to_string(finest_level) +
+                                ": pooling single has no branch 2 to pool at it");
 }
 
 std::vector<BranchShape> model_branches(const ModelConfig& c) {
@@ -51,7 +57,7 @@ std::vector<BranchShape> model_branches(const ModelConfig& c) {
   for (int b = 0; b < 3; ++b) {
     if (c.pooling == Pooling::Single && b != 0) continue;
     if (c.pooling == Pooling::Multi && b != 2) continue;
-    out.push_back({b, b, channels(kBranchWidths[b][kConvsPerBranch - 1], c.parameter_multiplier)});
+    out.push_back({b, b == 2 ? c.finest_level : b, channels(kBranchWidths[b][kConvsPerBranch - 1], c.parameter_multiplier)});
   }
   return out;
 }

@@ -25,6 +25,8 @@ const char* bin_pooling_name(BinPooling p);
 
 constexpr int kInputChannels = 133;  // 128-D descriptor + in-cell position (2) + sin θ, cos θ + log(1+s)
 constexpr int kConvsPerBranch = 4;   // 1×1 convolutions of each branch, before its pyramid level is pooled
+constexpr int kPaperFinestLevel = 2;  // branch 2's pyramid level in the paper: 4×4 bins
+constexpr int kMaxFinestLevel = 3;    // 8×8 bins: 2×2 cells each at grid 16
 
 struct ModelConfig {
   int grid = 16;          // G: 16 indoor, 32 outdoor
@@ -35,6 +37,9 @@ struct ModelConfig {
   double parameter_multiplier = 1.0;
   Pooling pooling = Pooling::Spp;
   BinPooling bin_pooling = BinPooling::Max;
+  // The level branch 2 is pooled at: 2 (the paper's 4×4 bins) or 3 (8×8 bins, not in the paper: a finer layout of
+  // where in the image each feature lies, for position; 4 times branch 2's pooled features).
+  int finest_level = kPaperFinestLevel;
 
   void validate() const;  // throws std::invalid_argument naming the bad field
 };

@@ -42,7 +42,7 @@ void print_model(FILE* out, const std::string& path, const net::Checkpoint& mode
 
 nlohmann::json config_json(const net::ModelConfig& config) {
   return {{"grid", config.grid}, {"width", config.parameter_multiplier}, {"pooling", net::pooling_name(config.pooling)},
-          {"bin_pooling", net::bin_pooling_name(config.bin_pooling)}};
+          {"bin_pooling", net::bin_pooling_name(config.bin_pooling)}, {"finest_level", config.finest_level}};
 }
 
 }  // namespace sppnet::apps

@@ -25,7 +25,7 @@ net::Checkpoint load_model(const std::string& workspace, std::string& model);
 // one used, is not the workspace's.
 void print_model(FILE* out, const std::string& path, const net::Checkpoint& model, int workspace_grid);
 
-// {"grid", "width", "pooling"}.
+// {"grid", "width", "pooling", "bin_pooling", "finest_level"}.
 nlohmann::json config_json(const net::ModelConfig& config);
 
 }  // namespace sppnet::apps

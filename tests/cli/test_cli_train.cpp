@@ -392,6 +392,26 @@ TEST_F(CliTrain, MeanBinsAreKeptByTheModelAndAResumeCannotChangeThem) {
   EXPECT_FALSE(fs::exists(dir.file("other.sppc")));
 }
 
+// The finest level is the model's like its bins: kept, continued by a resume, refused when a resume asks another,
+// and only 2 or 3.
+TEST_F(CliTrain, TheFinestLevelIsKeptByTheModel) {
+  const std::string model = dir.file("finer.sppc");
+  ASSERT_EQ(sppnet("train " + ws() + kTiny + " --finest-level 3 --epochs 1 -o " + q("finer.sppc")).status, 0);
+  EXPECT_EQ(net::read_checkpoint(model).config.finest_level, 3);
+  RunResult r = sppnet("train " + ws() + kTiny + " --epochs 2 --resume -o " + q("finer.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(net::read_checkpoint(model).config.finest_level, 3);
+  r = sppnet("train " + ws() + kTiny + " --finest-level 2 --epochs 3 --resume -o " + q("finer.sppc"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("finest level 3"), std::string::npos) << r.output;
+  r = sppnet("eval " + ws() + " --views train --model " + q("finer.sppc"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("finest level 3"), std::string::npos) << r.output;
+  r = sppnet("train " + ws() + kTiny + " --finest-level 4 --epochs 1 -o " + q("other.sppc"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(dir.file("other.sppc")));
+}
+
 TEST_F(CliTrain, ModelPathAndBadResumes) {
   const std::string model = dir.file("elsewhere.sppc");
   RunResult r = sppnet("train " + ws() + kTiny + " --epochs 1 --resume -o " + q("elsewhere.sppc"));

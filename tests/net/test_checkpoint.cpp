@@ -416,7 +416,7 @@ TEST_F(Checkpoint, ArraysOfAnotherLayoutAreRefused) {
 }
 
 // Mean bins ride in the pooling word (pooling + 3), so a file from before them reads as max bins; a word beyond
-// 5 is refused naming the file.
+// 11 is refused naming the file.
 TEST_F(Checkpoint, MeanBinsRoundTripAndAreTheirOwnConfiguration) {
   for (const net::Pooling levels : {net::Pooling::Spp, net::Pooling::Single, net::Pooling::Multi}) {
     net::ModelConfig mean = tiny_config();
@@ -434,10 +434,32 @@ TEST_F(Checkpoint, MeanBinsRoundTripAndAreTheirOwnConfiguration) {
     EXPECT_NE(msg.find("(mean bins)"), std::string::npos) << msg;
   }
   auto d = bytes_of(path);
-  d[20] = 6;
+  d[20] = 12;
   reseal(d);
   put(path, d);
-  expect_refused("pooling 0 to 5");
+  expect_refused("pooling 0 to 11");
+}
+
+// The finer finest level rides in the pooling word too (+ 6), beside the levels and the bins, and is the model's own.
+TEST_F(Checkpoint, TheFinestLevelRoundTripsWithEveryPoolingAndBins) {
+  for (const net::Pooling levels : {net::Pooling::Spp, net::Pooling::Multi}) {
+    for (const net::BinPooling bins : {net::BinPooling::Max, net::BinPooling::Mean}) {
+      net::ModelConfig finer = tiny_config();
+      finer.pooling = levels;
+      finer.bin_pooling = bins;
+      finer.finest_level = 3;
+      net::write_checkpoint(path, sample(finer, 17));
+      const net::Checkpoint c = net::read_checkpoint(path);
+      EXPECT_EQ(c.config.pooling, levels);
+      EXPECT_EQ(c.config.bin_pooling, bins);
+      EXPECT_EQ(c.config.finest_level, 3);
+      EXPECT_NE(net::describe_config(c.config).find("finest level 3"), std::string::npos);
+      net::ModelConfig paper = finer;
+      paper.finest_level = net::kPaperFinestLevel;
+      const std::string msg = refusal([&] { net::require_config(c, paper, path); });
+      EXPECT_NE(msg.find("finest level 3"), std::string::npos) << msg;
+    }
+  }
 }
 
 TEST_F(Checkpoint, ACheckpointOfAnotherConfigurationIsRefused) {

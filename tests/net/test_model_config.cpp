@@ -51,6 +51,28 @@ TEST(ModelConfig, PoolingAblationsKeepOneBranch) {
   EXPECT_THROW(model_layers({17, 1.0, Pooling::Spp}), std::invalid_argument);
 }
 
+// The finer finest level pools branch 2 into 8×8 bins: four times its features, fc6 wider by as much, nothing else.
+TEST(ModelConfig, FinestLevelThreePoolsBranchTwoIntoEightByEightBins) {
+  ModelConfig paper, finer;
+  finer.finest_level = 3;
+  EXPECT_EQ(model_branches(finer)[2].level, 3);
+  EXPECT_EQ(model_branches(finer)[0].level, 0);
+  EXPECT_EQ(model_branches(finer)[1].level, 1);
+  EXPECT_EQ(pooled_features(finer), 512 + 4 * 128 + 64 * 32);
+  EXPECT_EQ(parameter_count(finer) - parameter_count(paper), int64_t(48 * 32) * 1024);
+  ModelConfig multi = finer;
+  multi.pooling = Pooling::Multi;
+  EXPECT_EQ(pooled_features(multi), 64 * 32);
+  ModelConfig single = finer;
+  single.pooling = Pooling::Single;
+  EXPECT_THROW(single.validate(), std::invalid_argument);
+  ModelConfig four = paper;
+  four.finest_level = 4;
+  EXPECT_THROW(model_layers(four), std::invalid_argument);
+  four.finest_level = 1;
+  EXPECT_THROW(four.validate(), std::invalid_argument);
+}
+
 TEST(SppShapes, TrainingStepProductsAreComplete) {
   // 18 layers, the three first convolutions run as one: 16 × fwd + bwd-weights, plus bwd-data for all but that
   // input layer; repeated shapes merged.

@@ -152,6 +152,7 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
     net::Pooling pooling;
     net::BinPooling bins = net::BinPooling::Max;
     double width = 0;  // 0: the fixture's
+    int finest_level = net::kPaperFinestLevel;
   };
   const Case cases[] = {
       {"skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp},
@@ -165,12 +166,17 @@ TEST_F(NetworkMatchesReference, LossAndEveryGradient) {
       // 18, 18 and 18 channels in the first convolutions: the grouped product's padding columns between branches.
       {"channels not a multiple of 4, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp,
        net::BinPooling::Max, 0.02},
+      // Branch 2 into 8 x 8 bins of 2 x 2 cells: bins where only the shared empty row competes, and bins of one cell.
+      {"finest level 3, skipping empty cells, parts of 2 and 1 views", true, 2, net::LossNorm::L2, net::Pooling::Spp,
+       net::BinPooling::Max, 0, 3},
+      {"finest level 3, mean bins, dense", false, 0, net::LossNorm::L2, net::Pooling::Spp, net::BinPooling::Mean, 0, 3},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     auto s = reference_settings(0.5f, 3);
     s.config.pooling = c.pooling;
     s.config.bin_pooling = c.bins;
+    s.config.finest_level = c.finest_level;
     if (c.width) s.config.parameter_multiplier = c.width;
     s.norm = c.norm == net::LossNorm::L1 ? ref::PoseNorm::L1 : ref::PoseNorm::L2;
     const FixtureBatch b = fixture_batch(s.config, s.batch, fixture_fill());
