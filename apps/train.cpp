@@ -95,7 +95,8 @@ std::vector<std::string> take_checkpoint_settings(TrainRequest& r, const net::Ch
        std::string("pooling ") + net::pooling_name(c.config.pooling));
   take("--bin-pooling", r.bin_pooling, std::string(net::bin_pooling_name(c.config.bin_pooling)),
        std::string("bin pooling ") + net::bin_pooling_name(c.config.bin_pooling));
-  take("--finest-level", r.finest_level, c.config.finest_level, "finest level " + std::to_string(c.config.finest_level));
+  take("--finest-level", r.finest_level, c.config.finest_level,
+       "finest level " + std::to_string(c.config.finest_level));
   if (c.version == 1) return taken;  // a version 1 file knows only its learning rate of the settings below
   const net::TrainingSettings& t = c.training;
   take("--batch", r.batch, t.batch, "batch " + std::to_string(t.batch));

@@ -289,8 +289,7 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 void require_config(const Checkpoint& c, const ModelConfig& expected, const std::string& path) {
-  if (c.config.grid != expected.grid || c.config.parameter_multiplier != expected.parameter_multiplier || c.config.pooling != expected.pooling || c.config.bin_pooling != expected.bin_pooling ||
-      c.config.finest_level != expected.finest_level) {
+  if (c.config != expected) {
     throw CheckpointError(path, "a model of " + describe_config(expected), "one of " + describe_config(c.config));
   }
 }

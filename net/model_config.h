@@ -42,6 +42,8 @@ struct ModelConfig {
   int finest_level = kPaperFinestLevel;
 
   void validate() const;  // throws std::invalid_argument naming the bad field
+  // Every field: two configurations are the same network only if all of them agree.
+  bool operator==(const ModelConfig&) const = default;
 };
 
 struct LayerShape {
