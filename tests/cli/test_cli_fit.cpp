@@ -64,7 +64,7 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   const nlohmann::json doc = read_json(dir.file("ws/reports/fit.json"));
   EXPECT_EQ(doc["recipe"]["name"], "cpu");
-  // An outdoor workspace: the recipe's outdoor fields resolved (mean bins), recorded as used; the real-only
+  // The recipe's train fields resolved for an outdoor workspace (mean bins), recorded as used; the real-only
   // section's own field (the maximum) replaces the train section's for the real-only model.
   EXPECT_EQ(doc["recipe"]["train"]["bin-pooling"], "mean") << doc["recipe"].dump();
   EXPECT_FALSE(doc["recipe"]["train"].contains("outdoor")) << doc["recipe"].dump();
