@@ -64,12 +64,17 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
     EXPECT_NE(r.output.find(stage), std::string::npos) << stage << "\n" << r.output;
   const nlohmann::json doc = read_json(dir.file("ws/reports/fit.json"));
   EXPECT_EQ(doc["recipe"]["name"], "cpu");
-  // The recipe's train fields resolved for an outdoor workspace (mean bins), recorded as used; the real-only
-  // section's own field (the maximum) replaces the train section's for the real-only model.
+  // The recipe's train fields resolved for an outdoor workspace (mean bins, the finest level 3), recorded as used;
+  // the real-only section's own fields (the maximum, the paper's level) replace them for the real-only model.
   EXPECT_EQ(doc["recipe"]["train"]["bin-pooling"], "mean") << doc["recipe"].dump();
   EXPECT_FALSE(doc["recipe"]["train"].contains("outdoor")) << doc["recipe"].dump();
-  EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/real+synthetic.sppc")).config.bin_pooling, net::BinPooling::Mean);
-  EXPECT_EQ(net::read_checkpoint(dir.file("ws/models/real-only.sppc")).config.bin_pooling, net::BinPooling::Max);
+  EXPECT_EQ(doc["recipe"]["train"]["finest-level"], 3) << doc["recipe"].dump();
+  const net::ModelConfig synthetic = net::read_checkpoint(dir.file("ws/models/real+synthetic.sppc")).config;
+  const net::ModelConfig real_only = net::read_checkpoint(dir.file("ws/models/real-only.sppc")).config;
+  EXPECT_EQ(synthetic.bin_pooling, net::BinPooling::Mean);
+  EXPECT_EQ(synthetic.finest_level, 3);
+  EXPECT_EQ(real_only.bin_pooling, net::BinPooling::Max);
+  EXPECT_EQ(real_only.finest_level, net::kPaperFinestLevel);
   // The budget fitted to the minutes is the recipe's now, with the schedule scaled alike (drop at two thirds).
   const uint64_t steps = doc["recipe"]["train"]["steps"];
   EXPECT_GE(steps, 10u);
