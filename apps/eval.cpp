@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -164,6 +165,27 @@ ModelOutcome evaluate_pnp(const synth::Workspace& ws, const IndexedMap& indexed,
 
 }  // namespace
 
+std::vector<bool> map_matched_inputs(const std::string& keypoints, size_t models) {
+  std::vector<bool> out;
+  std::stringstream list(keypoints);
+  for (std::string one; std::getline(list, one, ',');) {
+    if (one != "all" && one != kKeypointsMapMatched) {
+      throw std::invalid_argument("eval: keypoints \"" + one + "\": expected all or " + kKeypointsMapMatched);
+    }
+    out.push_back(one == kKeypointsMapMatched);
+  }
+  if (out.empty() || keypoints.back() == ',') {
+    throw std::invalid_argument("eval: keypoints \"" + keypoints + "\": expected all or " + kKeypointsMapMatched +
+                                ", or one of them per model separated by commas");
+  }
+  if (out.size() == 1 && models > 0) out.resize(models, out.front());
+  if (models > 0 && out.size() != models) {
+    throw std::invalid_argument("eval: keypoints \"" + keypoints + "\": " + std::to_string(out.size()) +
+                                " inputs for " + std::to_string(models) + " models (one for all, or one per model)");
+  }
+  return out;
+}
+
 nlohmann::json run_eval(const EvalRequest& r) {
   if (r.views != "test" && r.views != "train" && r.views != kViewsSyntheticTest && r.views != kViewsSynthetic) {
     throw std::invalid_argument("eval: views \"" + r.views + "\": expected test, train, " + kViewsSyntheticTest +
@@ -173,10 +195,8 @@ nlohmann::json run_eval(const EvalRequest& r) {
   if (!r.baseline.empty() && r.baseline != kBaselinePnp) {
     throw std::invalid_argument("eval: baseline \"" + r.baseline + "\": expected " + kBaselinePnp);
   }
-  const bool map_matched = r.keypoints == kKeypointsMapMatched;
-  if (!map_matched && r.keypoints != "all") {
-    throw std::invalid_argument("eval: keypoints \"" + r.keypoints + "\": expected all or " + kKeypointsMapMatched);
-  }
+  const std::vector<bool> matched_input = map_matched_inputs(r.keypoints, r.models.empty() ? 1 : r.models.size());
+  const bool map_matched = std::find(matched_input.begin(), matched_input.end(), true) != matched_input.end();
   if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
   const synth::Workspace ws = synth::read_workspace(r.workspace);
   const bool train = r.views == "train", own_synthetic = r.views == kViewsSynthetic;
@@ -240,14 +260,23 @@ nlohmann::json run_eval(const EvalRequest& r) {
   const IndexedMap indexed = r.baseline.empty() && !map_matched ? IndexedMap{} : index_map_noted(ws, r, pnp_options);
   const MatchedKeypoints matched = map_matched ? keep_map_matched_keypoints(*indexed.matcher, views) : MatchedKeypoints{};
   if (map_matched && r.notes) {
-    std::fprintf(r.notes, "keypoints: the models see the %zu of %zu (%.0f %%) that match a map point\n", matched.kept,
-                 matched.keypoints, matched.keypoints ? 100.0 * double(matched.kept) / double(matched.keypoints) : 0.0);
+    std::string who = "the models";
+    if (std::find(matched_input.begin(), matched_input.end(), false) != matched_input.end()) {
+      who.clear();
+      for (size_t i = 0; i < models.size(); ++i)
+        if (matched_input[i]) who += (who.empty() ? "" : ", ") + models[i].name;
+      who += " (the others all keypoints)";
+    }
+    std::fprintf(r.notes, "keypoints: %s see the %zu of %zu (%.0f %%) that match a map point\n", who.c_str(),
+                 matched.kept, matched.keypoints,
+                 matched.keypoints ? 100.0 * double(matched.kept) / double(matched.keypoints) : 0.0);
     std::fflush(r.notes);
   }
-  const std::vector<synth::View>& model_views = map_matched ? matched.views : views;
   std::vector<ModelOutcome> outcomes;
-  for (size_t i = 0; i < models.size(); ++i)
-    outcomes.push_back(evaluate_model(ctx, models[i], model_views, r, paths.model_csv[i]));
+  for (size_t i = 0; i < models.size(); ++i) {
+    outcomes.push_back(evaluate_model(ctx, models[i], matched_input[i] ? matched.views : views, r, paths.model_csv[i]));
+    outcomes.back().json["keypoints"] = matched_input[i] ? kKeypointsMapMatched : "all";
+  }
   std::optional<ModelOutcome> baseline;
   if (!r.baseline.empty()) baseline = evaluate_pnp(ws, indexed, pnp_options, views, paths.baseline_csv);
 
@@ -298,8 +327,16 @@ void bind_eval_options(CLI::App& cmd, EvalRequest& r) {
   cmd.add_option("--seed", r.seed, "seed of the grid encoder's keypoint choice per cell")->group(advanced);
   cmd.add_option("--keypoints", r.keypoints,
                  "the models' input: all keypoints, or map-matched (only those matching a map point by "
-                 "descriptor, as the baseline matches: how much error the keypoints the map lacks cause)")
-      ->check(CLI::IsMember({"all", kKeypointsMapMatched}))
+                 "descriptor, as the baseline matches: how much error the keypoints the map lacks cause); or one "
+                 "of the two per model, comma-separated in the models' order")
+      ->check([](const std::string& v) {
+        try {
+          map_matched_inputs(v, 0);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      })
       ->group(advanced);
   cmd.add_option("--batch", r.batch, "views per prediction batch (lowered to the number of views)")
       ->check(CLI::Range(1, 4096))

@@ -43,7 +43,8 @@ struct EvalRequest {
   uint32_t encodings = 1;           // keypoint choices averaged per view (net::PredictOptions::encodings)
   std::string csv;                  // see "Report paths" above; empty: the default
   std::string baseline;             // "" (none) or kBaselinePnp
-  std::string keypoints = "all";    // "all" or kKeypointsMapMatched (the models' input; the baseline sees all)
+  std::string keypoints = "all";    // "all" or kKeypointsMapMatched, for every model or comma-separated one per
+                                    // model (the models' input; the baseline sees all)
   FILE* notes = stdout;             // model lines and progress; nullptr: none
   bool print_table = true;          // the table (and report paths) on stdout; false: quiet
 };
@@ -51,7 +52,7 @@ struct EvalRequest {
 // Runs the evaluation and returns the document `eval --json` prints:
 //   {"workspace", "view_set", "keypoints" ("all" or "map-matched"), "views", "views_available" (kViewsSynthetic:
 //    how many synth.views holds), "seed", "device", "svg",
-//    "models": [{"name", "model", "config", "epoch", "encodings", "median_m", "median_deg", "mean_m", "mean_deg",
+//    "models": [{"name", "model", "config", "epoch", "encodings", "keypoints" (this model's input), "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
 //                "fraction"}, …], "camera_axes_m": {"median_abs": [x, y, z], "mean": [x, y, z]},
 //                "batch", "seconds", "views_per_s", "csv"}, …],
@@ -60,6 +61,10 @@ struct EvalRequest {
 // Errors of views the baseline did not localize are +∞, so a median or mean that is infinite is null in JSON.
 // Bad input (workspace, model, options) is std::invalid_argument, synth::FormatError or net::CheckpointError.
 nlohmann::json run_eval(const EvalRequest& request);
+
+// Each model's input by `keypoints` (EvalRequest::keypoints): true where it sees the map-matched keypoints only.
+// One value applies to all `models`; a list must hold one per model. `models` 0 checks the text only.
+std::vector<bool> map_matched_inputs(const std::string& keypoints, size_t models);
 
 // Declares eval's recipe fields (the baseline, the encoding's draws and seed, keypoints, batch) on `cmd`, bound to
 // `r` (a recipe's "eval" section is applied through them).

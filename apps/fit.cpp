@@ -78,7 +78,7 @@ json model_section(const Recipe& r, bool synthetic) {
     for (const char* key : {"lr-step-steps", "warmup-steps"})
       if (!real.contains(key) && scaled_train.contains(key)) real[key] = scaled_train[key];
   }
-  t.update(real);
+  t.update(real_only_training_fields(real));
   return t;
 }
 
@@ -182,6 +182,7 @@ void fit_budget_to_minutes(Recipe& recipe, const FitRequest& f, uint64_t real_vi
   set_steps(recipe.train, steps);
   if (f.compare) {
     set_steps(real, std::max<uint64_t>(1, uint64_t(std::llround(ratio * double(steps)))));
+    if (recipe.real_only.contains(kRealOnlyInputField)) real[kRealOnlyInputField] = recipe.real_only[kRealOnlyInputField];
     recipe.real_only = real;  // whole: the real-only model's section now says everything it changes
   }
   std::printf("budget: %g minutes; a step takes %.1f ms here, so %llu steps of the real+synthetic model%s\n", f.minutes,
@@ -318,7 +319,18 @@ json run_fit(const FitRequest& f) {
   apply_recipe_section(recipe.eval, recipe.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, e); });
   e.workspace = f.workspace;
   e.models = {model_path(f.workspace, kRealSynthetic, first_seed, first_seed)};
-  if (f.compare) e.models.insert(e.models.begin(), model_path(f.workspace, kRealOnly, first_seed, first_seed));
+  if (f.compare) {
+    e.models.insert(e.models.begin(), model_path(f.workspace, kRealOnly, first_seed, first_seed));
+    // The real-only model in its own input where the recipe names one (its strongest setting), the other in the
+    // eval section's. Map-matched input needs the map's descriptors; a map without them keeps all keypoints.
+    std::string real_input = recipe.real_only.value(kRealOnlyInputField, e.keypoints);
+    if (real_input == kKeypointsMapMatched && !map_has_descriptors(ws.map)) {
+      std::printf("real-only model: all keypoints (the recipe's map-matched input needs the map's descriptors, and "
+                  "%s's map has none)\n", f.workspace.c_str());
+      real_input = "all";
+    }
+    e.keypoints = real_input + "," + e.keypoints;
+  }
   e.csv = (reports / "eval.csv").string();
   if (ws.test.empty()) {
     std::printf("no test views in %s: nothing to evaluate (an import of a dataset with test frames gives them)\n",

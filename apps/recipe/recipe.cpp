@@ -87,7 +87,14 @@ void check_resolved_sections(const Recipe& r) {
   apply_recipe_section(r.synth, r.origin, "synth", [&](CLI::App& c) { bind_synth_options(c, s); });
   TrainRequest t;
   apply_recipe_section(r.train, r.origin, "train", [&](CLI::App& c) { bind_train_options(c, t); });
-  apply_recipe_section(r.real_only, r.origin, "real-only", [&](CLI::App& c) { bind_train_options(c, t); });
+  apply_recipe_section(real_only_training_fields(r.real_only), r.origin, "real-only",
+                       [&](CLI::App& c) { bind_train_options(c, t); });
+  if (r.real_only.contains(kRealOnlyInputField)) {
+    const json& input = r.real_only[kRealOnlyInputField];
+    if (!input.is_string() || (input != "all" && input != kKeypointsMapMatched))
+      bad_field(r.origin, "\"real-only\": \"" + std::string(kRealOnlyInputField) + "\"",
+                "\"all\" or \"" + std::string(kKeypointsMapMatched) + "\"", input.dump());
+  }
   EvalRequest e;
   apply_recipe_section(r.eval, r.origin, "eval", [&](CLI::App& c) { bind_eval_options(c, e); });
 }
@@ -106,6 +113,12 @@ void check_sections(const Recipe& r) {
 }
 
 }  // namespace
+
+json real_only_training_fields(const json& real_only) {
+  json t = real_only;
+  t.erase(kRealOnlyInputField);
+  return t;
+}
 
 json Recipe::json() const {
   return {{"name", name}, {"when", when}, {"synth", synth}, {"train", train}, {"real-only", real_only}, {"eval", eval}};

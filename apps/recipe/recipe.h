@@ -33,6 +33,12 @@ namespace sppnet::apps {
 
 inline constexpr const char* kRecipeSections[] = {"synth", "train", "real-only", "eval"};
 inline constexpr const char* kSceneKindFields[] = {"indoor", "outdoor"};  // a section's fields by the kind of scene
+// The real-only section's one field that is no training option: the real-only model's input when `fit --compare`
+// evaluates it ("all" or "map-matched", as `eval --keypoints`), so that it is compared in its strongest setting.
+inline constexpr const char* kRealOnlyInputField = "keypoints";
+
+// The real-only section without kRealOnlyInputField: what `train` options it sets.
+nlohmann::json real_only_training_fields(const nlohmann::json& real_only);
 
 struct Recipe {
   std::string name, when;

@@ -232,6 +232,27 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   const RunResult bad = sppnet("eval " + ws + " --keypoints some");
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("error: --keypoints"), std::string::npos) << bad.output;
+
+  // One input per model: each model sees what it would alone, and the document says which.
+  const std::string rs = ws + "/models/real+synthetic.sppc", ro = ws + "/models/real-only.sppc";
+  const RunResult mixed = sppnet("eval " + ws + " --keypoints map-matched,all --model " + rs + " --model " + ro +
+                                 " --csv " + ws + "/reports/mixed.csv --json");
+  ASSERT_EQ(mixed.status, 0) << mixed.output;
+  const nlohmann::json xd = nlohmann::json::parse(mixed.output.substr(mixed.output.find('{')));
+  EXPECT_EQ(xd["models"][0]["keypoints"], "map-matched");
+  EXPECT_EQ(xd["models"][1]["keypoints"], "all");
+  EXPECT_EQ(xd["models"][0]["median_m"], md["models"][0]["median_m"]);
+  const RunResult alone = sppnet("eval " + ws + " --model " + ro + " --csv " + ws + "/reports/alone.csv --json");
+  ASSERT_EQ(alone.status, 0) << alone.output;
+  EXPECT_EQ(xd["models"][1]["median_m"], nlohmann::json::parse(alone.output.substr(alone.output.find('{')))["models"][0]["median_m"]);
+  EXPECT_NE(mixed.output.find("keypoints: real+synthetic (the others all keypoints) see the "), std::string::npos)
+      << mixed.output;
+  const RunResult miscounted = sppnet("eval " + ws + " --keypoints map-matched,all,all --model " + rs);
+  EXPECT_EQ(miscounted.status, 2) << miscounted.output;
+  EXPECT_NE(miscounted.output.find("3 inputs for 1 models"), std::string::npos) << miscounted.output;
+  const RunResult badlist = sppnet("eval " + ws + " --keypoints all,some --model " + rs);
+  EXPECT_EQ(badlist.status, 2) << badlist.output;
+  EXPECT_NE(badlist.output.find("error: --keypoints"), std::string::npos) << badlist.output;
 }
 
 TEST(CliDemo, ABadDemoFolderIsRefusedBeforeAnyWork) {

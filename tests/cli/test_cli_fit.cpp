@@ -95,6 +95,10 @@ TEST_F(CliFit, FitsTheMinutesComparesAndRerunsFromItsRecipe) {
   EXPECT_EQ(e["models"][1]["name"], "real+synthetic");
   EXPECT_EQ(e["models"][1]["encodings"], 16);
   EXPECT_EQ(e["baseline"]["name"], "pnp");
+  // Outdoors the recipe's real-only model is compared in its strongest setting: the map-matched keypoints only.
+  EXPECT_EQ(doc["recipe"]["real-only"]["keypoints"], "map-matched") << doc["recipe"].dump();
+  EXPECT_EQ(e["models"][0]["keypoints"], "map-matched");
+  EXPECT_EQ(e["models"][1]["keypoints"], "all");
   EXPECT_TRUE(doc["diagnosis"]["train"]["real"]["median_m"].is_number()) << doc["diagnosis"].dump();
   for (const char* f : {"eval_real-only.csv", "eval_real+synthetic.csv", "eval_pnp.csv", "eval_cdf.svg", "table.md",
                         "eval_synthetic-test_realism.json"})
