@@ -50,9 +50,10 @@ struct EvalRequest {
 };
 
 // Runs the evaluation and returns the document `eval --json` prints:
-//   {"workspace", "view_set", "keypoints" ("all" or "map-matched"), "views", "views_available" (kViewsSynthetic:
-//    how many synth.views holds), "seed", "device", "svg",
-//    "models": [{"name", "model", "config", "epoch", "encodings", "keypoints" (this model's input), "median_m", "median_deg", "mean_m", "mean_deg",
+//   {"workspace", "view_set", "keypoints" (as asked: "all", "map-matched" or one per model), "views",
+//    "views_available" (kViewsSynthetic: how many synth.views holds), "seed", "device", "svg",
+//    "models": [{"name", "model", "config", "epoch", "encodings", "keypoints" (this model's input: "all" or
+//                "map-matched"), "median_m", "median_deg", "mean_m", "mean_deg",
 //                "acc": {"0.25m_2deg": fraction, …}, "accuracy": [{"position_m", "rotation_deg", "frames",
 //                "fraction"}, …], "camera_axes_m": {"median_abs": [x, y, z], "mean": [x, y, z]},
 //                "batch", "seconds", "views_per_s", "csv"}, …],
