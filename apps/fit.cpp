@@ -182,7 +182,9 @@ void fit_budget_to_minutes(Recipe& recipe, const FitRequest& f, uint64_t real_vi
   set_steps(recipe.train, steps);
   if (f.compare) {
     set_steps(real, std::max<uint64_t>(1, uint64_t(std::llround(ratio * double(steps)))));
-    if (recipe.real_only.contains(kRealOnlyInputField)) real[kRealOnlyInputField] = recipe.real_only[kRealOnlyInputField];
+    // model_section() holds the training fields only; the real-only model's input stays in its section.
+    if (recipe.real_only.contains(kRealOnlyInputField))
+      real[kRealOnlyInputField] = recipe.real_only[kRealOnlyInputField];
     recipe.real_only = real;  // whole: the real-only model's section now says everything it changes
   }
   std::printf("budget: %g minutes; a step takes %.1f ms here, so %llu steps of the real+synthetic model%s\n", f.minutes,

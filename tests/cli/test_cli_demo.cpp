@@ -244,7 +244,8 @@ TEST(CliDemo, TinyDemoRunsEveryStageAndWritesTheReport) {
   EXPECT_EQ(xd["models"][0]["median_m"], md["models"][0]["median_m"]);
   const RunResult alone = sppnet("eval " + ws + " --model " + ro + " --csv " + ws + "/reports/alone.csv --json");
   ASSERT_EQ(alone.status, 0) << alone.output;
-  EXPECT_EQ(xd["models"][1]["median_m"], nlohmann::json::parse(alone.output.substr(alone.output.find('{')))["models"][0]["median_m"]);
+  const nlohmann::json ad = nlohmann::json::parse(alone.output.substr(alone.output.find('{')));
+  EXPECT_EQ(xd["models"][1]["median_m"], ad["models"][0]["median_m"]);
   EXPECT_NE(mixed.output.find("keypoints: real+synthetic (the others all keypoints) see the "), std::string::npos)
       << mixed.output;
   const RunResult miscounted = sppnet("eval " + ws + " --keypoints map-matched,all,all --model " + rs);
