@@ -41,6 +41,14 @@ namespace sppnet::apps {
 
 namespace fs = std::filesystem;
 
+struct EvalShare {
+  std::string workspace;                            // the workspace its contents belong to (the first one asked)
+  IndexedMap indexed;                               // no matcher until an evaluation needs the index
+  std::map<std::string, MatchedKeypoints> matched;  // by matched_views_key()
+};
+
+std::shared_ptr<EvalShare> make_eval_share() { return std::make_shared<EvalShare>(); }
+
 namespace {
 
 // A model to evaluate: its file, its name (the file's stem) and the checkpoint read from it.
@@ -150,6 +158,31 @@ IndexedMap index_map_noted(const synth::Workspace& ws, const EvalRequest& r, con
   return out;
 }
 
+// The map's index: the share's (built on first use) or, without one, `own`.
+const IndexedMap& shared_index(const synth::Workspace& ws, const EvalRequest& r, const PnpOptions& options,
+                               IndexedMap& own) {
+  if (!r.share) return own = index_map_noted(ws, r, options);
+  if (!r.share->indexed.matcher) r.share->indexed = index_map_noted(ws, r, options);
+  return r.share->indexed;
+}
+
+// What the evaluated views depend on besides the workspace: the set, and the seed of the synthetic views at the
+// test poses or the size of the synthetic training sample.
+std::string matched_views_key(const EvalRequest& r) {
+  if (r.views == kViewsSyntheticTest) return r.views + " seed " + std::to_string(r.seed);
+  if (r.views == kViewsSynthetic) return r.views + " max " + std::to_string(r.max_views);
+  return r.views;
+}
+
+// `views` reduced to their map-matched keypoints: the share's copy (matched on first use) or, without one, `own`.
+const MatchedKeypoints& shared_matched(const IndexedMap& indexed, const std::vector<synth::View>& views,
+                                       const EvalRequest& r, MatchedKeypoints& own) {
+  if (!r.share) return own = keep_map_matched_keypoints(*indexed.matcher, views);
+  const auto [it, fresh] = r.share->matched.try_emplace(matched_views_key(r));
+  if (fresh) it->second = keep_map_matched_keypoints(*indexed.matcher, views);
+  return it->second;
+}
+
 ModelOutcome evaluate_pnp(const synth::Workspace& ws, const IndexedMap& indexed, const PnpOptions& options,
                           const std::vector<synth::View>& views, const std::string& csv) {
   const TimedLocalizations run = localize_with_pnp(indexed, ws.map, views, options);
@@ -198,6 +231,12 @@ nlohmann::json run_eval(const EvalRequest& r) {
   const std::vector<bool> matched_input = map_matched_inputs(r.keypoints, r.models.empty() ? 1 : r.models.size());
   const bool map_matched = std::find(matched_input.begin(), matched_input.end(), true) != matched_input.end();
   if (r.batch == 0) throw std::invalid_argument("eval: batch 0: expected at least one view per batch");
+  if (r.share) {
+    if (r.share->workspace.empty()) r.share->workspace = r.workspace;
+    if (r.share->workspace != r.workspace) {
+      throw std::logic_error("eval: a share of " + r.share->workspace + " asked to evaluate " + r.workspace);
+    }
+  }
   const synth::Workspace ws = synth::read_workspace(r.workspace);
   const bool train = r.views == "train", own_synthetic = r.views == kViewsSynthetic;
   if (!own_synthetic && (train ? ws.map.views : ws.test).empty()) {
@@ -257,8 +296,11 @@ nlohmann::json run_eval(const EvalRequest& r) {
     std::fflush(r.notes);
   }
   const PnpOptions pnp_options;
-  const IndexedMap indexed = r.baseline.empty() && !map_matched ? IndexedMap{} : index_map_noted(ws, r, pnp_options);
-  const MatchedKeypoints matched = map_matched ? keep_map_matched_keypoints(*indexed.matcher, views) : MatchedKeypoints{};
+  IndexedMap own_index;
+  const IndexedMap& indexed =
+      r.baseline.empty() && !map_matched ? own_index : shared_index(ws, r, pnp_options, own_index);
+  MatchedKeypoints own_matched;
+  const MatchedKeypoints& matched = map_matched ? shared_matched(indexed, views, r, own_matched) : own_matched;
   if (map_matched && r.notes) {
     std::string who = "the models";
     if (std::find(matched_input.begin(), matched_input.end(), false) != matched_input.end()) {

@@ -14,6 +14,7 @@
 // are refused. Everything is read and checked before anything is predicted or written.
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@ inline constexpr const char* kViewsSynthetic = "synthetic";
 // `--keypoints map-matched`: the models see only the keypoints that match a map point (map_matched_keypoints.h).
 inline constexpr const char* kKeypointsMapMatched = "map-matched";
 
+// What several evaluations of one workspace share (fit's passes): the map's descriptor index and each view set
+// reduced to its map-matched keypoints, built by the first evaluation that needs them (indexing the courtyard's map
+// takes ~2 s, matching 200 views ~15 s). Its contents belong to one workspace; another is refused.
+struct EvalShare;
+std::shared_ptr<EvalShare> make_eval_share();
+
 struct EvalRequest {
   std::string workspace;
   std::vector<std::string> models;  // model files; empty: the workspace's default model (WS/models/model.sppc)
@@ -47,6 +54,7 @@ struct EvalRequest {
                                     // model (the models' input; the baseline sees all)
   FILE* notes = stdout;             // model lines and progress; nullptr: none
   bool print_table = true;          // the table (and report paths) on stdout; false: quiet
+  std::shared_ptr<EvalShare> share; // nullptr: this evaluation indexes and matches for itself
 };
 
 // Runs the evaluation and returns the document `eval --json` prints:

@@ -334,6 +334,7 @@ json run_fit(const FitRequest& f) {
     e.keypoints = real_input + "," + e.keypoints;
   }
   e.csv = (reports / "eval.csv").string();
+  e.share = make_eval_share();  // the passes below index the map and match each view set once
   if (ws.test.empty()) {
     std::printf("no test views in %s: nothing to evaluate (an import of a dataset with test frames gives them)\n",
                 f.workspace.c_str());

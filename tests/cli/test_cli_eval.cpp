@@ -2,9 +2,12 @@
 // epoch at a tiny width, evaluate one model or several and the PnP baseline; the JSON, the per-frame CSVs and the
 // CDF plot agree; bad input is refused before anything is written.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -317,6 +320,55 @@ TEST_F(CliEval, RunEvalGivesTheJsonDocumentQuietly) {
     }
   }
   EXPECT_EQ(doc, cli) << doc.dump(2) << "\n" << cli.dump(2);
+}
+
+// A share (fit's passes): the map is indexed once, each view set matched once, and every evaluation gives what it
+// gives alone; a share of one workspace refuses another.
+TEST_F(CliEval, AShareIndexesOnceAndChangesNoResult) {
+  import_seven_scenes();
+  train();
+  auto evaluate = [&](const std::string& views, const std::string& name, std::shared_ptr<apps::EvalShare> share,
+                      std::string* notes) {
+    apps::EvalRequest r;
+    r.workspace = dir.file("ws");
+    r.views = views;
+    r.keypoints = apps::kKeypointsMapMatched;
+    r.csv = dir.file(name + "/eval.csv");
+    r.print_table = false;
+    r.share = std::move(share);
+    char* text = nullptr;
+    size_t size = 0;
+    r.notes = ::open_memstream(&text, &size);
+    nlohmann::json doc = apps::run_eval(r);
+    std::fclose(r.notes);
+    *notes = std::string(text, size);
+    std::free(text);
+    for (nlohmann::json& m : doc["models"]) {
+      for (const char* key : {"seconds", "views_per_s", "csv"}) m.erase(key);
+    }
+    doc.erase("svg");
+    return doc;
+  };
+  std::string notes;
+  const nlohmann::json test_alone = evaluate("test", "alone", nullptr, &notes);
+  const nlohmann::json train_alone = evaluate("train", "alone_train", nullptr, &notes);
+  EXPECT_NE(notes.find("map descriptors of"), std::string::npos) << notes;
+
+  const std::shared_ptr<apps::EvalShare> share = apps::make_eval_share();
+  EXPECT_EQ(evaluate("test", "shared1", share, &notes), test_alone);
+  EXPECT_NE(notes.find("map descriptors of"), std::string::npos) << "the first one indexes: " << notes;
+  EXPECT_EQ(evaluate("train", "shared2", share, &notes), train_alone) << "its own views matched, not the test's";
+  EXPECT_EQ(notes.find("map descriptors of"), std::string::npos) << "indexed once: " << notes;
+  EXPECT_EQ(evaluate("test", "shared3", share, &notes), test_alone);
+  EXPECT_NE(notes.find("keypoints: the models see the "), std::string::npos) << notes;
+
+  fs::copy(dir.file("ws"), dir.file("other"), fs::copy_options::recursive);
+  apps::EvalRequest other;
+  other.workspace = dir.file("other");
+  other.share = share;
+  other.notes = nullptr;
+  other.print_table = false;
+  EXPECT_THROW(apps::run_eval(other), std::logic_error);
 }
 
 // --encodings K: said in the JSON; K = 1 is the default's prediction, K = 0 is refused.
