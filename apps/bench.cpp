@@ -42,6 +42,10 @@ void add_bench_commands(CLI::App& app, BenchTrainFromWorkspace train_from_worksp
     cmd->add_option("--steps", t->steps, "timed steps")->check(CLI::Range(1, 1000));
     cmd->add_option("--peer", t->peer, "path of the PyTorch reference (default scripts/torch_reference.py)");
     cmd->add_flag("--no-peer", t->no_peer, "skip the PyTorch peer");
+    cmd->add_option("--peer-device", t->peer_device,
+                    "where the PyTorch peer runs: cpu (this machine's threads) or cuda (beside a GPU's Vulkan "
+                    "driver; the interpreter: SPPNET_PEER_PYTHON)")
+        ->check(CLI::IsMember({"cpu", "cuda"}));
     CLI::Option* ranks_option = nullptr;
     if (train)
       ranks_option = cmd->add_option("--ranks", *ranks,

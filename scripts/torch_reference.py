@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The project's PyTorch reference: SPP-Net (the paper's Table 1) in plain PyTorch, timed on the CPU.
+"""The project's PyTorch reference: SPP-Net (the paper's Table 1) in plain PyTorch, timed on the CPU (or a GPU).
 
 `sppnet bench train` and `sppnet bench infer` run this script in the same run as their own measurement and report
 the ratio, since absolute times drift between machines while the ratio on one machine does not. It is what a user
@@ -9,8 +9,10 @@ Needs Debian's PyTorch (`apt-get install -y python3-torch`) and runs with the sy
 
     /usr/bin/python3 scripts/torch_reference.py --grid 16 --batch 300 --threads 2
 
-It prints one JSON object on one line with the keys
-    peer, torch, threads, grid, batch, scale, params, step_ms, samples_per_s, infer_ms_per_image
+`--device cuda` times it on PyTorch's first CUDA device instead (waiting for the device before each clock
+reading), the peer of the engine on a GPU. It prints one JSON object on one line with the keys
+    peer ("pytorch-cpu" or "pytorch-cuda"), device (the processor's or the GPU's name), torch, threads, grid, batch,
+    scale, params, step_ms, samples_per_s, infer_ms_per_image
 (step_ms: median training step; infer_ms_per_image: median forward pass of one view in eval mode).
 
 The network, channels-last like the project's engine (a batch of B views on a G x G grid is a (B*G*G) x 133
@@ -27,6 +29,7 @@ the parameter count grows about like `--width`); at scale 1 the network has 3,05
 """
 import argparse
 import json
+import platform
 import time
 
 import torch
@@ -115,17 +118,23 @@ def median(values):
     return ordered[len(ordered) // 2]
 
 
-def seconds_of(fn):
+def seconds_of(fn, device):
+    """Wall seconds of fn(); on a GPU from an idle device to the end of the work fn queued."""
+    def wait():
+        if device.type == "cuda":
+            torch.cuda.synchronize(device)
+    wait()
     start = time.perf_counter()
     fn()
+    wait()
     return time.perf_counter() - start
 
 
-def time_training(model, grid, batch, steps):
+def time_training(model, grid, batch, steps, device):
     """Median seconds of one Adam step over a fixed random batch, after one warm-up step."""
-    cells = torch.randn(batch * grid * grid, INPUT_CHANNELS)
-    t_true = torch.randn(batch, 3)
-    q_true = F.normalize(torch.randn(batch, 4), dim=1)
+    cells = torch.randn(batch * grid * grid, INPUT_CHANNELS, device=device)
+    t_true = torch.randn(batch, 3, device=device)
+    q_true = F.normalize(torch.randn(batch, 4, device=device), dim=1)
     optimiser = torch.optim.Adam(model.parameters(), lr=1e-3, weight_decay=1e-5)
     model.train()
 
@@ -137,16 +146,16 @@ def time_training(model, grid, batch, steps):
         optimiser.step()
 
     step()
-    return median([seconds_of(step) for _ in range(steps)])
+    return median([seconds_of(step, device) for _ in range(steps)])
 
 
-def time_inference(model, grid, repeats=20):
+def time_inference(model, grid, device, repeats=20):
     """Median seconds of one view's forward pass in eval mode (batch-norm statistics, no dropout)."""
-    cells = torch.randn(grid * grid, INPUT_CHANNELS)
+    cells = torch.randn(grid * grid, INPUT_CHANNELS, device=device)
     model.eval()
     with torch.no_grad():
         model(cells, 1)
-        return median([seconds_of(lambda: model(cells, 1)) for _ in range(repeats)])
+        return median([seconds_of(lambda: model(cells, 1), device) for _ in range(repeats)])
 
 
 def parse_options():
@@ -156,7 +165,10 @@ def parse_options():
     p.add_argument("--threads", type=int, default=2, help="PyTorch CPU threads")
     p.add_argument("--steps", type=int, default=5, help="timed training steps (the median is reported)")
     p.add_argument("--scale", type=float, default=1.0, help="channel multiplier (sqrt of sppnet's --width)")
+    p.add_argument("--device", choices=("cpu", "cuda"), default="cpu", help="where PyTorch runs the network")
     o = p.parse_args()
+    if o.device == "cuda" and not torch.cuda.is_available():
+        p.error("--device cuda: this PyTorch (%s) sees no CUDA device" % torch.__version__)
     if o.grid < 4 or o.grid % 4:
         p.error("--grid must be a positive multiple of 4 (the pyramid pools into 4 x 4 cells)")
     if o.batch < 2:
@@ -170,11 +182,13 @@ def main():
     o = parse_options()
     torch.manual_seed(0)
     torch.set_num_threads(o.threads)
-    model = SppNet(o.grid, o.scale)
-    step_s = time_training(model, o.grid, o.batch, o.steps)
-    infer_s = time_inference(model, o.grid)
+    device = torch.device(o.device)
+    model = SppNet(o.grid, o.scale).to(device)
+    step_s = time_training(model, o.grid, o.batch, o.steps, device)
+    infer_s = time_inference(model, o.grid, device)
     print(json.dumps({
-        "peer": "pytorch-cpu",
+        "peer": "pytorch-" + o.device,
+        "device": torch.cuda.get_device_name(device) if o.device == "cuda" else platform.processor() or "cpu",
         "torch": torch.__version__,
         "threads": o.threads,
         "grid": o.grid,

@@ -243,7 +243,7 @@ int bench_infer(const BenchTrainOptions& o) {
     if (r["peer"].contains("error"))
       std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
     else
-      std::printf("peer (PyTorch CPU): %.3f ms per view  →  speed-up %.2f\n",
+      std::printf("peer (%s): %.3f ms per view  →  speed-up %.2f\n", peer_label(r["peer"]).c_str(),
                   r["peer"]["infer_ms_per_image"].get<double>(), r["ratio"].get<double>());
   }
   if (r.contains("layer_ms")) print_layer_times(r["layer_ms"], "one separate profiled replay");

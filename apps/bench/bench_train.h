@@ -16,6 +16,7 @@ struct BenchTrainOptions {
   int steps = 5;         // timed steps (median), after one warm-up
   std::string peer;      // path of torch_reference.py; empty: $SPPNET_TORCH_REFERENCE, then scripts/
   bool no_peer = false;
+  std::string peer_device = "cpu";  // where the peer runs: "cpu" (its threads: this machine's) or "cuda"
   // The full sppnet binary only: the real training loop on a workspace's views (apps/bench_train_workspace.h).
   std::string workspace;  // empty: random batches
   bool synthetic = false;  // the workspace's synthetic views join its real ones

@@ -39,19 +39,25 @@ nlohmann::json run_peer(BenchTrainOptions o, bool infer_only) {
     return {{"error", "PyTorch reference scripts/torch_reference.py not found (give --peer PATH or set "
                       "SPPNET_TORCH_REFERENCE)"}};
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  std::string cmd = "/usr/bin/python3 '" + script + "' --grid " + std::to_string(o.grid) + " --batch " +
+  // Debian's PyTorch sits under the system interpreter; elsewhere (a GPU machine's own PyTorch) name another.
+  const char* env_python = std::getenv("SPPNET_PEER_PYTHON");
+  const std::string python = env_python && *env_python ? env_python : "/usr/bin/python3";
+  std::string cmd = "'" + python + "' '" + script + "' --grid " + std::to_string(o.grid) + " --batch " +
                     std::to_string(o.batch) + " --threads " + std::to_string(threads) + " --steps " +
-                    std::to_string(o.steps) + " --scale " + std::to_string(std::sqrt(o.width)) + " 2>&1";
+                    std::to_string(o.steps) + " --scale " + std::to_string(std::sqrt(o.width)) + " --device " +
+                    o.peer_device + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {{"error", "could not start /usr/bin/python3"}};
+  if (!pipe) return {{"error", "could not start " + python}};
   std::string out;
   char buf[4096];
   while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   int status = pclose(pipe);
   auto brace = out.rfind('{');
+  // The end of what it printed: argparse's and Python's reasons come last.
+  const std::string said = out.size() > 300 ? "…" + out.substr(out.size() - 300) : out;
   if (status != 0 || brace == std::string::npos)
-    return {{"error", "peer failed (is python3-torch installed? `apt-get install python3-torch`): " +
-                          out.substr(0, 300)}};
+    return {{"error", "peer failed (is python3-torch installed? `apt-get install python3-torch`; another "
+                      "interpreter: SPPNET_PEER_PYTHON): " + said}};
   try {
     return nlohmann::json::parse(out.substr(brace));
   } catch (const std::exception&) {
@@ -89,9 +95,14 @@ void print_training_peer(const nlohmann::json& r, const char* what) {
     std::printf("peer: %s\n", r["peer"]["error"].get<std::string>().c_str());
     return;
   }
-  std::printf("peer (PyTorch CPU, %d threads%s): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n",
-              r["peer"]["threads"].get<int>(), what, r["peer"]["step_ms"].get<double>(),
-              r["peer"]["samples_per_s"].get<double>(), r["ratio"].get<double>());
+  std::printf("peer (%s%s): %.1f ms per step, %.2f samples/s  →  ratio %.2f\n", peer_label(r["peer"]).c_str(),
+              what, r["peer"]["step_ms"].get<double>(), r["peer"]["samples_per_s"].get<double>(),
+              r["ratio"].get<double>());
+}
+
+std::string peer_label(const nlohmann::json& peer) {
+  if (peer.value("peer", std::string()) == "pytorch-cuda") return "PyTorch CUDA, " + peer.value("device", std::string("?"));
+  return "PyTorch CPU, " + std::to_string(peer.value("threads", 0)) + " threads";
 }
 
 nlohmann::json layer_times(const rt::RecordingChain& rec) {

@@ -2,6 +2,8 @@
 // What `bench train` on random batches (apps/bench/bench_train.cpp) and on a workspace's views
 // (apps/bench_train_workspace.cpp) share: the PyTorch peer at the same size, the device time of a profiled
 // step by kernel family, the process's CPU time.
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "apps/bench/bench_train.h"
@@ -26,6 +28,8 @@ void print_eigen_reference(const nlohmann::json& r);  // one line, of add_eigen_
 void add_training_peer(nlohmann::json& r, const BenchTrainOptions& o, double samples_per_s);
 // One line, of add_training_peer's fields; `what` says what the peer trained on (after its thread count).
 void print_training_peer(const nlohmann::json& r, const char* what);
+// What and where the peer ran, from its JSON: "PyTorch CPU, N threads" or "PyTorch CUDA, GPU".
+std::string peer_label(const nlohmann::json& peer);
 
 // Milliseconds of device time in the recording's last profiled replay, per kernel family (a dispatch label's first
 // word). Empty unless the context profiles.

@@ -32,6 +32,20 @@ add_test(NAME cli_bench_train_peer_json COMMAND sh -c
 set_tests_properties(cli_bench_train_peer_json PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "SPPNET_VALIDATION=1"
   FAIL_REGULAR_EXPRESSION "validation:"
   PASS_REGULAR_EXPRESSION "\"peer_samples_per_s\": [0-9][^~]*\"ratio\": [0-9][^~]*\"samples_per_s\"")
+# The peer on a CUDA device (a GPU machine's PyTorch): where PyTorch sees none, the script refuses in one line and
+# bench reports that as the peer's error, its own figures intact (skipped without PyTorch, or with a CUDA device).
+add_test(NAME torch_reference_cuda_refused COMMAND sh -c
+  "/usr/bin/python3 -c 'import torch, sys; sys.exit(77 if torch.cuda.is_available() else 0)' 2>/dev/null || exit 77; /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1 --device cuda; test $? -eq 2"
+  ${PROJECT_SOURCE_DIR}/scripts/torch_reference.py)
+set_tests_properties(torch_reference_cuda_refused PROPERTIES SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "error: --device cuda: this PyTorch [^ ]+ sees no CUDA device")
+add_test(NAME cli_bench_train_peer_cuda_error COMMAND sh -c
+  "/usr/bin/python3 -c 'import torch, sys; sys.exit(77 if torch.cuda.is_available() else 0)' 2>/dev/null || exit 77; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625 --peer-device cuda"
+  $<TARGET_FILE:sppnet>)
+set_tests_properties(cli_bench_train_peer_cuda_error PROPERTIES SKIP_RETURN_CODE 77
+  PASS_REGULAR_EXPRESSION "\"peer\": {[^~]*sees no CUDA device[^~]*\"samples_per_s\": [0-9]")
+add_test(NAME cli_bench_peer_device_checked COMMAND sppnet bench infer --peer-device tpu)
+set_tests_properties(cli_bench_peer_device_checked PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_bench_reference_override COMMAND sppnet bench infer --json --steps 1 --width 0.0625)
 set_tests_properties(cli_bench_reference_override PROPERTIES
   ENVIRONMENT "SPPNET_TORCH_REFERENCE=no-such-folder/torch_reference.py"
