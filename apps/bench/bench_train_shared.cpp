@@ -101,7 +101,8 @@ void print_training_peer(const nlohmann::json& r, const char* what) {
 }
 
 std::string peer_label(const nlohmann::json& peer) {
-  if (peer.value("peer", std::string()) == "pytorch-cuda") return "PyTorch CUDA, " + peer.value("device", std::string("?"));
+  if (peer.value("peer", std::string()) == "pytorch-cuda")
+    return "PyTorch CUDA, " + peer.value("device", std::string("?"));
   return "PyTorch CPU, " + std::to_string(peer.value("threads", 0)) + " threads";
 }
 
