@@ -18,29 +18,34 @@ set_tests_properties(cli_bench_train_flops_json PROPERTIES ENVIRONMENT "SPPNET_V
 add_test(NAME cli_bench_infer_json COMMAND sppnet bench infer --json --steps 1 --fill 0.5 --width 0.0625 --no-peer)
 set_tests_properties(cli_bench_infer_json PROPERTIES PASS_REGULAR_EXPRESSION
   "\"infer_ms_per_image\"[^~]*\"layer_ms\"[^~]*\"fc6\"[^~]*\"skip_speedup\"")
+# The tests of the PyTorch peer skip (status 77) where Debian's PyTorch is missing; those of its CUDA refusal also
+# where PyTorch sees a CUDA device.
+set(SKIP_WITHOUT_TORCH "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77")
+set(SKIP_WITHOUT_TORCH_OR_WITH_CUDA
+    "/usr/bin/python3 -c 'import torch, sys; sys.exit(77 if torch.cuda.is_available() else 0)' 2>/dev/null || exit 77")
 # The project's PyTorch reference: the paper's 3,055,569 parameters at scale 1 (skipped without python3-torch), and
 # bench's lookup of it honouring SPPNET_TORCH_REFERENCE (the error names the path it was given).
 add_test(NAME torch_reference_params COMMAND sh -c
-  "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77; exec /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1"
+  "${SKIP_WITHOUT_TORCH}; exec /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1"
   ${PROJECT_SOURCE_DIR}/scripts/torch_reference.py)
 set_tests_properties(torch_reference_params PROPERTIES SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "\"params\": 3055569[^~]*\"samples_per_s\"[^~]*\"infer_ms_per_image\"")
 # Where PyTorch is installed, bench train measures the peer in the same run and reports the ratio to it.
 add_test(NAME cli_bench_train_peer_json COMMAND sh -c
-  "/usr/bin/python3 -c 'import torch' 2>/dev/null || exit 77; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625"
+  "${SKIP_WITHOUT_TORCH}; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625"
   $<TARGET_FILE:sppnet>)
 set_tests_properties(cli_bench_train_peer_json PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "SPPNET_VALIDATION=1"
   FAIL_REGULAR_EXPRESSION "validation:"
   PASS_REGULAR_EXPRESSION "\"peer_samples_per_s\": [0-9][^~]*\"ratio\": [0-9][^~]*\"samples_per_s\"")
 # The peer on a CUDA device (a GPU machine's PyTorch): where PyTorch sees none, the script refuses in one line and
-# bench reports that as the peer's error, its own figures intact (skipped without PyTorch, or with a CUDA device).
+# bench reports that as the peer's error, its own figures intact.
 add_test(NAME torch_reference_cuda_refused COMMAND sh -c
-  "/usr/bin/python3 -c 'import torch, sys; sys.exit(77 if torch.cuda.is_available() else 0)' 2>/dev/null || exit 77; /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1 --device cuda; test $? -eq 2"
+  "${SKIP_WITHOUT_TORCH_OR_WITH_CUDA}; /usr/bin/python3 \"$0\" --grid 4 --batch 2 --steps 1 --device cuda; test $? -eq 2"
   ${PROJECT_SOURCE_DIR}/scripts/torch_reference.py)
 set_tests_properties(torch_reference_cuda_refused PROPERTIES SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "error: --device cuda: this PyTorch [^ ]+ sees no CUDA device")
 add_test(NAME cli_bench_train_peer_cuda_error COMMAND sh -c
-  "/usr/bin/python3 -c 'import torch, sys; sys.exit(77 if torch.cuda.is_available() else 0)' 2>/dev/null || exit 77; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625 --peer-device cuda"
+  "${SKIP_WITHOUT_TORCH_OR_WITH_CUDA}; exec \"$0\" bench train --json --batch 2 --steps 1 --width 0.0625 --peer-device cuda"
   $<TARGET_FILE:sppnet>)
 set_tests_properties(cli_bench_train_peer_cuda_error PROPERTIES SKIP_RETURN_CODE 77
   PASS_REGULAR_EXPRESSION "\"peer\": {[^~]*sees no CUDA device[^~]*\"samples_per_s\": [0-9]")
